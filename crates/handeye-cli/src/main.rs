@@ -26,6 +26,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Simulate the paper's cell and calibrate it from its files, with the errors against the truth.
+    Demo(cmd::simulate::DemoArgs),
+    /// Run a calibration project (TOML) from raw files to flange_from_camera.
+    Run(cmd::run::Args),
+    /// Write a simulated cell as a project folder with its ground truth.
+    Simulate(cmd::simulate::Args),
     /// The static method (paper eq. 2–4): flange_from_camera from tracker and camera measurements.
     Static(cmd::static_chain::Args),
     /// Average estimates from several configurations (paper eq. 12–14).
@@ -71,6 +77,9 @@ fn main() -> ExitCode {
     };
     let ctx = inputs::Context::new(cli.rigid_tolerance);
     let result = match &cli.command {
+        Command::Demo(a) => cmd::simulate::run_demo(a),
+        Command::Run(a) => cmd::run::run_command(a),
+        Command::Simulate(a) => cmd::simulate::run_simulate(a),
         Command::Static(a) => cmd::static_chain::run(a, &ctx),
         Command::Average(a) => cmd::average::run(a, &ctx),
         Command::Compare(a) => cmd::compare::run(a, &ctx),

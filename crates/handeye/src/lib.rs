@@ -46,7 +46,10 @@ pub mod handeye;
 pub mod io;
 pub mod measure;
 pub mod paper;
+pub mod project;
 pub mod robot;
+#[cfg(feature = "images")]
+pub mod sim;
 pub mod solve;
 pub mod target;
 pub mod uncertainty;

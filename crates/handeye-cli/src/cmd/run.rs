@@ -1,0 +1,299 @@
+//! `handeye run`: a calibration project from raw files to flange_from_camera, with a summary in
+//! the paper's terms.
+
+use std::path::{Path, PathBuf};
+
+use handeye::Error;
+use handeye::io::{LengthUnit, write_atomic};
+use handeye::project::{Labelling, RunOptions, RunResult, Timing, Verification, read_project, results_json, run};
+use serde_json::Value;
+
+use crate::output;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The project file (TOML; see the README's "Project files").
+    project: PathBuf,
+    /// Folder for results.json and flange_from_camera.json (default: `results` beside the project file).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Leave out a configuration (or intrinsics image) that fails, and say so, instead of stopping.
+    #[arg(long)]
+    skip_bad: bool,
+    /// Print one JSON document (results.json) on stdout instead of the summary.
+    #[arg(long)]
+    json: bool,
+    /// Print the wall time of every stage (to stderr with --json).
+    #[arg(long)]
+    timings: bool,
+}
+
+/// What a run produced.
+pub struct Outcome {
+    pub result: RunResult,
+    pub document: Value,
+    pub results_file: PathBuf,
+    pub transform_file: PathBuf,
+    pub timings: Vec<Timing>,
+}
+
+/// Read the project, run it, write results.json and flange_from_camera.json into `out`.
+pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Outcome, Error> {
+    let read_start = std::time::Instant::now();
+    let p = read_project(project)?;
+    let read_seconds = read_start.elapsed().as_secs_f64();
+    let result = run(&p, &RunOptions { skip_bad })?;
+    let write_start = std::time::Instant::now();
+    let document = results_json(&result)?;
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => p.dir.join("results"),
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        Error::from(
+            handeye::InputError::new(format!("cannot create the output folder: {e}"))
+                .file(&dir)
+                .help("pass a writable folder with --out"),
+        )
+    })?;
+    let results_file = dir.join("results.json");
+    let transform_file = dir.join("flange_from_camera.json");
+    write_atomic(&results_file, output::json_text(&document).as_bytes())?;
+    output::write_transform(
+        &transform_file,
+        "flange",
+        "camera",
+        &result.static_result.mean.mean,
+        LengthUnit::Millimetre,
+    )?;
+    let mut timings = vec![Timing {
+        stage: "read project",
+        seconds: read_seconds,
+    }];
+    timings.extend(result.timings.iter().cloned());
+    timings.push(Timing {
+        stage: "write results",
+        seconds: write_start.elapsed().as_secs_f64(),
+    });
+    Ok(Outcome {
+        result,
+        document,
+        results_file,
+        transform_file,
+        timings,
+    })
+}
+
+pub fn run_command(args: &Args) -> Result<(), Error> {
+    let o = execute(&args.project, args.out.as_deref(), args.skip_bad)?;
+    for w in &o.result.warnings {
+        eprintln!("warning: {w}");
+    }
+    if args.json {
+        print!("{}", output::json_text(&o.document));
+        if args.timings {
+            eprint!("{}", timings_text(&o.timings));
+        }
+        return Ok(());
+    }
+    print!("{}", summary_text(&o.result));
+    println!("\nresults: {}\n         {}", o.results_file.display(), o.transform_file.display());
+    if args.timings {
+        print!("\n{}", timings_text(&o.timings));
+    }
+    Ok(())
+}
+
+pub fn timings_text(timings: &[Timing]) -> String {
+    let mut s = "wall time per stage\n".to_string();
+    let mut total = 0.0;
+    for t in timings {
+        s += &format!("  {:<16} {:>8.3} s\n", t.stage, t.seconds);
+        total += t.seconds;
+    }
+    s += &format!("  {:<16} {:>8.3} s\n", "total", total);
+    s
+}
+
+fn sigma_text(c: Option<&nalgebra::Matrix6<f64>>, se3: &handeye::geometry::Se3) -> String {
+    match c {
+        Some(c) => {
+            let (r, t) = output::frame_sigmas(c, se3);
+            format!(
+                "1σ rotation [{:.4}, {:.4}, {:.4}]°, translation [{:.3}, {:.3}, {:.3}] mm",
+                r.x.to_degrees(),
+                r.y.to_degrees(),
+                r.z.to_degrees(),
+                t.x,
+                t.y,
+                t.z
+            )
+        }
+        None => "no covariance".to_string(),
+    }
+}
+
+/// The summary in the paper's terms.
+pub fn summary_text(r: &RunResult) -> String {
+    let mut s = format!(
+        "project {}{}\n",
+        r.project.display(),
+        r.name.as_ref().map_or_else(String::new, |n| format!(" ({n})"))
+    );
+    let cam = &r.camera.camera;
+    match r.camera.source.as_str() {
+        "images" => s += &format!(
+            "camera       {} images, RMS {:.4} px: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}, k1 {:.4}, k2 {:.4}\n",
+            r.camera.views.len(),
+            r.camera.rms_px.unwrap_or(f64::NAN),
+            cam.fx,
+            cam.fy,
+            cam.cx,
+            cam.cy,
+            cam.distortion[0],
+            cam.distortion[1]
+        ),
+        _ => s += &format!("camera       from a camera file: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}\n", cam.fx, cam.fy, cam.cx, cam.cy),
+    }
+    s += &format!(
+        "world        tracker_from_world {}{}\n",
+        r.world.source,
+        match (r.world.residuals, r.world.face_angles) {
+            (Some((rms, max)), Some(a)) => format!(
+                " from three faces: rms {rms:.4} mm, max {max:.4} mm, faces {:.3}° from square",
+                a.max_deviation_from_square()
+            ),
+            _ => String::new(),
+        }
+    );
+    s += &format!(
+        "board        {}; tracker_from_board {}\n",
+        r.board,
+        match (r.board_in_world.source.as_str(), r.board_in_world.residuals) {
+            ("probed", Some((rms, _))) => format!("from probed board points, rms {rms:.4} mm"),
+            _ => "= tracker_from_world · world_from_board (eq. 2), world_from_board given".to_string(),
+        }
+    );
+    s += &format!(
+        "flange       {}{}\n",
+        r.flange.source,
+        match r.flange.residuals {
+            Some((rms, max)) => format!(
+                " in the reference configuration: rms {rms:.4} mm, max {max:.4} mm; {} markers in the flange frame",
+                r.flange.markers_in_flange.len()
+            ),
+            None => String::new(),
+        }
+    );
+    s += "\neach configuration (paper eq. 4: flange_from_camera = tracker_from_flange⁻¹ · tracker_from_board · camera_from_board⁻¹)\n";
+    s += "  config    board RMS   markers RMS   rotvec (rad)                        translation (mm)                 from the mean\n";
+    let m = &r.static_result.mean;
+    for (c, d) in r.configurations.iter().zip(&m.deviations) {
+        let t = c.flange_from_camera.transform.se3();
+        let w = t.rotvec();
+        s += &format!(
+            "  {:<8} {:>7.4} px   {:>9}   [{:>9.6}, {:>9.6}, {:>9.6}]   [{:>9.3}, {:>9.3}, {:>9.3}]   {:.4}° {:.3} mm\n",
+            c.name,
+            c.board_pose.rms_px,
+            c.marker_residuals.map_or("given".to_string(), |x| format!("{:.4} mm", x.0)),
+            w.x,
+            w.y,
+            w.z,
+            t.translation.x,
+            t.translation.y,
+            t.translation.z,
+            d.rotation_deg,
+            d.translation
+        );
+    }
+    if let Some(c) = r.configurations.first() {
+        s += &format!(
+            "  predicted per configuration ({}): {}\n",
+            c.name,
+            sigma_text(c.flange_from_camera.covariance.as_ref(), c.flange_from_camera.transform.se3())
+        );
+    }
+    s += "\n";
+    s += &output::transform_text(
+        &format!(
+            "flange_from_camera: {} mean of {} configuration(s)",
+            m.method,
+            r.configurations.len()
+        ),
+        &m.mean,
+        LengthUnit::Millimetre,
+    );
+    for (label, other) in [
+        ("the paper's Rodrigues mean (eq. 13)", &r.static_result.rodrigues),
+        ("geodesic mean", &r.static_result.geodesic),
+    ] {
+        if other.method != m.method {
+            let c = handeye::geometry::compare(&m.mean, &other.mean);
+            let w = other.mean.rotvec();
+            s += &format!(
+                "  {label:<36} rotvec [{:.6}, {:.6}, {:.6}]: {:.5}° and {:.4} mm from it\n",
+                w.x, w.y, w.z, c.rotation_deg, c.translation_norm
+            );
+        }
+    }
+    s += &format!(
+        "  spread of the configurations       rms {:.4}° / {:.4} mm\n",
+        m.rms_rotation_deg, m.rms_translation
+    );
+    match &r.labelling {
+        Labelling::Unambiguous => {}
+        Labelling::Unchecked => s += "  labelling: symmetric board, one configuration: corner (0, 0) not checked\n",
+        Labelling::Consistent { spread_deg, turned_deg } => {
+            s += &format!(
+                "  labelling: the board looks the same after a half turn; every configuration labels the same corner (0, 0) \
+                 (estimates within {spread_deg:.3}°; turning one's labels would put it {turned_deg:.1}° off)\n"
+            )
+        }
+    }
+    s += "\nAX=XB verification (paper eq. 15, Table II)\n";
+    match &r.verification {
+        Verification::Absent(why) => s += &format!("  not run: {why}\n"),
+        Verification::Refused(why) => s += &format!("  refused: {why}\n"),
+        Verification::Solved {
+            solution,
+            report,
+            comparison: c,
+            labelling_warning,
+        } => {
+            s += &format!(
+                "  {} stations, {} motions ({} independent rotating), rotation axes spread {:.1}°; method {}\n",
+                report.stations, report.motions, report.independent_rotating_motions, report.axis_spread_deg, solution.method
+            );
+            for w in &report.warnings {
+                s += &format!("  warning: {w}\n");
+            }
+            let w = solution.x.rotvec();
+            let t = solution.x.translation;
+            s += &format!(
+                "  traditional flange_from_camera     rotvec [{:.6}, {:.6}, {:.6}], translation [{:.3}, {:.3}, {:.3}] mm\n",
+                w.x, w.y, w.z, t.x, t.y, t.z
+            );
+            s += &format!(
+                "  residuals                          rms {:.4}° / {:.4} mm over {} configurations\n",
+                solution.consistency.rms_rotation_deg,
+                solution.consistency.rms_translation,
+                solution.consistency.pairs.len()
+            );
+            s += &format!(
+                "  static − traditional               rotation {:.4}°, translation [{:.3}, {:.3}, {:.3}] mm, distance {:.3} mm\n",
+                c.rotation_deg, c.translation_diff.x, c.translation_diff.y, c.translation_diff.z, c.translation_norm
+            );
+            s += "  (the paper's Table II: 1.14°, [−0.48, −1.50, −0.90] mm, distance 1.81 mm)\n";
+            if let Some(w) = labelling_warning {
+                s += &format!("  warning: {w}\n");
+            }
+        }
+    }
+    if !r.skipped.is_empty() {
+        s += "\nleft out (--skip-bad)\n";
+        for k in &r.skipped {
+            s += &format!("  {} ({}): {}\n", k.configuration, k.file, k.reason);
+        }
+    }
+    s
+}

@@ -1,0 +1,28 @@
+//! Calibration projects: the project file (TOML) naming a user's raw files, and (feature
+//! `images`) the pipeline that runs the static method on them from probe points and images to
+//! `flange_from_camera`, with the paper's AX=XB verification.
+//!
+//! ```no_run
+//! use handeye::project::{RunOptions, read_project, run, results_json};
+//! let project = read_project("cell/project.toml".as_ref())?;
+//! let result = run(&project, &RunOptions::default())?;
+//! println!("{}", results_json(&result)?["static"]["flange_from_camera"]);
+//! # Ok::<(), handeye::Error>(())
+//! ```
+
+pub mod file;
+#[cfg(feature = "images")]
+pub mod results;
+#[cfg(feature = "images")]
+pub mod run;
+
+pub use file::{
+    BoardSource, CameraSource, ConfigurationSpec, FileRef, FlangePose, FlangeSource, Project, RobotPose, RobotSpec,
+    WorldSource, parse_project, read_project,
+};
+#[cfg(feature = "images")]
+pub use results::results_json;
+#[cfg(feature = "images")]
+pub use run::{
+    ConfigurationResult, Estimate, Labelling, RunOptions, RunResult, Skipped, StaticResult, Timing, Verification, run,
+};

@@ -1,0 +1,1009 @@
+//! The pipeline: a project's raw files to `flange_from_camera`, stage by stage.
+//!
+//! 1. **world**: `tracker_from_world` from the block's faces (or given);
+//! 2. **board**: `tracker_from_board = tracker_from_world · world_from_board` (eq. 2), or by
+//!    registering probed board corners;
+//! 3. **flange**: the flange frame from its probe points in the reference configuration, and the
+//!    flange markers in that frame (`flange_from_tracker · markers`);
+//! 4. **detect**: the board in every image (intrinsics and configurations, in parallel);
+//! 5. **intrinsics**: the camera (Zhang + Levenberg–Marquardt), or a camera file;
+//! 6. **configurations**: per configuration `camera_from_board` (PnP), `tracker_from_flange`
+//!    (markers registered), and eq. 4, with first-order covariances;
+//! 7. **labelling**: for a symmetric board, that every configuration labels the same corner;
+//! 8. **mean**: the mean over configurations (chordal by default; Rodrigues, the paper's eq. 13,
+//!    and geodesic beside it);
+//! 9. **axxb**: the paper's verification (eq. 15, Table II) when the robot's poses are given.
+//!
+//! Everything is keyed by configuration name. A configuration that fails (no board in its image,
+//! markers that do not register) stops the run with an error naming the configuration and the
+//! file, unless [`RunOptions::skip_bad`] is set: then it is left out and listed in
+//! [`RunResult::skipped`] with the reason.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use nalgebra::{Matrix6, Point2, Vector3};
+
+use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections};
+use crate::error::{Error, InputError, Result};
+use crate::geometry::{
+    Board, Camera, Comparison, Flange, Mean, MeanMethod, Se3, Tracker, Transform, World, compare, mean, so3,
+};
+use crate::handeye::checks::CheckOptions;
+use crate::handeye::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
+use crate::io::{LengthUnit, ReadOptions, read_camera_file, read_transform_file};
+use crate::measure::{
+    BlockOptions, FaceAngles, FitOptions, FlangeOptions, PointReadOptions, PointSet, ProbedPoint, RegisterOptions, Registration,
+    block_frame, flange_frame, read_points, register,
+};
+use crate::project::file::{BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource};
+use crate::target::{BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
+use crate::uncertainty::Uncertain;
+
+/// Options of [`run`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunOptions {
+    /// Leave out a configuration (or an intrinsics image) that fails, and say so, instead of
+    /// stopping.
+    pub skip_bad: bool,
+}
+
+/// Wall time of one stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    /// The stage's name.
+    pub stage: &'static str,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// An estimated transform with its covariance (left perturbation, rad and mm, parent frame), if
+/// known.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate<A: crate::geometry::Frame, B: crate::geometry::Frame> {
+    /// The transform.
+    pub transform: Transform<A, B>,
+    /// Its 6×6 covariance, or `None`.
+    pub covariance: Option<Matrix6<f64>>,
+}
+
+impl<A: crate::geometry::Frame, B: crate::geometry::Frame> Estimate<A, B> {
+    fn uncertain(&self) -> Option<Uncertain<A, B>> {
+        self.covariance.map(|c| Uncertain::new(self.transform, c))
+    }
+}
+
+/// One intrinsics image's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntrinsicsView {
+    /// The image, as written in the project.
+    pub image: String,
+    /// Its RMS reprojection error, px.
+    pub rms_px: f64,
+    /// Flagged as an outlier view.
+    pub outlier: bool,
+}
+
+/// The camera stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraResult {
+    /// The camera used for the board poses.
+    pub camera: CameraModel,
+    /// `images` or `file`.
+    pub source: String,
+    /// RMS reprojection error of the calibration (or the file's), px.
+    pub rms_px: Option<f64>,
+    /// Standard deviations of the intrinsics, by name.
+    pub std_dev: Option<Vec<(String, f64)>>,
+    /// Per intrinsics image.
+    pub views: Vec<IntrinsicsView>,
+}
+
+/// The world stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldResult {
+    /// `tracker_from_world`.
+    pub tracker_from_world: Estimate<Tracker, World>,
+    /// `probed` or `given`.
+    pub source: String,
+    /// RMS and largest residual of the face fits (mm), when probed.
+    pub residuals: Option<(f64, f64)>,
+    /// Angles between the faces, when probed.
+    pub face_angles: Option<FaceAngles>,
+}
+
+/// The board stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoardResult {
+    /// `world_from_board`, when given.
+    pub world_from_board: Option<Transform<World, Board>>,
+    /// `tracker_from_board`.
+    pub tracker_from_board: Estimate<Tracker, Board>,
+    /// `given` or `probed`.
+    pub source: String,
+    /// Registration RMS and largest residual (mm), when probed.
+    pub residuals: Option<(f64, f64)>,
+}
+
+/// The flange stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlangeResult {
+    /// `probed`, `markers_in_flange` or `none`.
+    pub source: String,
+    /// `tracker_from_flange` of the reference configuration (probed).
+    pub reference: Option<Estimate<Tracker, Flange>>,
+    /// RMS and largest residual of the flange fits (mm).
+    pub residuals: Option<(f64, f64)>,
+    /// The markers in the flange frame.
+    pub markers_in_flange: Vec<ProbedPoint>,
+    /// Covariance of the flange frame's error in the flange frame (shared by all
+    /// configurations).
+    pub frame_covariance: Option<Matrix6<f64>>,
+}
+
+/// What the detector found in a configuration's image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectionSummary {
+    /// Corners found.
+    pub corners: usize,
+    /// The labelling could not be decided from the image (symmetric board).
+    pub ambiguous: bool,
+    /// Median edge width, px.
+    pub sharpness_px: Option<f64>,
+    /// Where corner (0, 0) is in the image, px.
+    pub origin_px: Point2<f64>,
+}
+
+/// One configuration's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigurationResult {
+    /// Its name.
+    pub name: String,
+    /// Its image, as written in the project.
+    pub image: String,
+    /// The detection.
+    pub detection: DetectionSummary,
+    /// The board pose (PnP) with its RMS, covariance and planar ambiguity.
+    pub board_pose: BoardPose,
+    /// `tracker_from_flange`.
+    pub tracker_from_flange: Estimate<Tracker, Flange>,
+    /// `markers` (registered) or `given`.
+    pub flange_source: String,
+    /// Marker registration RMS and largest residual (mm).
+    pub marker_residuals: Option<(f64, f64)>,
+    /// Eq. 4: `flange_from_camera` of this configuration, covariance by first-order propagation
+    /// (the camera intrinsics taken as exact).
+    pub flange_from_camera: Estimate<Flange, Camera>,
+    /// `base_from_flange`, when the robot's pose is given.
+    pub base_from_flange: Option<Se3>,
+    /// Where the robot pose came from.
+    pub robot_source: Option<String>,
+}
+
+/// A configuration (or image) left out with `--skip-bad`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    /// The configuration, or `intrinsics` for an intrinsics image.
+    pub configuration: String,
+    /// The file at fault.
+    pub file: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// The labelling check of a symmetric board.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Labelling {
+    /// The board has no symmetry: corner (0, 0) is decided by the image.
+    Unambiguous,
+    /// Symmetric, and every configuration's estimate agrees with the image-based labelling and
+    /// disagrees with the turned one (by the angles given, degrees).
+    Consistent {
+        /// Largest rotation between two configurations' estimates with the image-based labels.
+        spread_deg: f64,
+        /// Smallest rotation between them if one configuration's labels were turned.
+        turned_deg: f64,
+    },
+    /// Symmetric with one configuration: nothing to check against.
+    Unchecked,
+}
+
+/// The mean over configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticResult {
+    /// The method of [`Self::mean`].
+    pub method: MeanMethod,
+    /// The result: `flange_from_camera`.
+    pub mean: Mean,
+    /// The paper's Rodrigues mean (eq. 13), beside it.
+    pub rodrigues: Mean,
+    /// The geodesic (Karcher) mean, beside it.
+    pub geodesic: Mean,
+}
+
+/// The AX=XB verification.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Verification {
+    /// No robot data (or fewer than 3 configurations with it).
+    Absent(String),
+    /// The checks refused the data: the reason, never a number.
+    Refused(String),
+    /// Solved.
+    Solved {
+        /// The AX=XB result with its residuals.
+        solution: HandEyeSolution,
+        /// The motion checks.
+        report: MotionReport,
+        /// static − traditional (the paper's Table II): `compare(traditional, static)`.
+        comparison: Comparison,
+        /// A warning when the two disagree by more than a labelling turn would explain, or
+        /// agree only with the board's labels turned.
+        labelling_warning: Option<String>,
+    },
+}
+
+/// Everything a run computed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// The project file.
+    pub project: PathBuf,
+    /// The project's name.
+    pub name: Option<String>,
+    /// The board spec as written.
+    pub board: String,
+    /// The camera.
+    pub camera: CameraResult,
+    /// The world frame.
+    pub world: WorldResult,
+    /// The board.
+    pub board_in_world: BoardResult,
+    /// The flange.
+    pub flange: FlangeResult,
+    /// The configurations used, in project order.
+    pub configurations: Vec<ConfigurationResult>,
+    /// What was left out (only with `skip_bad`).
+    pub skipped: Vec<Skipped>,
+    /// The labelling check.
+    pub labelling: Labelling,
+    /// The static result.
+    pub static_result: StaticResult,
+    /// The verification.
+    pub verification: Verification,
+    /// Warnings (units, outlier views, ambiguity).
+    pub warnings: Vec<String>,
+    /// Wall time per stage.
+    pub timings: Vec<Timing>,
+}
+
+struct Clock {
+    last: Instant,
+    timings: Vec<Timing>,
+}
+
+impl Clock {
+    fn lap(&mut self, stage: &'static str) {
+        let now = Instant::now();
+        self.timings.push(Timing {
+            stage,
+            seconds: (now - self.last).as_secs_f64(),
+        });
+        self.last = now;
+    }
+}
+
+/// Name the project field and file in an error from reading or computing with a file.
+fn in_field(e: Error, project: &Project, f: &FileRef, what: &str) -> Error {
+    let pfile = project.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().to_string());
+    match e {
+        Error::Input(mut ie) => {
+            if ie.file.is_none() {
+                ie.file = Some(f.path.clone());
+            }
+            let inner = ie.item.take();
+            ie.item = Some(match inner {
+                Some(i) => format!("{pfile} {}: {i}", f.field),
+                None => format!("{pfile} {}", f.field),
+            });
+            ie.message = format!("{what}: {}", ie.message);
+            Error::Input(ie)
+        }
+        Error::Degenerate { what: w, reason } => Error::Degenerate {
+            what: format!("{w} ({what}; {pfile} {}, {})", f.field, f.written),
+            reason,
+        },
+    }
+}
+
+fn read_point_ref(project: &Project, f: &FileRef, what: &str) -> Result<PointSet> {
+    let options = PointReadOptions {
+        default_unit: project.units,
+        format: None,
+    };
+    let set = read_points(&f.path, &options).map_err(|e| in_field(e.into(), project, f, what))?;
+    let set = match &f.selector {
+        Some(label) => set.with_label(label).map_err(|e| in_field(e.into(), project, f, what))?,
+        None => set,
+    };
+    if let Some(w) = set.warnings.iter().find(|w| w.contains("unit") || w.contains("mm")) {
+        return Err(in_field(
+            InputError::new(format!("unit mismatch: {w}"))
+                .help("state the file's unit with a `# units: m` (or `mm`) line")
+                .into(),
+            project,
+            f,
+            what,
+        ));
+    }
+    Ok(set)
+}
+
+fn read_transform_ref(project: &Project, f: &FileRef, parent: &str, child: &str, what: &str) -> Result<Se3> {
+    let file = read_transform_file(&f.path, &ReadOptions::default()).map_err(|e| in_field(e.into(), project, f, what))?;
+    if let Some(w) = file.warnings.iter().find(|w| w.contains("implausib")) {
+        return Err(in_field(
+            InputError::new(format!("unit mismatch: {w}")).into(),
+            project,
+            f,
+            what,
+        ));
+    }
+    let r = file
+        .select(parent, child, f.selector.as_deref())
+        .map_err(|e| in_field(e.into(), project, f, what))?;
+    Ok(r.se3)
+}
+
+fn check_scale<A: crate::geometry::Frame, B: crate::geometry::Frame>(
+    r: &Registration<A, B>,
+    project: &Project,
+    f: &FileRef,
+    what: &str,
+) -> Result<()> {
+    if (r.scale - 1.0).abs() > 0.01 {
+        return Err(in_field(
+            InputError::new(format!(
+                "unit mismatch: the measured points are {:.4} times the size of the reference points",
+                r.scale
+            ))
+            .help("one of the files is in another unit: state it with a `# units: m` (or `mm`) line")
+            .into(),
+            project,
+            f,
+            what,
+        ));
+    }
+    Ok(())
+}
+
+fn fit_options(sigma: Option<f64>) -> FitOptions {
+    FitOptions {
+        sigma,
+        ..FitOptions::default()
+    }
+}
+
+/// The half turn of the board in its plane: the other labelling of a symmetric board,
+/// `board_from_turned` (turned corner (0, 0) is corner (cols−1, rows−1)).
+pub fn half_turn(cols: usize, rows: usize, square_mm: f64) -> Se3 {
+    Se3::new(
+        so3::axis_rotation(2, std::f64::consts::PI),
+        Vector3::new((cols as f64 - 1.0) * square_mm, (rows as f64 - 1.0) * square_mm, 0.0),
+    )
+}
+
+/// Run the project's pipeline (see the module documentation).
+pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
+    let mut clock = Clock {
+        last: Instant::now(),
+        timings: Vec::new(),
+    };
+    let mut warnings = Vec::new();
+    let mut skipped = Vec::new();
+    let board = project.board;
+    let square = board.square()?;
+
+    // 1. World.
+    let world = match &project.world {
+        WorldSource::Given(f) => WorldResult {
+            tracker_from_world: Estimate {
+                transform: Transform::from_se3(read_transform_ref(project, f, "tracker", "world", "tracker_from_world")?),
+                covariance: None,
+            },
+            source: "given".into(),
+            residuals: None,
+            face_angles: None,
+        },
+        WorldSource::Probed {
+            primary,
+            secondary,
+            tertiary,
+        } => {
+            let faces = [
+                read_point_ref(project, primary, "the block's primary face")?,
+                read_point_ref(project, secondary, "the block's secondary face")?,
+                read_point_ref(project, tertiary, "the block's tertiary face")?,
+            ];
+            let frame = block_frame(
+                &faces[0].positions(),
+                &faces[1].positions(),
+                &faces[2].positions(),
+                &BlockOptions {
+                    fit: fit_options(project.probe_sigma),
+                    ..BlockOptions::default()
+                },
+            )
+            .map_err(|e| in_field(e, project, primary, "the world frame from the block's faces"))?;
+            WorldResult {
+                tracker_from_world: Estimate {
+                    transform: frame.tracker_from_world,
+                    covariance: frame.covariance,
+                },
+                source: "probed".into(),
+                residuals: Some((frame.rms, frame.max_residual)),
+                face_angles: Some(frame.angles),
+            }
+        }
+    };
+    clock.lap("world");
+
+    // 2. Board.
+    let board_in_world = match &project.board_in_world {
+        BoardSource::Given(f) => {
+            let wb: Transform<World, Board> =
+                Transform::from_se3(read_transform_ref(project, f, "world", "board", "world_from_board")?);
+            let tb = world.tracker_from_world.transform * wb;
+            let covariance = world.tracker_from_world.uncertain().map(|u| (u * Uncertain::exact(wb)).covariance);
+            BoardResult {
+                world_from_board: Some(wb),
+                tracker_from_board: Estimate {
+                    transform: tb,
+                    covariance,
+                },
+                source: "given".into(),
+                residuals: None,
+            }
+        }
+        BoardSource::Probed(f) => {
+            let probed = read_point_ref(project, f, "the probed board points")?;
+            let grid = crate::measure::board::grid_corners(board.cols, board.rows, square);
+            let r: Registration<Tracker, Board> = register(
+                &grid,
+                &probed.points,
+                &RegisterOptions {
+                    sigma: project.probe_sigma,
+                    ..RegisterOptions::default()
+                },
+            )
+            .map_err(|e| in_field(e, project, f, "tracker_from_board from the probed board points"))?;
+            check_scale(&r, project, f, "the probed board points")?;
+            BoardResult {
+                world_from_board: None,
+                tracker_from_board: Estimate {
+                    transform: r.transform.transform,
+                    covariance: Some(r.transform.covariance),
+                },
+                source: "probed".into(),
+                residuals: Some((r.rms, r.max_residual)),
+            }
+        }
+    };
+    clock.lap("board");
+
+    // 3. Flange.
+    let flange = match &project.flange {
+        FlangeSource::None => FlangeResult {
+            source: "none".into(),
+            reference: None,
+            residuals: None,
+            markers_in_flange: Vec::new(),
+            frame_covariance: None,
+        },
+        FlangeSource::MarkersInFlange(f) => {
+            let m = read_point_ref(project, f, "the markers in the flange frame")?;
+            FlangeResult {
+                source: "markers_in_flange".into(),
+                reference: None,
+                residuals: None,
+                markers_in_flange: m.points,
+                frame_covariance: None,
+            }
+        }
+        FlangeSource::Probed {
+            face,
+            cylinder,
+            x_ref,
+            markers,
+        } => {
+            let fp = read_point_ref(project, face, "the flange face")?;
+            let cp = read_point_ref(project, cylinder, "the flange cylinder")?;
+            let xp = read_point_ref(project, x_ref, "the flange x-reference")?;
+            let frame = flange_frame(
+                &fp.positions(),
+                &cp.positions(),
+                &xp.positions(),
+                &FlangeOptions {
+                    fit: fit_options(project.probe_sigma),
+                    ..FlangeOptions::default()
+                },
+            )
+            .map_err(|e| in_field(e, project, face, "the flange frame"))?;
+            let m = read_point_ref(project, markers, "the flange markers of the reference configuration")?;
+            if !m.has_ids() {
+                return Err(in_field(
+                    InputError::new("the markers have no ids")
+                        .help("name every marker (header `id,x,y,z`) so that each configuration's markers match by id")
+                        .into(),
+                    project,
+                    markers,
+                    "the flange markers of the reference configuration",
+                ));
+            }
+            let flange_from_tracker = frame.tracker_from_flange.inverse();
+            let in_flange: Vec<ProbedPoint> = m
+                .points
+                .iter()
+                .map(|p| ProbedPoint {
+                    position: flange_from_tracker.se3().transform_point(&p.position),
+                    ..p.clone()
+                })
+                .collect();
+            // The frame's error in the flange frame: ε = Ad_{T_ref⁻¹}·δ.
+            let frame_covariance = frame.covariance.map(|c| {
+                let ad = flange_from_tracker.se3().adjoint();
+                ad * c * ad.transpose()
+            });
+            FlangeResult {
+                source: "probed".into(),
+                reference: Some(Estimate {
+                    transform: frame.tracker_from_flange,
+                    covariance: frame.covariance,
+                }),
+                residuals: Some((frame.rms, frame.max_residual)),
+                markers_in_flange: in_flange,
+                frame_covariance,
+            }
+        }
+    };
+    clock.lap("flange");
+
+    // 4. Detection, all images at once.
+    let intrinsics_images: Vec<&FileRef> = match &project.camera {
+        CameraSource::Images { images, .. } => images.iter().collect(),
+        CameraSource::File(_) => Vec::new(),
+    };
+    let mut paths: Vec<PathBuf> = intrinsics_images.iter().map(|f| f.path.clone()).collect();
+    paths.extend(project.configurations.iter().map(|c| c.image.path.clone()));
+    let detections = detect_files(
+        &paths,
+        &board,
+        &CalibTargetsDetector::default(),
+        &DetectOptions::default(),
+        &|_| {},
+    );
+    let (intr_det, config_det) = detections.split_at(intrinsics_images.len());
+    clock.lap("detect");
+
+    // 5. Camera.
+    let camera = match &project.camera {
+        CameraSource::File(f) => {
+            let c = read_camera_file(&f.path).map_err(|e| in_field(e.into(), project, f, "the camera file"))?;
+            CameraResult {
+                camera: c.camera,
+                source: "file".into(),
+                rms_px: c.rms_px,
+                std_dev: None,
+                views: Vec::new(),
+            }
+        }
+        CameraSource::Images {
+            options: cal_options, ..
+        } => {
+            let mut usable: Vec<BoardDetection> = Vec::new();
+            for (f, d) in intrinsics_images.iter().zip(intr_det) {
+                match &d.status {
+                    DetectStatus::Unreadable(e) => {
+                        return Err(in_field(e.clone().into(), project, f, "an intrinsics image"));
+                    }
+                    DetectStatus::NotFound(why) => {
+                        let reason = format!("the board is not found: {why}");
+                        if !options.skip_bad {
+                            return Err(in_field(
+                                InputError::new(reason)
+                                    .help("check the image, or pass --skip-bad to calibrate without it")
+                                    .into(),
+                                project,
+                                f,
+                                "an intrinsics image",
+                            ));
+                        }
+                        skipped.push(Skipped {
+                            configuration: "intrinsics".into(),
+                            file: f.display(),
+                            reason,
+                        });
+                    }
+                    DetectStatus::Found => usable.push(d.clone()),
+                }
+            }
+            let cal = calibrate_detections(&usable, &board, cal_options).map_err(|e| match e {
+                Error::Input(ie) => Error::Input(ie.item("camera.images")),
+                other => other,
+            })?;
+            let name_of = |p: &PathBuf| -> String {
+                intrinsics_images
+                    .iter()
+                    .find(|f| &f.path == p)
+                    .map_or_else(|| p.display().to_string(), |f| f.display())
+            };
+            let views = cal
+                .paths
+                .iter()
+                .zip(&cal.calibration.views)
+                .map(|(p, v)| IntrinsicsView {
+                    image: name_of(p),
+                    rms_px: v.rms_px,
+                    outlier: v.outlier,
+                })
+                .collect::<Vec<_>>();
+            for v in views.iter().filter(|v| v.outlier) {
+                warnings.push(format!("intrinsics image {}: RMS {:.3} px, an outlier view", v.image, v.rms_px));
+            }
+            CameraResult {
+                camera: cal.calibration.camera,
+                source: "images".into(),
+                rms_px: Some(cal.calibration.rms_px),
+                std_dev: cal.calibration.std_dev.clone(),
+                views,
+            }
+        }
+    };
+    clock.lap("intrinsics");
+
+    // 6. Configurations.
+    let object = board.object_points()?;
+    let robot_model = match &project.robot {
+        Some(r) => Some(
+            crate::robot::load_model(&r.model, Some(&project.dir))
+                .map_err(|e| Error::from(e.file(&project.path).item("robot.model")))?,
+        ),
+        None => None,
+    };
+    let marker_options = RegisterOptions {
+        sigma: project.marker_sigma,
+        ..RegisterOptions::default()
+    };
+    let mut configurations = Vec::new();
+    for (spec, d) in project.configurations.iter().zip(config_det) {
+        let what = format!("configuration `{}`", spec.name);
+        let attempt = || -> Result<ConfigurationResult> {
+            let image = &spec.image;
+            match &d.status {
+                DetectStatus::Found if d.complete => {}
+                DetectStatus::Found => {
+                    return Err(in_field(
+                        InputError::new("only part of the board is visible in the image").into(),
+                        project,
+                        image,
+                        &what,
+                    ));
+                }
+                DetectStatus::NotFound(why) => {
+                    return Err(in_field(
+                        InputError::new(format!("the board is not found in the image: {why}"))
+                            .help("check the image, or pass --skip-bad to leave the configuration out")
+                            .into(),
+                        project,
+                        image,
+                        &what,
+                    ));
+                }
+                DetectStatus::Unreadable(e) => return Err(in_field(e.clone().into(), project, image, &what)),
+            }
+            if let Some((w, h)) = camera.camera.image_size
+                && (d.width, d.height) != (w, h)
+            {
+                return Err(in_field(
+                    InputError::new(format!(
+                        "the image is {}×{}, the camera was calibrated at {w}×{h}",
+                        d.width, d.height
+                    ))
+                    .into(),
+                    project,
+                    image,
+                    &what,
+                ));
+            }
+            let pose = board_pose(&camera.camera, &object, &d.points()).map_err(|e| in_field(e, project, image, &what))?;
+            let (tracker_from_flange, flange_source, marker_residuals) = match &spec.flange {
+                FlangePose::Given(f) => (
+                    Estimate {
+                        transform: Transform::from_se3(read_transform_ref(project, f, "tracker", "flange", &what)?),
+                        covariance: None,
+                    },
+                    "given".to_string(),
+                    None,
+                ),
+                FlangePose::Markers(f) => {
+                    let m = read_point_ref(project, f, &what)?;
+                    let r: Registration<Tracker, Flange> = register(&flange.markers_in_flange, &m.points, &marker_options)
+                        .map_err(|e| in_field(e, project, f, &format!("{what}: the flange markers")))?;
+                    check_scale(&r, project, f, &what)?;
+                    // The flange frame's own error is shared: ε in the flange frame → Ad_T·ε.
+                    let covariance = flange.frame_covariance.map(|c| {
+                        let ad = r.transform.transform.se3().adjoint();
+                        r.transform.covariance + ad * c * ad.transpose()
+                    });
+                    (
+                        Estimate {
+                            transform: r.transform.transform,
+                            covariance,
+                        },
+                        "markers".to_string(),
+                        Some((r.rms, r.max_residual)),
+                    )
+                }
+            };
+            let camera_from_board: Transform<Camera, Board> = Transform::from_se3(pose.camera_from_board);
+            let fc = crate::handeye::static_method::flange_from_camera(
+                &tracker_from_flange.transform,
+                &board_in_world.tracker_from_board.transform,
+                &camera_from_board,
+            );
+            let covariance = match (
+                tracker_from_flange.uncertain(),
+                board_in_world.tracker_from_board.uncertain(),
+                pose.covariance,
+            ) {
+                (Some(tf), Some(tb), Some(cb)) => {
+                    Some((tf.inverse() * tb * Uncertain::new(camera_from_board, cb).inverse()).covariance)
+                }
+                _ => None,
+            };
+            let (base_from_flange, robot_source) = match (&spec.robot, &robot_model) {
+                (Some(RobotPose::Joints(q, source)), Some(model)) => (
+                    Some(*model.forward(q).map_err(|e| {
+                        Error::from(e.file(&project.path).item(format!("configurations.{}.joints", spec.name)))
+                    })?.se3()),
+                    Some(source.clone()),
+                ),
+                (Some(RobotPose::BaseFromFlange(f)), _) => (
+                    Some(read_transform_ref(project, f, "base", "flange", &what)?),
+                    Some(f.display()),
+                ),
+                _ => (None, None),
+            };
+            Ok(ConfigurationResult {
+                name: spec.name.clone(),
+                image: image.display(),
+                detection: DetectionSummary {
+                    corners: d.corners.len(),
+                    ambiguous: d.ambiguous,
+                    sharpness_px: d.sharpness_px,
+                    origin_px: d.corners.first().map_or(Point2::origin(), |c| c.position),
+                },
+                board_pose: pose,
+                tracker_from_flange,
+                flange_source,
+                marker_residuals,
+                flange_from_camera: Estimate {
+                    transform: fc,
+                    covariance,
+                },
+                base_from_flange,
+                robot_source,
+            })
+        };
+        match attempt() {
+            Ok(c) => configurations.push(c),
+            Err(e) if options.skip_bad => skipped.push(Skipped {
+                configuration: spec.name.clone(),
+                file: spec.image.display(),
+                reason: e.to_string(),
+            }),
+            Err(e) => return Err(e),
+        }
+    }
+    if configurations.is_empty() {
+        return Err(Error::degenerate(
+            "flange_from_camera",
+            format!(
+                "every configuration was left out ({})",
+                skipped
+                    .iter()
+                    .map(|s| format!("{}: {}", s.configuration, s.reason))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        ));
+    }
+    clock.lap("configurations");
+
+    // 7. Labelling of a symmetric board.
+    let labelling = check_labelling(&board, square, &configurations, &board_in_world, &mut warnings)?;
+
+    // 8. Mean.
+    let estimates: Vec<Se3> = configurations.iter().map(|c| *c.flange_from_camera.transform.se3()).collect();
+    let static_result = StaticResult {
+        method: project.mean,
+        mean: mean(&estimates, project.mean)?,
+        rodrigues: mean(&estimates, MeanMethod::Rodrigues)?,
+        geodesic: mean(&estimates, MeanMethod::Geodesic)?,
+    };
+    warnings.extend(static_result.mean.warnings.iter().cloned());
+    clock.lap("mean");
+
+    // 9. AX=XB.
+    let verification = verify(&configurations, &static_result.mean.mean);
+    clock.lap("axxb");
+
+    Ok(RunResult {
+        project: project.path.clone(),
+        name: project.name.clone(),
+        board: board.to_string(),
+        camera,
+        world,
+        board_in_world,
+        flange,
+        configurations,
+        skipped,
+        labelling,
+        static_result,
+        verification,
+        warnings,
+        timings: clock.timings,
+    })
+}
+
+/// Rotation (deg) between two estimates.
+fn angle_deg(a: &Se3, b: &Se3) -> f64 {
+    so3::angle_between(&a.rotation, &b.rotation).to_degrees()
+}
+
+/// Beyond this rotation between two configurations' estimates, they cannot both be right.
+const LABELLING_DISAGREEMENT_DEG: f64 = 20.0;
+
+fn check_labelling(
+    board: &crate::target::BoardSpec,
+    square: f64,
+    configurations: &[ConfigurationResult],
+    board_in_world: &BoardResult,
+    warnings: &mut Vec<String>,
+) -> Result<Labelling> {
+    if board.symmetry() == BoardSymmetry::None {
+        return Ok(Labelling::Unambiguous);
+    }
+    if board.symmetry() == BoardSymmetry::QuarterTurn {
+        warnings.push(format!(
+            "the board {board} looks the same after a quarter turn: corner (0, 0) is the image's top-left corner in every view; only the half turn is checked"
+        ));
+    }
+    if configurations.len() < 2 {
+        warnings.push(format!(
+            "the board {board} looks the same after a half turn, and with one configuration nothing checks that corner (0, 0) \
+             (found at pixel ({:.0}, {:.0}) of {}) is the corner world_from_board refers to",
+            configurations[0].detection.origin_px.x, configurations[0].detection.origin_px.y, configurations[0].image
+        ));
+        return Ok(Labelling::Unchecked);
+    }
+    let turn: Transform<Board, Board> = Transform::from_se3(half_turn(board.cols, board.rows, square));
+    let tb = board_in_world.tracker_from_board.transform;
+    let estimate = |c: &ConfigurationResult, turned: bool| -> Se3 {
+        let cb: Transform<Camera, Board> = Transform::from_se3(c.board_pose.camera_from_board);
+        let cb = if turned { cb * turn } else { cb };
+        *crate::handeye::static_method::flange_from_camera(&c.tracker_from_flange.transform, &tb, &cb).se3()
+    };
+    let plain: Vec<Se3> = configurations.iter().map(|c| estimate(c, false)).collect();
+    let mut spread = 0.0_f64;
+    let mut worst = (0, 0);
+    for i in 0..plain.len() {
+        for j in i + 1..plain.len() {
+            let a = angle_deg(&plain[i], &plain[j]);
+            if a > spread {
+                spread = a;
+                worst = (i, j);
+            }
+        }
+    }
+    // The nearest a turned labelling of any one configuration comes to the others.
+    let mut turned_deg = f64::INFINITY;
+    for (i, c) in configurations.iter().enumerate() {
+        let t = estimate(c, true);
+        for (j, p) in plain.iter().enumerate() {
+            if i != j {
+                turned_deg = turned_deg.min(angle_deg(&t, p));
+            }
+        }
+    }
+    if spread > LABELLING_DISAGREEMENT_DEG {
+        let (i, j) = worst;
+        let flips: Vec<String> = configurations
+            .iter()
+            .enumerate()
+            .filter(|(k, c)| {
+                let t = estimate(c, true);
+                let others: Vec<&Se3> = plain.iter().enumerate().filter(|(m, _)| m != k).map(|(_, p)| p).collect();
+                let agree_turned = others.iter().filter(|p| angle_deg(&t, p) < LABELLING_DISAGREEMENT_DEG).count();
+                let agree_plain = others.iter().filter(|p| angle_deg(&plain[*k], p) < LABELLING_DISAGREEMENT_DEG).count();
+                agree_turned > agree_plain
+            })
+            .map(|(_, c)| format!("`{}` (corner (0, 0) found at pixel ({:.0}, {:.0}))", c.name, c.detection.origin_px.x, c.detection.origin_px.y))
+            .collect();
+        return Err(Error::degenerate(
+            "flange_from_camera",
+            format!(
+                "the configurations disagree by {spread:.1}° (`{}` against `{}`): the board {board} looks the same after a half \
+                 turn, and the images label different physical corners as (0, 0){}. Corner (0, 0) is the one nearest the \
+                 image's top-left: take the images with the camera rolled so that the same board corner is top-left in every \
+                 configuration",
+                configurations[i].name,
+                configurations[j].name,
+                if flips.is_empty() {
+                    String::new()
+                } else {
+                    format!("; with its labels turned, {} agrees with the others", flips.join(", "))
+                }
+            ),
+        ));
+    }
+    Ok(Labelling::Consistent { spread_deg: spread, turned_deg })
+}
+
+fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verification {
+    let with_robot: Vec<&ConfigurationResult> = configurations.iter().filter(|c| c.base_from_flange.is_some()).collect();
+    if with_robot.is_empty() {
+        return Verification::Absent("no robot poses are given".into());
+    }
+    if with_robot.len() < 3 {
+        return Verification::Refused(format!(
+            "{} configuration(s) with robot poses: AX=XB needs at least 3 (2 motions about different axes)",
+            with_robot.len()
+        ));
+    }
+    let pairs: Vec<PosePair> = with_robot
+        .iter()
+        .filter_map(|c| {
+            Some(PosePair {
+                id: c.name.clone(),
+                base_from_flange: c.base_from_flange?,
+                camera_from_target: c.board_pose.camera_from_board,
+            })
+        })
+        .collect();
+    let set = match PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs) {
+        Ok(s) => s,
+        Err(e) => return Verification::Refused(e.to_string()),
+    };
+    // The paper verifies with its three configurations: 3 stations give only 2 independent
+    // motions, so the default requirement of 3 (which exists to let the data check itself) is
+    // lowered to the mathematical minimum of 2 here, explicitly. (Another change replaces this
+    // count by an observability criterion; this call says what the verification needs.)
+    let options = AxxbOptions {
+        checks: CheckOptions {
+            min_rotating_motions: 2,
+            ..CheckOptions::default()
+        },
+        ..AxxbOptions::default()
+    };
+    match solve_axxb(&set, AxxbMethod::Nonlinear, &options) {
+        Err(e) => Verification::Refused(e.to_string()),
+        Ok((solution, report)) => {
+            let comparison = compare(&solution.x, static_mean);
+            // AX=XB does not depend on which corner is (0, 0); the static chain does.
+            let labelling_warning = (comparison.rotation_deg > LABELLING_DISAGREEMENT_DEG).then(|| {
+                format!(
+                    "the static and AX=XB results differ by {:.1}° in rotation: far more than measurement errors explain. \
+                     Check that corner (0, 0) in the images (the corner nearest the image's top-left) is the corner \
+                     world_from_board refers to, and that the robot's flange frame is the probed one",
+                    comparison.rotation_deg
+                )
+            });
+            Verification::Solved {
+                solution,
+                report,
+                comparison,
+                labelling_warning,
+            }
+        }
+    }
+}
+

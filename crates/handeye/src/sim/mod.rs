@@ -1,0 +1,41 @@
+//! Simulated cells (feature `images`): a plausible robot cell of the static method with exact
+//! ground truth, written only as the files a real user would have: rendered images, probe-point
+//! files, tracker measurements, joint angles and a project file.
+//!
+//! * [`cell`]: the scene model (block, board, camera on a UR5e's flange, tracker) and every
+//!   measurement drawn with its noise; [`noise`]: the noise models and the seeded source.
+//! * [`render`](mod@render): a ray-casting renderer through the lens distortion, with
+//!   supersampled anti-aliasing, defocus blur, vignetting and sensor noise.
+//! * [`write`]: the project folder and `ground_truth.json`.
+//!
+//! A seed gives the same files on every machine (ChaCha8, one stream per image).
+//!
+//! ```no_run
+//! use handeye::sim::{Preset, simulate};
+//! let written = simulate(Preset::Paper, 1, "cell".as_ref())?;
+//! println!("project file: {}", written.project.display());
+//! # Ok::<(), handeye::Error>(())
+//! ```
+
+pub mod cell;
+pub mod noise;
+pub mod render;
+pub mod truth;
+pub mod write;
+
+use std::path::Path;
+
+pub use cell::{Cell, CellSpec, Configuration, Preset, View, build, inverse_kinematics};
+pub use noise::{Gaussian, ImageNoise, NoiseModel};
+pub use truth::{TruthError, TruthReport, compare_with_truth};
+pub use write::{GROUND_TRUTH_FILE, PROJECT_FILE, Written, ground_truth_json, project_toml, write_project};
+
+/// The default seed of `handeye simulate` and `handeye demo`.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Build the cell of `preset` for `seed` and write its project folder into `dir`.
+pub fn simulate(preset: Preset, seed: u64, dir: &Path) -> crate::Result<Written> {
+    let spec = CellSpec::preset(preset)?;
+    let cell = build(&spec, seed)?;
+    write_project(&cell, dir)
+}

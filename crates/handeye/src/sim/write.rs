@@ -1,0 +1,355 @@
+//! Writing a simulated cell as a project folder: only the files a user of the static method
+//! would have, plus `ground_truth.json`.
+//!
+//! ```text
+//! project.toml                      the calibration project (see crate::project)
+//! intrinsics/view01.png … view16.png   images for the camera's intrinsics
+//! images/c1.png …                   one image per configuration
+//! probe/block.csv                   probe points on three block faces (label column)
+//! probe/flange.csv                  probe points on the flange: face, cylinder, pin hole
+//! probe/board_points.csv            probed board corners (ids i_j): the alternative to world_from_board
+//! tracker/flange_reference.csv      the flange markers measured while the flange was probed
+//! tracker/c1.csv …                  the flange markers measured in each configuration
+//! world_from_board.json             the board's given (nominal) pose on the block
+//! robot/joints.csv                  the controller's joint angles per configuration (degrees)
+//! ground_truth.json                 every true transform, the true camera, exact corners
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Point3;
+use rayon::prelude::*;
+use serde_json::{Map, Value, json};
+
+use crate::error::{Error, InputError, Result};
+use crate::geometry::Se3;
+use crate::io::{LengthUnit, camera_json, transform_to_json, write_atomic};
+use crate::sim::cell::{Cell, View};
+use crate::sim::noise::Gaussian;
+use crate::sim::render::{Pattern, RayMap, render};
+
+/// The project file's name inside a simulated folder.
+pub const PROJECT_FILE: &str = "project.toml";
+/// The ground truth's name inside a simulated folder.
+pub const GROUND_TRUTH_FILE: &str = "ground_truth.json";
+
+/// What [`write_project`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    /// The project file.
+    pub project: PathBuf,
+    /// The ground truth.
+    pub ground_truth: PathBuf,
+    /// Every file written, relative to the folder.
+    pub files: Vec<String>,
+    /// Seconds spent rendering and encoding the images.
+    pub render_seconds: f64,
+}
+
+fn io_error(path: &Path, what: &str, e: std::io::Error) -> Error {
+    InputError::new(format!("cannot {what}: {e}"))
+        .file(path)
+        .help("check that the folder can be written")
+        .into()
+}
+
+/// The printed pattern and the block's face in the true board frame.
+pub fn pattern(cell: &Cell) -> Result<Pattern> {
+    let s = cell.spec.board.square()?;
+    let [lx, ly, _] = cell.spec.block_mm;
+    let board_from_world = cell.world_from_board.inverse();
+    let corners: Vec<Point3<f64>> = [(-lx, 0.0), (0.0, ly), (-lx, ly), (0.0, 0.0)]
+        .iter()
+        .map(|(x, y)| board_from_world.transform_point(&Point3::new(*x, *y, 0.0)))
+        .collect();
+    let min = |f: fn(&Point3<f64>) -> f64| corners.iter().map(f).fold(f64::INFINITY, f64::min);
+    let max = |f: fn(&Point3<f64>) -> f64| corners.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+    Ok(Pattern {
+        cols: cell.spec.board.cols,
+        rows: cell.spec.board.rows,
+        square_mm: s,
+        border_mm: 15.0,
+        face: [min(|p| p.x), max(|p| p.x), min(|p| p.y), max(|p| p.y)],
+        dark: 25.0,
+        light: 200.0,
+        marble: 150.0,
+        background: 45.0,
+    })
+}
+
+/// Render one view to PNG bytes. `stream` selects the noise stream (one per image).
+pub fn render_png(cell: &Cell, map: &RayMap, view: &View, stream: u64) -> Result<Vec<u8>> {
+    let pattern = pattern(cell)?;
+    let centre = Point3::new(
+        (pattern.cols as f64 - 1.0) * pattern.square_mm / 2.0,
+        (pattern.rows as f64 - 1.0) * pattern.square_mm / 2.0,
+        0.0,
+    );
+    let depth = view.camera_from_board.transform_point(&centre).z;
+    let mut noise = Gaussian::stream(cell.seed, stream);
+    let pixels = render(map, &view.camera_from_board, &pattern, &cell.spec.noise.image, depth, &mut noise);
+    let (w, h) = cell.spec.camera.image_size.unwrap_or((0, 0));
+    let img = image::GrayImage::from_raw(w, h, pixels)
+        .ok_or_else(|| Error::degenerate("the rendered image", "its size does not match the camera"))?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| Error::degenerate("the rendered image", format!("PNG encoding failed: {e}")))?;
+    Ok(bytes.into_inner())
+}
+
+fn t(parent: &str, child: &str, se3: &Se3) -> Result<Value> {
+    transform_to_json(Some(parent), Some(child), se3, LengthUnit::Millimetre)
+}
+
+fn point_lines(points: &[(String, Point3<f64>)], column: &str) -> String {
+    let mut s = format!("{column},x,y,z\n");
+    for (k, p) in points {
+        s += &format!("{k},{:.4},{:.4},{:.4}\n", p.x, p.y, p.z);
+    }
+    s
+}
+
+/// The project file of a simulated cell.
+pub fn project_toml(cell: &Cell) -> String {
+    let board = &cell.spec.board;
+    let images: Vec<String> = cell
+        .intrinsics
+        .iter()
+        .map(|v| format!("\"intrinsics/{}.png\"", v.name))
+        .collect();
+    let noise = cell.spec.noise;
+    let mut s = format!(
+        "# handeye calibration project: the static method (Wang, Ping, Xu & Li), from raw files to\n\
+         # flange_from_camera. Paths are relative to this file; lengths in mm unless a file says\n\
+         # `# units: m`. Simulated by `handeye simulate --preset {preset} --seed {seed}`.\n\
+         version = 1\n\
+         name = \"simulated {preset} cell, seed {seed}\"\n\
+         \n\
+         [board]\n\
+         spec = \"chessboard:{cols}x{rows}:{square}mm\"   # inner corners COLSxROWS, square side\n\
+         \n\
+         [camera]                       # intrinsics from these images (Zhang, then Levenberg–Marquardt)\n\
+         images = [\n    {images},\n]\n\
+         distortion = \"standard\"        # k1 k2 p1 p2 k3\n\
+         fix = [\"k3\"]                   # a narrow lens does not determine k3: hold it at 0\n\
+         \n\
+         [world]                        # tracker_from_world from three probed faces of the block\n\
+         primary = \"probe/block.csv#primary\"\n\
+         secondary = \"probe/block.csv#secondary\"\n\
+         tertiary = \"probe/block.csv#tertiary\"\n\
+         \n\
+         [board_in_world]               # the board on the block, measured directly (paper eq. 7)\n\
+         world_from_board = \"world_from_board.json\"\n\
+         # probed = \"probe/board_points.csv\"   # or: probed corners (ids i_j) give tracker_from_board\n\
+         \n\
+         [flange]                       # probed once, in configuration c1, with its markers\n\
+         face = \"probe/flange.csv#face\"\n\
+         cylinder = \"probe/flange.csv#cylinder\"\n\
+         x_ref = \"probe/flange.csv#pin\"\n\
+         markers = \"tracker/flange_reference.csv\"\n\
+         \n\
+         [probe]                        # measurement σ per coordinate, mm (for the covariances)\n\
+         sigma = {point_sigma:.4}\n\
+         marker_sigma = {marker_sigma:.4}\n\
+         \n\
+         [static]\n\
+         mean = \"chordal\"               # chordal | geodesic | rodrigues (the paper's eq. 13)\n\
+         \n\
+         [robot]                        # for the AX=XB verification only (paper eq. 15, Table II)\n\
+         model = \"{robot}\"\n\
+         joints = \"robot/joints.csv\"    # one line per configuration: name, then the joint angles\n\
+         joint_units = \"deg\"\n",
+        preset = cell.spec.preset.name(),
+        seed = cell.seed,
+        cols = board.cols,
+        rows = board.rows,
+        square = board.square_mm.unwrap_or(0.0),
+        images = images.join(",\n    "),
+        point_sigma = noise.probed_point_sigma_mm(),
+        marker_sigma = noise.marker_point_sigma_mm(),
+        robot = cell.robot_nominal.name,
+    );
+    for c in &cell.configurations {
+        s += &format!(
+            "\n[configurations.{n}]\nimage = \"images/{n}.png\"\nflange_markers = \"tracker/{n}.csv\"\n",
+            n = c.name
+        );
+    }
+    s
+}
+
+/// The ground truth document.
+pub fn ground_truth_json(cell: &Cell) -> Result<Value> {
+    let corners = |v: &View| -> Value { json!(v.corners.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>()) };
+    let mut configurations = Map::new();
+    for c in &cell.configurations {
+        configurations.insert(
+            c.name.clone(),
+            json!({
+                "image": format!("images/{}.png", c.name),
+                "camera_from_board": t("camera", "board", &c.view.camera_from_board)?,
+                "tracker_from_flange": t("tracker", "flange", &c.tracker_from_flange)?,
+                "base_from_flange": t("base", "flange", &c.base_from_flange)?,
+                "joints_deg": c.joints.iter().map(|q| q.to_degrees()).collect::<Vec<_>>(),
+                "corners": corners(&c.view),
+            }),
+        );
+    }
+    let mut intrinsics = Map::new();
+    for v in &cell.intrinsics {
+        intrinsics.insert(
+            format!("intrinsics/{}.png", v.name),
+            json!({"camera_from_board": t("camera", "board", &v.camera_from_board)?, "corners": corners(v)}),
+        );
+    }
+    let markers: Map<String, Value> = cell
+        .spec
+        .markers_in_flange
+        .iter()
+        .map(|(id, p)| (id.clone(), json!([p.x, p.y, p.z])))
+        .collect();
+    let n = cell.spec.noise;
+    let joints: Vec<Value> = cell
+        .robot_true
+        .joints
+        .iter()
+        .map(|j| json!({"a": j.a, "alpha_deg": j.alpha.to_degrees(), "d": j.d, "offset_deg": j.offset.to_degrees()}))
+        .collect();
+    Ok(json!({
+        "comment": "the true values of a simulated cell (handeye simulate); corners are the exact distorted projections, pixel centres at integers",
+        "preset": cell.spec.preset.name(),
+        "seed": cell.seed,
+        "units": "mm",
+        "camera": camera_json(&cell.spec.camera, None)?,
+        "flange_from_camera": t("flange", "camera", &cell.flange_from_camera)?,
+        "tracker_from_world": t("tracker", "world", &cell.spec.tracker_from_world)?,
+        "world_from_board": t("world", "board", &cell.world_from_board)?,
+        "world_from_board_given": t("world", "board", &cell.spec.world_from_board_nominal)?,
+        "tracker_from_board": t("tracker", "board", &cell.tracker_from_board())?,
+        "world_from_base": t("world", "base", &cell.world_from_base)?,
+        "reference_tracker_from_flange": t("tracker", "flange", &cell.reference_tracker_from_flange)?,
+        "markers_in_flange": markers,
+        "robot": {"model": cell.robot_nominal.name, "as_built_dh": joints},
+        "noise": {
+            "probe_sigma_mm": n.probe_sigma_mm,
+            "tracker_volumetric_rms_mm": n.tracker_volumetric_rms_mm,
+            "marker_sigma_mm": n.marker_sigma_mm,
+            "board_placement_sigma_mm": n.board_placement_sigma_mm,
+            "board_placement_sigma_deg": n.board_placement_sigma_deg,
+            "joint_sigma_deg": n.joint_sigma_deg,
+            "dh_length_sigma_mm": n.dh_length_sigma_mm,
+            "dh_angle_sigma_deg": n.dh_angle_sigma_deg,
+            "image": {
+                "supersampling": n.image.supersampling,
+                "base_blur_px": n.image.base_blur_px,
+                "focal_length_mm": n.image.focal_length_mm,
+                "f_number": n.image.f_number,
+                "pixel_pitch_mm": n.image.pixel_pitch_mm,
+                "focus_distance_mm": n.image.focus_distance_mm,
+                "vignetting": n.image.vignetting,
+                "read_noise_dn": n.image.read_noise_dn,
+                "electrons_per_dn": n.image.electrons_per_dn,
+            },
+        },
+        "configurations": configurations,
+        "intrinsics": intrinsics,
+    }))
+}
+
+/// Write `cell` as a project folder in `dir` (created; refused if it exists and is not empty).
+pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
+    if dir.exists() {
+        let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, "read the folder", e))?;
+        if entries.next().is_some() {
+            return Err(InputError::new("the folder is not empty")
+                .file(dir)
+                .help("give a new or empty folder: the simulator never overwrites files")
+                .into());
+        }
+    }
+    for sub in ["intrinsics", "images", "probe", "tracker", "robot"] {
+        let d = dir.join(sub);
+        std::fs::create_dir_all(&d).map_err(|e| io_error(&d, "create the folder", e))?;
+    }
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let started = std::time::Instant::now();
+    let map = RayMap::new(&cell.spec.camera)?;
+    let views: Vec<(String, &View)> = cell
+        .intrinsics
+        .iter()
+        .map(|v| (format!("intrinsics/{}.png", v.name), v))
+        .chain(cell.configurations.iter().map(|c| (format!("images/{}.png", c.name), &c.view)))
+        .collect();
+    let images: Vec<Result<(String, Vec<u8>)>> = views
+        .par_iter()
+        .enumerate()
+        .map(|(k, (name, v))| Ok((name.clone(), render_png(cell, &map, v, k as u64 + 1)?)))
+        .collect();
+    for i in images {
+        files.push(i?);
+    }
+    let render_seconds = started.elapsed().as_secs_f64();
+    let text = |name: &str, s: String| (name.to_string(), s.into_bytes());
+    files.push(text(PROJECT_FILE, project_toml(cell)));
+    let header = "# units: mm\n# tracker frame\n";
+    files.push(text(
+        "probe/block.csv",
+        format!("# probe points on three faces of the marble block\n{header}{}", point_lines(&cell.block_probe.points, "label")),
+    ));
+    files.push(text(
+        "probe/flange.csv",
+        format!(
+            "# probe points on the flange (reference configuration): end face, cylinder, locating pin hole\n{header}{}",
+            point_lines(&cell.flange_probe.points, "label")
+        ),
+    ));
+    files.push(text(
+        "probe/board_points.csv",
+        format!("# probed board corners, ids i_j (corner column i, row j)\n{header}{}", point_lines(&cell.board_probe, "id")),
+    ));
+    files.push(text(
+        "tracker/flange_reference.csv",
+        format!(
+            "# flange markers measured while the flange was probed\n{header}{}",
+            point_lines(&cell.reference_markers, "id")
+        ),
+    ));
+    for c in &cell.configurations {
+        files.push(text(
+            &format!("tracker/{}.csv", c.name),
+            format!("# flange markers, configuration {}\n{header}{}", c.name, point_lines(&c.markers_measured, "id")),
+        ));
+    }
+    let mut joints = format!("# joint angles reported by the controller ({}), degrees\nid", cell.robot_nominal.name);
+    for k in 0..cell.robot_nominal.dof() {
+        joints += &format!(",q{}", k + 1);
+    }
+    joints.push('\n');
+    for c in &cell.configurations {
+        joints += &c.name;
+        for q in &c.joints_read {
+            joints += &format!(",{:.4}", q.to_degrees());
+        }
+        joints.push('\n');
+    }
+    files.push(text("robot/joints.csv", joints));
+    let mut given = t("world", "board", &cell.spec.world_from_board_nominal)?;
+    given["comment"] = json!("the board's pose on the block, measured directly (nominal)");
+    files.push(text("world_from_board.json", json_pretty(&given)));
+    files.push(text(GROUND_TRUTH_FILE, json_pretty(&ground_truth_json(cell)?)));
+    for (name, bytes) in &files {
+        write_atomic(&dir.join(name), bytes)?;
+    }
+    Ok(Written {
+        project: dir.join(PROJECT_FILE),
+        ground_truth: dir.join(GROUND_TRUTH_FILE),
+        files: files.into_iter().map(|(n, _)| n).collect(),
+        render_seconds,
+    })
+}
+
+fn json_pretty(v: &Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).unwrap_or_default();
+    s.push('\n');
+    s
+}

@@ -1,0 +1,235 @@
+//! The whole static calibration on simulated cells: rendered images, probe files and tracker
+//! measurements written by `handeye::sim`, run by `handeye::project` from those files alone,
+//! against the exact ground truth.
+#![cfg(feature = "images")]
+
+use std::path::{Path, PathBuf};
+
+use handeye::geometry::so3;
+use handeye::project::{RunOptions, read_project, results_json, run};
+use handeye::sim::{GROUND_TRUTH_FILE, PROJECT_FILE, Preset, compare_with_truth, simulate};
+use handeye::target::{CalibTargetsDetector, DetectOptions, detect_file};
+use serde_json::Value;
+
+fn simulated(seed: u64) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let w = simulate(Preset::Paper, seed, dir.path()).expect("simulate");
+    assert!(w.ground_truth.is_file());
+    (dir, w.project)
+}
+
+fn truth(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(GROUND_TRUTH_FILE)).expect("truth")).expect("json")
+}
+
+/// Copy a simulated folder (to edit its files for the error cases).
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for e in std::fs::read_dir(from).expect("read_dir") {
+        let e = e.expect("entry");
+        let target = to.join(e.file_name());
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).expect("copy");
+        }
+    }
+}
+
+#[test]
+fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
+    let (dir, _) = simulated(1);
+    let t = truth(dir.path());
+    let board = "chessboard:8x6:30mm".parse().expect("board");
+    let mut images: Vec<(String, &Value)> = Vec::new();
+    for (name, v) in t["configurations"].as_object().expect("configurations") {
+        images.push((format!("images/{name}.png"), &v["corners"]));
+    }
+    for (name, v) in t["intrinsics"].as_object().expect("intrinsics") {
+        images.push((name.clone(), &v["corners"]));
+    }
+    let (mut ssq, mut n, mut worst) = (0.0, 0usize, 0.0_f64);
+    for (image, corners) in &images {
+        let d = detect_file(
+            &dir.path().join(image),
+            &board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+        );
+        assert!(d.found() && d.complete, "{image}: {:?}", d.status);
+        let exact: Vec<[f64; 2]> = serde_json::from_value((*corners).clone()).expect("corners");
+        assert_eq!(exact.len(), d.corners.len());
+        for (c, e) in d.corners.iter().zip(&exact) {
+            let err = ((c.position.x - e[0]).powi(2) + (c.position.y - e[1]).powi(2)).sqrt();
+            ssq += err * err;
+            n += 1;
+            worst = worst.max(err);
+        }
+    }
+    let rms = (ssq / n as f64).sqrt();
+    println!("{} corners in {} rendered images: RMS error {rms:.4} px, worst {worst:.4} px", n, images.len());
+    assert!(rms <= 0.05, "corner RMS {rms} px");
+    assert!(worst < 0.25, "worst corner {worst} px");
+}
+
+#[test]
+fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre() {
+    for seed in [1, 2, 3] {
+        let (dir, project) = simulated(seed);
+        let p = read_project(&project).expect("project");
+        let r = run(&p, &RunOptions::default()).expect("run");
+        let report = compare_with_truth(&r, &dir.path().join(GROUND_TRUTH_FILE)).expect("truth");
+        let e = &report.static_result;
+        println!("seed {seed}: static {:.4}° {:.4} mm", e.rotation_deg, e.translation_mm);
+        for x in report.hand_eye.iter().chain(&report.intermediate) {
+            println!("  {:<40} {:.4}° {:.4} mm", x.what, x.rotation_deg, x.translation_mm);
+        }
+        println!("  intrinsics {:?}", report.intrinsics);
+        assert!(e.rotation_deg < 0.1 && e.translation_mm < 0.5, "seed {seed}: {e:?}");
+        assert_eq!(r.configurations.len(), 3);
+        assert!(r.skipped.is_empty());
+        assert!(matches!(r.labelling, handeye::project::Labelling::Consistent { .. }));
+        // The verification with the paper's three stations runs (or says why not), never panics.
+        match &r.verification {
+            handeye::project::Verification::Solved { comparison, .. } => {
+                assert!(comparison.rotation_deg < 1.0, "{comparison:?}")
+            }
+            other => println!("  AX=XB: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
+    let (a, pa) = simulated(5);
+    let (b, _) = simulated(5);
+    for f in ["images/c2.png", "intrinsics/view07.png", "probe/flange.csv", "tracker/c3.csv", PROJECT_FILE, GROUND_TRUTH_FILE] {
+        assert_eq!(
+            std::fs::read(a.path().join(f)).expect("a"),
+            std::fs::read(b.path().join(f)).expect("b"),
+            "{f} differs between two simulations with one seed"
+        );
+    }
+    let p = read_project(&pa).expect("project");
+    let once = serde_json::to_string(&results_json(&run(&p, &RunOptions::default()).expect("run")).expect("json")).expect("text");
+    // The same folder moved elsewhere: paths in the results are relative to the project.
+    let moved = tempfile::tempdir().expect("tmp");
+    copy_dir(b.path(), moved.path());
+    let q = read_project(&moved.path().join(PROJECT_FILE)).expect("project");
+    let twice = serde_json::to_string(&results_json(&run(&q, &RunOptions::default()).expect("run")).expect("json")).expect("text");
+    assert_eq!(once, twice);
+    let v: Value = serde_json::from_str(&once).expect("json");
+    let m = &v["static"]["flange_from_camera"]["transform"]["matrix"];
+    assert!(m[0][0].as_f64().is_some_and(f64::is_finite));
+    assert_eq!(v["configurations"].as_array().map(Vec::len), Some(3));
+}
+
+/// A folder whose project takes the true camera from a file (no calibration: fast), for the
+/// error cases.
+fn fast_copy(src: &Path, to: &Path) -> PathBuf {
+    copy_dir(src, to);
+    let t = truth(to);
+    std::fs::write(to.join("camera.json"), serde_json::to_string(&t["camera"]).expect("camera")).expect("write");
+    let text = std::fs::read_to_string(to.join(PROJECT_FILE)).expect("project");
+    let start = text.find("[camera]").expect("camera table");
+    let end = text[start..].find("[world]").expect("world table") + start;
+    let text = format!("{}[camera]\nfile = \"camera.json\"\n\n{}", &text[..start], &text[end..]);
+    std::fs::write(to.join(PROJECT_FILE), text).expect("write");
+    to.join(PROJECT_FILE)
+}
+
+fn edit(project: &Path, from: &str, to: &str) {
+    let text = std::fs::read_to_string(project).expect("project");
+    assert!(text.contains(from), "{from}");
+    std::fs::write(project, text.replace(from, to)).expect("write");
+}
+
+#[test]
+fn project_errors_name_the_configuration_and_the_file() {
+    let (src, _) = simulated(7);
+    let base = tempfile::tempdir().expect("tmp");
+    let case = |name: &str| fast_copy(src.path(), &base.path().join(name));
+    let err = |project: &Path| -> String {
+        let p = read_project(project).expect("project parses");
+        run(&p, &RunOptions::default()).expect_err("must fail").to_string()
+    };
+
+    // The copy with the true camera runs.
+    let ok = case("ok");
+    let p = read_project(&ok).expect("project");
+    assert_eq!(run(&p, &RunOptions::default()).expect("run").configurations.len(), 3);
+
+    // A missing file.
+    let missing = case("missing");
+    std::fs::remove_file(missing.with_file_name("tracker").join("c2.csv")).expect("rm");
+    let e = err(&missing);
+    assert!(e.contains("configuration `c2`") && e.contains("c2.csv") && e.contains("configurations.c2.flange_markers"), "{e}");
+
+    // A wrong path in the project file.
+    let wrong = case("wrong");
+    edit(&wrong, "probe/block.csv#secondary", "probe/blok.csv#secondary");
+    let e = err(&wrong);
+    assert!(e.contains("blok.csv") && e.contains("world.secondary"), "{e}");
+
+    // A wrong label.
+    let label = case("label");
+    edit(&label, "probe/flange.csv#pin", "probe/flange.csv#hole");
+    let e = err(&label);
+    assert!(e.contains("hole") && e.contains("flange.x_ref") && e.contains("pin"), "{e}");
+
+    // A unit mismatch: one configuration's markers said to be in metres.
+    let units = case("units");
+    let f = units.with_file_name("tracker").join("c3.csv");
+    let text = std::fs::read_to_string(&f).expect("markers");
+    std::fs::write(&f, text.replace("# units: mm", "# units: m")).expect("write");
+    let e = err(&units);
+    assert!(e.contains("unit mismatch") && e.contains("configuration `c3`") && e.contains("c3.csv"), "{e}");
+
+    // A configuration whose image shows no board: refused, or left out with skip_bad.
+    let blank = case("blank");
+    let img = blank.with_file_name("images").join("c1.png");
+    image::GrayImage::from_pixel(640, 480, image::Luma([128u8])).save(&img).expect("png");
+    let e = err(&blank);
+    assert!(e.contains("configuration `c1`") && e.contains("c1.png") && e.contains("--skip-bad"), "{e}");
+    let p = read_project(&blank).expect("project");
+    let r = run(&p, &RunOptions { skip_bad: true }).expect("skips");
+    assert_eq!(r.configurations.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), ["c2", "c3"]);
+    assert_eq!(r.skipped.len(), 1);
+    assert_eq!(r.skipped[0].configuration, "c1");
+    assert!(r.skipped[0].reason.contains("not found"), "{}", r.skipped[0].reason);
+    // With two stations AX=XB is refused, as a refusal.
+    assert!(matches!(r.verification, handeye::project::Verification::Refused(_)), "{:?}", r.verification);
+
+    // A camera rolled by 180° in one configuration: the symmetric board labels the other
+    // corner as (0, 0) there; the run refuses and names it.
+    let rolled = case("rolled");
+    let img = rolled.with_file_name("images").join("c2.png");
+    let turned = image::imageops::rotate180(&image::open(&img).expect("png").to_luma8());
+    turned.save(&img).expect("png");
+    let e = err(&rolled);
+    assert!(e.contains("half turn") && e.contains("`c2`"), "{e}");
+}
+
+#[test]
+fn probed_board_points_replace_world_from_board() {
+    let (src, _) = simulated(8);
+    let base = tempfile::tempdir().expect("tmp");
+    let project = fast_copy(src.path(), base.path());
+    edit(
+        &project,
+        "world_from_board = \"world_from_board.json\"\n# probed = ",
+        "# world_from_board = \"world_from_board.json\"\nprobed = ",
+    );
+    let p = read_project(&project).expect("project");
+    let r = run(&p, &RunOptions::default()).expect("run");
+    assert_eq!(r.board_in_world.source, "probed");
+    let report = compare_with_truth(&r, &base.path().join(GROUND_TRUTH_FILE)).expect("truth");
+    let tb = report.intermediate.iter().find(|e| e.what == "tracker_from_board").expect("row");
+    // Eight probed corners (σ ≈ 0.06 mm) locate the board to about 0.05 mm and 0.03°.
+    assert!(tb.translation_mm < 0.2 && tb.rotation_deg < 0.1, "{tb:?}");
+    let angle = so3::angle_between(
+        &r.static_result.mean.mean.rotation,
+        &r.static_result.rodrigues.mean.rotation,
+    );
+    assert!(angle.to_degrees() < 0.01);
+}
