@@ -4,12 +4,26 @@
 #![cfg(feature = "images")]
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use handeye::geometry::so3;
 use handeye::project::{RunOptions, read_project, results_json, run};
 use handeye::sim::{GROUND_TRUTH_FILE, PROJECT_FILE, Preset, compare_with_truth, simulate};
 use handeye::target::{CalibTargetsDetector, DetectOptions, detect_file};
 use serde_json::Value;
+
+/// The seed-1 cell, simulated once for the tests of this file that only read it.
+fn seed1() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("pipeline-seed1");
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).expect("clean");
+        }
+        simulate(Preset::Paper, 1, &dir).expect("simulate");
+        dir
+    })
+}
 
 fn simulated(seed: u64) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().expect("temporary folder");
@@ -38,8 +52,8 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
-    let (dir, _) = simulated(1);
-    let t = truth(dir.path());
+    let dir = seed1();
+    let t = truth(dir);
     let board = "chessboard:8x6:30mm".parse().expect("board");
     let mut images: Vec<(String, &Value)> = Vec::new();
     for (name, v) in t["configurations"].as_object().expect("configurations") {
@@ -51,7 +65,7 @@ fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
     let (mut ssq, mut n, mut worst) = (0.0, 0usize, 0.0_f64);
     for (image, corners) in &images {
         let d = detect_file(
-            &dir.path().join(image),
+            &dir.join(image),
             &board,
             &CalibTargetsDetector::default(),
             &DetectOptions::default(),
@@ -75,10 +89,11 @@ fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
 #[test]
 fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre() {
     for seed in [1, 2, 3] {
-        let (dir, project) = simulated(seed);
-        let p = read_project(&project).expect("project");
+        let own = (seed != 1).then(|| simulated(seed));
+        let dir = own.as_ref().map_or_else(|| seed1().to_path_buf(), |(d, _)| d.path().to_path_buf());
+        let p = read_project(&dir.join(PROJECT_FILE)).expect("project");
         let r = run(&p, &RunOptions::default()).expect("run");
-        let report = compare_with_truth(&r, &dir.path().join(GROUND_TRUTH_FILE)).expect("truth");
+        let report = compare_with_truth(&r, &dir.join(GROUND_TRUTH_FILE)).expect("truth");
         let e = &report.static_result;
         println!("seed {seed}: static {:.4}° {:.4} mm", e.rotation_deg, e.translation_mm);
         for x in report.hand_eye.iter().chain(&report.intermediate) {
@@ -101,20 +116,24 @@ fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre
 
 #[test]
 fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
-    let (a, pa) = simulated(5);
-    let (b, _) = simulated(5);
-    for f in ["images/c2.png", "intrinsics/view07.png", "probe/flange.csv", "tracker/c3.csv", PROJECT_FILE, GROUND_TRUTH_FILE] {
-        assert_eq!(
-            std::fs::read(a.path().join(f)).expect("a"),
-            std::fs::read(b.path().join(f)).expect("b"),
-            "{f} differs between two simulations with one seed"
-        );
-    }
-    let p = read_project(&pa).expect("project");
+    let a = seed1();
+    // The simulator renders the same bytes again.
+    let cell = handeye::sim::build(&handeye::sim::CellSpec::preset(Preset::Paper).expect("spec"), 1).expect("cell");
+    let map = handeye::sim::render::RayMap::new(&cell.spec.camera).expect("map");
+    let c2 = &cell.configurations[1];
+    // Streams: the intrinsics views take 1..=16, the configurations 17, 18, 19.
+    let png = handeye::sim::write::render_png(&cell, &map, &c2.view, cell.intrinsics.len() as u64 + 2).expect("png");
+    assert_eq!(png, std::fs::read(a.join("images/c2.png")).expect("c2"), "c2.png differs when rendered again");
+    assert_eq!(
+        handeye::sim::project_toml(&cell),
+        std::fs::read_to_string(a.join(PROJECT_FILE)).expect("project")
+    );
+    // The same folder run twice, once moved elsewhere: paths in the results are relative to
+    // the project, so the documents are identical.
+    let p = read_project(&a.join(PROJECT_FILE)).expect("project");
     let once = serde_json::to_string(&results_json(&run(&p, &RunOptions::default()).expect("run")).expect("json")).expect("text");
-    // The same folder moved elsewhere: paths in the results are relative to the project.
     let moved = tempfile::tempdir().expect("tmp");
-    copy_dir(b.path(), moved.path());
+    copy_dir(a, moved.path());
     let q = read_project(&moved.path().join(PROJECT_FILE)).expect("project");
     let twice = serde_json::to_string(&results_json(&run(&q, &RunOptions::default()).expect("run")).expect("json")).expect("text");
     assert_eq!(once, twice);
@@ -146,9 +165,8 @@ fn edit(project: &Path, from: &str, to: &str) {
 
 #[test]
 fn project_errors_name_the_configuration_and_the_file() {
-    let (src, _) = simulated(7);
     let base = tempfile::tempdir().expect("tmp");
-    let case = |name: &str| fast_copy(src.path(), &base.path().join(name));
+    let case = |name: &str| fast_copy(seed1(), &base.path().join(name));
     let err = |project: &Path| -> String {
         let p = read_project(project).expect("project parses");
         run(&p, &RunOptions::default()).expect_err("must fail").to_string()
@@ -212,9 +230,8 @@ fn project_errors_name_the_configuration_and_the_file() {
 
 #[test]
 fn probed_board_points_replace_world_from_board() {
-    let (src, _) = simulated(8);
     let base = tempfile::tempdir().expect("tmp");
-    let project = fast_copy(src.path(), base.path());
+    let project = fast_copy(seed1(), base.path());
     edit(
         &project,
         "world_from_board = \"world_from_board.json\"\n# probed = ",

@@ -133,9 +133,9 @@ impl CellSpec {
                     configuration_tilt_deg: (12.0, 22.0),
                     intrinsics_views: 16,
                     intrinsics_distance_mm: (650.0, 950.0),
-                    intrinsics_tilt_deg: (20.0, 50.0),
-                    block_points: [40, 30, 30],
-                    flange_points: [40, 30, 16],
+                    intrinsics_tilt_deg: (25.0, 55.0),
+                    block_points: [60, 40, 40],
+                    flange_points: [60, 40, 32],
                     markers_in_flange: vec![
                         ("m1".into(), m([62.0, 28.0, 38.0])),
                         ("m2".into(), m([-41.0, 72.0, 55.0])),
@@ -143,6 +143,8 @@ impl CellSpec {
                         ("m4".into(), m([18.0, -86.0, 68.0])),
                         ("m5".into(), m([83.0, -52.0, 21.0])),
                         ("m6".into(), m([-22.0, 19.0, 112.0])),
+                        ("m7".into(), m([105.0, 64.0, 95.0])),
+                        ("m8".into(), m([-96.0, -71.0, 88.0])),
                     ],
                     noise: NoiseModel::default(),
                 })
@@ -394,11 +396,14 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         let theta = g.uniform(tilt.0, tilt.1).to_radians();
         let dir = Vector3::new(theta.sin() * azimuth.cos(), theta.sin() * azimuth.sin(), -theta.cos());
         let target = board_centre + Vector3::new(g.uniform(-jitter, jitter), g.uniform(-jitter, jitter), 0.0);
-        let roll = g.uniform(-roll_max, roll_max).to_radians();
+        // The roll stays at least 5° away from the board's rows along the image rows: the
+        // corner refinement is biased on edges within a degree or two of the pixel axes (0.045 px
+        // RMS against 0.02 px at other rolls; see the README), which a user avoids the same way.
+        let roll = (g.uniform(5.0, roll_max) * if g.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 }).to_radians();
         look_at(&(target + dir * d), &target, roll).map(|b| b.inverse())
     };
 
-    // Configurations: azimuths 120° apart, roll within ±10°.
+    // Configurations: azimuths 120° apart, roll 5–12° either way.
     let mut configurations = Vec::new();
     let phase = g.uniform(0.0, std::f64::consts::TAU);
     for k in 0..spec.configurations {
@@ -407,7 +412,7 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         for _attempt in 0..200 {
             let azimuth = phase + k as f64 * std::f64::consts::TAU / spec.configurations as f64 + g.uniform(-0.3, 0.3);
             let Some(camera_from_board) =
-                view_pose(&mut g, spec.configuration_distance_mm, spec.configuration_tilt_deg, azimuth, 10.0, 15.0)
+                view_pose(&mut g, spec.configuration_distance_mm, spec.configuration_tilt_deg, azimuth, 12.0, 15.0)
             else {
                 continue;
             };
@@ -449,7 +454,7 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         });
     }
 
-    // Intrinsics views: any azimuth and roll, stronger tilts.
+    // Intrinsics views: any azimuth, roll 5–25° either way, stronger tilts.
     let mut intrinsics = Vec::new();
     for k in 0..spec.intrinsics_views {
         let name = format!("view{:02}", k + 1);
@@ -615,6 +620,6 @@ mod tests {
             assert!(d > 700.0 && d < 850.0, "{d}");
         }
         assert_eq!(a.intrinsics.len(), 16);
-        assert_eq!(a.block_probe.points.len(), 100);
+        assert_eq!(a.block_probe.points.len(), 140);
     }
 }

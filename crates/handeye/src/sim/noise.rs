@@ -125,19 +125,20 @@ pub struct ImageNoise {
 
 impl Default for ImageNoise {
     /// An 8 mm f/4 lens on a 5.7 µm-pixel sensor focused at 780 mm (the paper's camera and
-    /// distance), 0.6 px optical blur, 25 % vignetting, read noise 0.7 grey levels, 80 e⁻ per
-    /// grey level (shot noise σ ≈ 1.6 at level 200).
+    /// distance), 1.0 px blur in focus (lens, pixel aperture, demosaicing), 25 % vignetting, read
+    /// noise 0.7 grey levels, 125 e⁻ per grey level (a 32 ke⁻ full well at 8 bits: shot noise
+    /// σ ≈ 1.3 grey levels at level 200).
     fn default() -> Self {
         Self {
             supersampling: 8,
-            base_blur_px: 0.6,
+            base_blur_px: 1.0,
             focal_length_mm: 8.0,
             f_number: 4.0,
             pixel_pitch_mm: 0.0057,
             focus_distance_mm: 780.0,
             vignetting: 0.25,
             read_noise_dn: 0.7,
-            electrons_per_dn: 80.0,
+            electrons_per_dn: 125.0,
         }
     }
 }
@@ -176,9 +177,9 @@ mod tests {
     #[test]
     fn blur_is_smallest_in_focus() {
         let n = ImageNoise::default();
-        assert!((n.blur_sigma_px(780.0) - 0.6).abs() < 1e-12);
+        assert!((n.blur_sigma_px(780.0) - 1.0).abs() < 1e-12);
         assert!(n.blur_sigma_px(600.0) > n.blur_sigma_px(700.0));
-        assert!(n.blur_sigma_px(1000.0) > 0.6 && n.blur_sigma_px(1000.0) < 1.0);
+        assert!(n.blur_sigma_px(1000.0) > 1.0 && n.blur_sigma_px(1000.0) < 1.3);
         let m = NoiseModel::default();
         assert!((m.probed_point_sigma_mm() - (0.05f64.powi(2) + 0.065f64.powi(2) / 3.0).sqrt()).abs() < 1e-15);
     }
