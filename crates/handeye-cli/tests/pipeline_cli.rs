@@ -21,7 +21,10 @@ fn run_on_the_demo_folder_gives_the_demo_result_bit_for_bit() {
         .clone();
     let demo: Value = serde_json::from_slice(&demo).expect("demo JSON");
     let error = &demo["errors_against_truth"]["static"];
-    let (rot, trans) = (error["rotation_deg"].as_f64().expect("deg"), error["translation_mm"].as_f64().expect("mm"));
+    let (rot, trans) = (
+        error["rotation_deg"].as_f64().expect("deg"),
+        error["translation_mm"].as_f64().expect("mm"),
+    );
     assert!(rot < 0.1 && trans < 0.5, "demo error {rot}° {trans} mm");
     let demo_results = std::fs::read(cell.join("results/results.json")).expect("demo results.json");
 
@@ -39,7 +42,10 @@ fn run_on_the_demo_folder_gives_the_demo_result_bit_for_bit() {
         .clone();
     let run: Value = serde_json::from_slice(&run).expect("run JSON");
     assert_eq!(run, demo["results"], "run's document differs from the demo's");
-    assert_eq!(std::fs::read(again.join("results.json")).expect("results.json"), demo_results);
+    assert_eq!(
+        std::fs::read(again.join("results.json")).expect("results.json"),
+        demo_results
+    );
     assert_eq!(
         std::fs::read(again.join("flange_from_camera.json")).expect("transform"),
         std::fs::read(cell.join("results/flange_from_camera.json")).expect("transform")
@@ -63,7 +69,14 @@ fn run_on_the_demo_folder_gives_the_demo_result_bit_for_bit() {
         .stdout
         .clone();
     let text = String::from_utf8(text).expect("utf-8");
-    for needle in ["chordal mean of 3", "Rodrigues mean (eq. 13)", "static − traditional", "c2", "wall time per stage", "detect"] {
+    for needle in [
+        "chordal mean of 3",
+        "Rodrigues mean (eq. 13)",
+        "static − traditional",
+        "c2",
+        "wall time per stage",
+        "detect",
+    ] {
         assert!(text.contains(needle), "missing `{needle}` in\n{text}");
     }
     // The simulator never writes into a folder that has files.
@@ -82,12 +95,37 @@ fn run_on_the_demo_folder_gives_the_demo_result_bit_for_bit() {
 fn run_reports_bad_project_files_with_exit_code_2() {
     let dir = tempfile::tempdir().expect("tmp");
     let project = dir.path().join("project.toml");
-    let e = handeye().arg("run").arg(&project).assert().code(2).get_output().stderr.clone();
+    let e = handeye()
+        .arg("run")
+        .arg(&project)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
     assert!(String::from_utf8_lossy(&e).contains("project.toml"));
-    std::fs::write(&project, "[board]\nspec = \"chessboard:8x6:30mm\"\n[camera]\nfile = \"camera.yaml\"\n").expect("write");
-    let e = handeye().arg("run").arg(&project).assert().code(2).get_output().stderr.clone();
+    std::fs::write(
+        &project,
+        "[board]\nspec = \"chessboard:8x6:30mm\"\n[camera]\nfile = \"camera.yaml\"\n",
+    )
+    .expect("write");
+    let e = handeye()
+        .arg("run")
+        .arg(&project)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
     let e = String::from_utf8_lossy(&e);
     assert!(e.contains("[world]") && e.contains("project.toml"), "{e}");
-    let e = handeye().args(["simulate", "--preset", "kitchen", "--out"]).arg(dir.path().join("x")).assert().code(2).get_output().stderr.clone();
+    let e = handeye()
+        .args(["simulate", "--preset", "kitchen", "--out"])
+        .arg(dir.path().join("x"))
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
     assert!(String::from_utf8_lossy(&e).contains("paper"));
 }

@@ -81,7 +81,11 @@ fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
         }
     }
     let rms = (ssq / n as f64).sqrt();
-    println!("{} corners in {} rendered images: RMS error {rms:.4} px, worst {worst:.4} px", n, images.len());
+    println!(
+        "{} corners in {} rendered images: RMS error {rms:.4} px, worst {worst:.4} px",
+        n,
+        images.len()
+    );
     assert!(rms <= 0.05, "corner RMS {rms} px");
     assert!(worst < 0.25, "worst corner {worst} px");
 }
@@ -90,7 +94,9 @@ fn rendered_corners_are_detected_within_five_hundredths_of_a_pixel() {
 fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre() {
     for seed in [1, 2, 3] {
         let own = (seed != 1).then(|| simulated(seed));
-        let dir = own.as_ref().map_or_else(|| seed1().to_path_buf(), |(d, _)| d.path().to_path_buf());
+        let dir = own
+            .as_ref()
+            .map_or_else(|| seed1().to_path_buf(), |(d, _)| d.path().to_path_buf());
         let p = read_project(&dir.join(PROJECT_FILE)).expect("project");
         let r = run(&p, &RunOptions::default()).expect("run");
         let report = compare_with_truth(&r, &dir.join(GROUND_TRUTH_FILE)).expect("truth");
@@ -104,13 +110,16 @@ fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre
         assert_eq!(r.configurations.len(), 3);
         assert!(r.skipped.is_empty());
         assert!(matches!(r.labelling, handeye::project::Labelling::Consistent { .. }));
-        // The verification with the paper's three stations runs (or says why not), never panics.
-        match &r.verification {
-            handeye::project::Verification::Solved { comparison, .. } => {
-                assert!(comparison.rotation_deg < 1.0, "{comparison:?}")
-            }
-            other => println!("  AX=XB: {other:?}"),
-        }
+        // The paper verifies with its three configurations; the simulated ones rotate about
+        // well-spread axes, so AX=XB must solve, and agree with the static result within the
+        // robot's kinematic error (σ 0.2 mm, 0.02° per DH parameter: a few mm, a fraction of a degree).
+        let handeye::project::Verification::Solved { comparison, .. } = &r.verification else {
+            panic!("seed {seed}: AX=XB not solved: {:?}", r.verification)
+        };
+        assert!(
+            comparison.rotation_deg < 0.5 && comparison.translation_norm < 5.0,
+            "{comparison:?}"
+        );
     }
 }
 
@@ -123,7 +132,11 @@ fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
     let c2 = &cell.configurations[1];
     // Streams: the intrinsics views take 1..=16, the configurations 17, 18, 19.
     let png = handeye::sim::write::render_png(&cell, &map, &c2.view, cell.intrinsics.len() as u64 + 2).expect("png");
-    assert_eq!(png, std::fs::read(a.join("images/c2.png")).expect("c2"), "c2.png differs when rendered again");
+    assert_eq!(
+        png,
+        std::fs::read(a.join("images/c2.png")).expect("c2"),
+        "c2.png differs when rendered again"
+    );
     assert_eq!(
         handeye::sim::project_toml(&cell),
         std::fs::read_to_string(a.join(PROJECT_FILE)).expect("project")
@@ -131,11 +144,13 @@ fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
     // The same folder run twice, once moved elsewhere: paths in the results are relative to
     // the project, so the documents are identical.
     let p = read_project(&a.join(PROJECT_FILE)).expect("project");
-    let once = serde_json::to_string(&results_json(&run(&p, &RunOptions::default()).expect("run")).expect("json")).expect("text");
+    let once = serde_json::to_string(&results_json(&run(&p, &RunOptions::default()).expect("run")).expect("json"))
+        .expect("text");
     let moved = tempfile::tempdir().expect("tmp");
     copy_dir(a, moved.path());
     let q = read_project(&moved.path().join(PROJECT_FILE)).expect("project");
-    let twice = serde_json::to_string(&results_json(&run(&q, &RunOptions::default()).expect("run")).expect("json")).expect("text");
+    let twice = serde_json::to_string(&results_json(&run(&q, &RunOptions::default()).expect("run")).expect("json"))
+        .expect("text");
     assert_eq!(once, twice);
     let v: Value = serde_json::from_str(&once).expect("json");
     let m = &v["static"]["flange_from_camera"]["transform"]["matrix"];
@@ -148,7 +163,11 @@ fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
 fn fast_copy(src: &Path, to: &Path) -> PathBuf {
     copy_dir(src, to);
     let t = truth(to);
-    std::fs::write(to.join("camera.json"), serde_json::to_string(&t["camera"]).expect("camera")).expect("write");
+    std::fs::write(
+        to.join("camera.json"),
+        serde_json::to_string(&t["camera"]).expect("camera"),
+    )
+    .expect("write");
     let text = std::fs::read_to_string(to.join(PROJECT_FILE)).expect("project");
     let start = text.find("[camera]").expect("camera table");
     let end = text[start..].find("[world]").expect("world table") + start;
@@ -181,7 +200,10 @@ fn project_errors_name_the_configuration_and_the_file() {
     let missing = case("missing");
     std::fs::remove_file(missing.with_file_name("tracker").join("c2.csv")).expect("rm");
     let e = err(&missing);
-    assert!(e.contains("configuration `c2`") && e.contains("c2.csv") && e.contains("configurations.c2.flange_markers"), "{e}");
+    assert!(
+        e.contains("configuration `c2`") && e.contains("c2.csv") && e.contains("configurations.c2.flange_markers"),
+        "{e}"
+    );
 
     // A wrong path in the project file.
     let wrong = case("wrong");
@@ -193,7 +215,10 @@ fn project_errors_name_the_configuration_and_the_file() {
     let label = case("label");
     edit(&label, "probe/flange.csv#pin", "probe/flange.csv#hole");
     let e = err(&label);
-    assert!(e.contains("hole") && e.contains("flange.x_ref") && e.contains("pin"), "{e}");
+    assert!(
+        e.contains("hole") && e.contains("flange.x_ref") && e.contains("pin"),
+        "{e}"
+    );
 
     // A unit mismatch: one configuration's markers said to be in metres.
     let units = case("units");
@@ -201,22 +226,37 @@ fn project_errors_name_the_configuration_and_the_file() {
     let text = std::fs::read_to_string(&f).expect("markers");
     std::fs::write(&f, text.replace("# units: mm", "# units: m")).expect("write");
     let e = err(&units);
-    assert!(e.contains("unit mismatch") && e.contains("configuration `c3`") && e.contains("c3.csv"), "{e}");
+    assert!(
+        e.contains("unit mismatch") && e.contains("configuration `c3`") && e.contains("c3.csv"),
+        "{e}"
+    );
 
     // A configuration whose image shows no board: refused, or left out with skip_bad.
     let blank = case("blank");
     let img = blank.with_file_name("images").join("c1.png");
-    image::GrayImage::from_pixel(640, 480, image::Luma([128u8])).save(&img).expect("png");
+    image::GrayImage::from_pixel(640, 480, image::Luma([128u8]))
+        .save(&img)
+        .expect("png");
     let e = err(&blank);
-    assert!(e.contains("configuration `c1`") && e.contains("c1.png") && e.contains("--skip-bad"), "{e}");
+    assert!(
+        e.contains("configuration `c1`") && e.contains("c1.png") && e.contains("--skip-bad"),
+        "{e}"
+    );
     let p = read_project(&blank).expect("project");
     let r = run(&p, &RunOptions { skip_bad: true }).expect("skips");
-    assert_eq!(r.configurations.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(), ["c2", "c3"]);
+    assert_eq!(
+        r.configurations.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
+        ["c2", "c3"]
+    );
     assert_eq!(r.skipped.len(), 1);
     assert_eq!(r.skipped[0].configuration, "c1");
     assert!(r.skipped[0].reason.contains("not found"), "{}", r.skipped[0].reason);
     // With two stations AX=XB is refused, as a refusal.
-    assert!(matches!(r.verification, handeye::project::Verification::Refused(_)), "{:?}", r.verification);
+    assert!(
+        matches!(r.verification, handeye::project::Verification::Refused(_)),
+        "{:?}",
+        r.verification
+    );
 
     // A camera rolled by 180° in one configuration: the symmetric board labels the other
     // corner as (0, 0) there; the run refuses and names it.
@@ -241,7 +281,11 @@ fn probed_board_points_replace_world_from_board() {
     let r = run(&p, &RunOptions::default()).expect("run");
     assert_eq!(r.board_in_world.source, "probed");
     let report = compare_with_truth(&r, &base.path().join(GROUND_TRUTH_FILE)).expect("truth");
-    let tb = report.intermediate.iter().find(|e| e.what == "tracker_from_board").expect("row");
+    let tb = report
+        .intermediate
+        .iter()
+        .find(|e| e.what == "tracker_from_board")
+        .expect("row");
     // Eight probed corners (σ ≈ 0.06 mm) locate the board to about 0.05 mm and 0.03°.
     assert!(tb.translation_mm < 0.2 && tb.rotation_deg < 0.1, "{tb:?}");
     let angle = so3::angle_between(

@@ -97,7 +97,11 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
         return Ok(());
     }
     print!("{}", summary_text(&o.result));
-    println!("\nresults: {}\n         {}", o.results_file.display(), o.transform_file.display());
+    println!(
+        "\nresults: {}\n         {}",
+        o.results_file.display(),
+        o.transform_file.display()
+    );
     if args.timings {
         print!("\n{}", timings_text(&o.timings));
     }
@@ -142,18 +146,25 @@ pub fn summary_text(r: &RunResult) -> String {
     );
     let cam = &r.camera.camera;
     match r.camera.source.as_str() {
-        "images" => s += &format!(
-            "camera       {} images, RMS {:.4} px: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}, k1 {:.4}, k2 {:.4}\n",
-            r.camera.views.len(),
-            r.camera.rms_px.unwrap_or(f64::NAN),
-            cam.fx,
-            cam.fy,
-            cam.cx,
-            cam.cy,
-            cam.distortion[0],
-            cam.distortion[1]
-        ),
-        _ => s += &format!("camera       from a camera file: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}\n", cam.fx, cam.fy, cam.cx, cam.cy),
+        "images" => {
+            s += &format!(
+                "camera       {} images, RMS {:.4} px: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}, k1 {:.4}, k2 {:.4}\n",
+                r.camera.views.len(),
+                r.camera.rms_px.unwrap_or(f64::NAN),
+                cam.fx,
+                cam.fy,
+                cam.cx,
+                cam.cy,
+                cam.distortion[0],
+                cam.distortion[1]
+            )
+        }
+        _ => {
+            s += &format!(
+                "camera       from a camera file: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}\n",
+                cam.fx, cam.fy, cam.cx, cam.cy
+            )
+        }
     }
     s += &format!(
         "world        tracker_from_world {}{}\n",
@@ -195,7 +206,8 @@ pub fn summary_text(r: &RunResult) -> String {
             "  {:<8} {:>7.4} px   {:>9}   [{:>9.6}, {:>9.6}, {:>9.6}]   [{:>9.3}, {:>9.3}, {:>9.3}]   {:.4}° {:.3} mm\n",
             c.name,
             c.board_pose.rms_px,
-            c.marker_residuals.map_or("given".to_string(), |x| format!("{:.4} mm", x.0)),
+            c.marker_residuals
+                .map_or("given".to_string(), |x| format!("{:.4} mm", x.0)),
             w.x,
             w.y,
             w.z,
@@ -210,7 +222,10 @@ pub fn summary_text(r: &RunResult) -> String {
         s += &format!(
             "  predicted per configuration ({}): {}\n",
             c.name,
-            sigma_text(c.flange_from_camera.covariance.as_ref(), c.flange_from_camera.transform.se3())
+            sigma_text(
+                c.flange_from_camera.covariance.as_ref(),
+                c.flange_from_camera.transform.se3()
+            )
         );
     }
     s += "\n";
@@ -262,7 +277,11 @@ pub fn summary_text(r: &RunResult) -> String {
         } => {
             s += &format!(
                 "  {} stations, {} motions ({} independent rotating), rotation axes spread {:.1}°; method {}\n",
-                report.stations, report.motions, report.independent_rotating_motions, report.axis_spread_deg, solution.method
+                report.stations,
+                report.motions,
+                report.independent_rotating_motions,
+                report.axis_spread_deg,
+                solution.method
             );
             for w in &report.warnings {
                 s += &format!("  warning: {w}\n");

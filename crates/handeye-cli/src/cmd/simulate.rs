@@ -89,7 +89,12 @@ fn fresh_folder(seed: u64) -> PathBuf {
 
 fn truth_text(t: &TruthReport) -> String {
     let mut s = "\nerrors against the ground truth (rotation, translation)\n".to_string();
-    let row = |e: &handeye::sim::TruthError| format!("  {:<40} {:>9.4}°  {:>8.4} mm\n", e.what, e.rotation_deg, e.translation_mm);
+    let row = |e: &handeye::sim::TruthError| {
+        format!(
+            "  {:<40} {:>9.4}°  {:>8.4} mm\n",
+            e.what, e.rotation_deg, e.translation_mm
+        )
+    };
     s += &row(&t.static_result);
     for e in &t.hand_eye {
         s += &row(e);
@@ -131,7 +136,11 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
             dir.display(),
             written.files.len()
         );
-        println!("  the same as: handeye simulate --seed {} --out {}", args.seed, dir.display());
+        println!(
+            "  the same as: handeye simulate --seed {} --out {}",
+            args.seed,
+            dir.display()
+        );
         println!("  then:        handeye run {}\n", dir.join(PROJECT_FILE).display());
     }
     let o = execute(&written.project, None, false)?;
@@ -161,7 +170,10 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
         dir.join(GROUND_TRUTH_FILE).display()
     );
     if args.timings {
-        println!("\nsimulate (render {:.3} s)  {:.3} s", written.render_seconds, simulate_seconds);
+        println!(
+            "\nsimulate (render {:.3} s)  {:.3} s",
+            written.render_seconds, simulate_seconds
+        );
         print!("{}", timings_text(&o.timings));
         println!("  {:<16} {:>8.3} s", "demo, all", total);
     }

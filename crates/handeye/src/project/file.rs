@@ -74,6 +74,7 @@ pub enum BoardSource {
 }
 
 /// How the flange frame is known.
+#[allow(clippy::large_enum_variant)] // one per project: its size does not matter
 #[derive(Debug, Clone, PartialEq)]
 pub enum FlangeSource {
     /// Probed face, cylinder and x-reference in a reference configuration, with the tracker's
@@ -135,6 +136,9 @@ pub struct RobotSpec {
     pub model: String,
 }
 
+/// The `robot.joints` table: joint values (rad) by configuration name, and the file.
+type JointTable = (Vec<(String, Vec<f64>)>, FileRef);
+
 /// A parsed project.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Project {
@@ -179,13 +183,21 @@ impl Ctx<'_> {
     }
 
     fn table<'v>(&self, v: &'v Value, field: &str) -> Result<&'v Map<String, Value>, InputError> {
-        v.as_object()
-            .ok_or_else(|| self.err(field, format!("expected a table, found {}", crate::io::document::kind(v))))
+        v.as_object().ok_or_else(|| {
+            self.err(
+                field,
+                format!("expected a table, found {}", crate::io::document::kind(v)),
+            )
+        })
     }
 
     fn keys(&self, t: &Map<String, Value>, field: &str, allowed: &[&str]) -> Result<(), InputError> {
         if let Some(k) = t.keys().find(|k| !allowed.contains(&k.as_str())) {
-            let at = if field.is_empty() { k.clone() } else { format!("{field}.{k}") };
+            let at = if field.is_empty() {
+                k.clone()
+            } else {
+                format!("{field}.{k}")
+            };
             return Err(self
                 .err(&at, format!("unknown field `{k}`"))
                 .help(format!("the fields here are: {}", allowed.join(", "))));
@@ -233,7 +245,11 @@ impl Ctx<'_> {
             _ => (s, None),
         };
         let p = Path::new(file);
-        let path = if p.is_absolute() { p.to_path_buf() } else { self.dir.join(p) };
+        let path = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.dir.join(p)
+        };
         Ok(FileRef {
             written: file.to_string(),
             path,
@@ -310,9 +326,10 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     // [board]
     let b = section("board")?;
     cx.keys(b, "board", &["spec"])?;
-    let spec = cx
-        .string(b, "spec", "board")?
-        .ok_or_else(|| cx.err("board.spec", "missing `spec`").help("e.g. spec = \"chessboard:8x6:30mm\""))?;
+    let spec = cx.string(b, "spec", "board")?.ok_or_else(|| {
+        cx.err("board.spec", "missing `spec`")
+            .help("e.g. spec = \"chessboard:8x6:30mm\"")
+    })?;
     let board: BoardSpec = spec.parse().map_err(|e: InputError| e.file(path).item("board.spec"))?;
     board.square().map_err(|e| e.file(path).item("board.spec"))?;
 
@@ -321,7 +338,9 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     cx.keys(c, "camera", &["images", "file", "distortion", "fix"])?;
     let camera = match (c.get("images"), cx.file(c, "file", "camera")?) {
         (Some(_), Some(_)) => {
-            return Err(cx.err("camera", "both `images` and `file` are given").help("give one of them"));
+            return Err(cx
+                .err("camera", "both `images` and `file` are given")
+                .help("give one of them"));
         }
         (None, Some(f)) => CameraSource::File(f),
         (Some(list), None) => {
@@ -334,7 +353,9 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
                 let s = item.as_str().ok_or_else(|| cx.err(&at, "expected a file name"))?;
                 let f = cx.file_ref(s, &at)?;
                 if images.iter().any(|g: &FileRef| g.path == f.path) {
-                    return Err(cx.err(&at, format!("`{s}` is listed twice")).help("give each image once"));
+                    return Err(cx
+                        .err(&at, format!("`{s}` is listed twice"))
+                        .help("give each image once"));
                 }
                 images.push(f);
             }
@@ -429,10 +450,17 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         None => FlangeSource::None,
         Some(v) => {
             let f = cx.table(v, "flange")?;
-            cx.keys(f, "flange", &["face", "cylinder", "x_ref", "markers", "markers_in_flange"])?;
+            cx.keys(
+                f,
+                "flange",
+                &["face", "cylinder", "x_ref", "markers", "markers_in_flange"],
+            )?;
             match cx.file(f, "markers_in_flange", "flange")? {
                 Some(m) => {
-                    if ["face", "cylinder", "x_ref", "markers"].iter().any(|k| f.contains_key(*k)) {
+                    if ["face", "cylinder", "x_ref", "markers"]
+                        .iter()
+                        .any(|k| f.contains_key(*k))
+                    {
                         return Err(cx
                             .err("flange", "both probed flange points and `markers_in_flange` are given")
                             .help("give one of them"));
@@ -474,7 +502,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
 
     // [robot]
     let mut robot = None;
-    let mut joint_table: Option<(Vec<(String, Vec<f64>)>, FileRef)> = None;
+    let mut joint_table: Option<JointTable> = None;
     let mut joint_degrees = true;
     if let Some(v) = root.get("robot") {
         let r = cx.table(v, "robot")?;
@@ -488,14 +516,17 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
                     .help("write deg or rad"));
             }
         };
-        let model = cx
-            .string(r, "model", "robot")?
-            .ok_or_else(|| cx.err("robot.model", "missing `model`").help("a built-in robot (ur5e, …) or a model file"))?;
+        let model = cx.string(r, "model", "robot")?.ok_or_else(|| {
+            cx.err("robot.model", "missing `model`")
+                .help("a built-in robot (ur5e, …) or a model file")
+        })?;
         if let Some(f) = cx.file(r, "joints", "robot")? {
             let rows = crate::robot::read_joint_table(&f.path, joint_degrees).map_err(|e| e.item("robot.joints"))?;
             joint_table = Some((rows, f));
         }
-        robot = Some(RobotSpec { model: model.to_string() });
+        robot = Some(RobotSpec {
+            model: model.to_string(),
+        });
     }
 
     // [configurations.NAME]
@@ -509,7 +540,17 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     for (name, v) in cs {
         let field = format!("configurations.{name}");
         let t = cx.table(v, &field)?;
-        cx.keys(t, &field, &["image", "flange_markers", "tracker_from_flange", "joints", "base_from_flange"])?;
+        cx.keys(
+            t,
+            &field,
+            &[
+                "image",
+                "flange_markers",
+                "tracker_from_flange",
+                "joints",
+                "base_from_flange",
+            ],
+        )?;
         let image = cx.required_file(t, "image", &field)?;
         let flange_pose = match (
             cx.file(t, "flange_markers", &field)?,
@@ -518,7 +559,10 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
             (Some(m), None) => {
                 if flange == FlangeSource::None {
                     return Err(cx
-                        .err(&format!("{field}.flange_markers"), "flange markers are given but the [flange] table is missing")
+                        .err(
+                            &format!("{field}.flange_markers"),
+                            "flange markers are given but the [flange] table is missing",
+                        )
                         .help("probe the flange ([flange] face, cylinder, x_ref, markers) or give markers_in_flange"));
                 }
                 FlangePose::Markers(m)
@@ -531,7 +575,10 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
             }
             (None, None) => {
                 return Err(cx
-                    .err(&field, format!("configuration `{name}` has neither `flange_markers` nor `tracker_from_flange`"))
+                    .err(
+                        &field,
+                        format!("configuration `{name}` has neither `flange_markers` nor `tracker_from_flange`"),
+                    )
                     .help("give the tracker's measurement of the flange markers in this configuration"));
             }
         };
@@ -563,7 +610,10 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         }
         if (inline_joints.is_some() || from_table.is_some()) && robot.is_none() {
             return Err(cx
-                .err(&format!("{field}.joints"), "joint angles are given but [robot] model is not")
+                .err(
+                    &format!("{field}.joints"),
+                    "joint angles are given but [robot] model is not",
+                )
                 .help("add [robot] model = \"ur5e\" (or a model file)"));
         }
         let robot_pose = if let Some(q) = inline_joints {
@@ -583,13 +633,19 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     if let Some((rows, f)) = &joint_table {
         for (id, _) in rows {
             if !configurations.iter().any(|c| &c.name == id) {
-                return Err(InputError::new(format!("the joint table has a line `{id}` but there is no configuration `{id}`"))
-                    .file(&f.path)
-                    .item("robot.joints")
-                    .help(format!(
-                        "ids must be configuration names: {}",
-                        configurations.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
-                    )));
+                return Err(InputError::new(format!(
+                    "the joint table has a line `{id}` but there is no configuration `{id}`"
+                ))
+                .file(&f.path)
+                .item("robot.joints")
+                .help(format!(
+                    "ids must be configuration names: {}",
+                    configurations
+                        .iter()
+                        .map(|c| c.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
             }
         }
     }
@@ -656,7 +712,10 @@ tracker_from_flange = "b.json"
         let bad = MINIMAL.replace("chessboard:8x6:30mm", "chessboard:8x6");
         let e = parse_project(&bad, Path::new("p.toml")).unwrap_err();
         assert_eq!(e.item.as_deref(), Some("board.spec"));
-        let bad = MINIMAL.replace("[configurations.a]\nimage = \"a.png\"", "[configurations.a]\nimage = \"a.png\"\njoints = [1, 2]");
+        let bad = MINIMAL.replace(
+            "[configurations.a]\nimage = \"a.png\"",
+            "[configurations.a]\nimage = \"a.png\"\njoints = [1, 2]",
+        );
         let e = parse_project(&bad, Path::new("p.toml")).unwrap_err();
         assert!(e.message.contains("[robot]"), "{e}");
     }
@@ -668,7 +727,9 @@ tracker_from_flange = "b.json"
             "primary = \"probe/block.csv#primary\"\nsecondary = \"probe/block.csv#secondary\"\ntertiary = \"probe/block.csv#tertiary\"",
         );
         let p = parse_project(&text, Path::new("/c/p.toml")).unwrap();
-        let WorldSource::Probed { primary, .. } = p.world else { panic!("probed") };
+        let WorldSource::Probed { primary, .. } = p.world else {
+            panic!("probed")
+        };
         assert_eq!(primary.path, Path::new("/c/probe/block.csv"));
         assert_eq!(primary.selector.as_deref(), Some("primary"));
         assert_eq!(primary.field, "world.primary");

@@ -30,8 +30,10 @@ pub fn covariance_json(covariance: Option<&Matrix6<f64>>, se3: &Se3) -> Value {
     }
     let rows: Vec<Vec<f64>> = (0..6).map(|i| (0..6).map(|j| c[(i, j)]).collect()).collect();
     let mut jm = nalgebra::Matrix3x6::zeros();
-    jm.fixed_view_mut::<3, 3>(0, 0).copy_from(&(-so3::hat(&se3.translation)));
-    jm.fixed_view_mut::<3, 3>(0, 3).copy_from(&nalgebra::Matrix3::identity());
+    jm.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(-so3::hat(&se3.translation)));
+    jm.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&nalgebra::Matrix3::identity());
     let tc = jm * c * jm.transpose();
     let rot: Vec<f64> = (0..3).map(|i| c[(i, i)].max(0.0).sqrt().to_degrees()).collect();
     let trans: Vec<f64> = (0..3).map(|i| tc[(i, i)].max(0.0).sqrt()).collect();

@@ -33,10 +33,12 @@ use crate::handeye::checks::CheckOptions;
 use crate::handeye::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
 use crate::io::{LengthUnit, ReadOptions, read_camera_file, read_transform_file};
 use crate::measure::{
-    BlockOptions, FaceAngles, FitOptions, FlangeOptions, PointReadOptions, PointSet, ProbedPoint, RegisterOptions, Registration,
-    block_frame, flange_frame, read_points, register,
+    BlockOptions, FaceAngles, FitOptions, FlangeOptions, PointReadOptions, PointSet, ProbedPoint, RegisterOptions,
+    Registration, block_frame, flange_frame, read_points, register,
 };
-use crate::project::file::{BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource};
+use crate::project::file::{
+    BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
+};
 use crate::target::{BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
 use crate::uncertainty::Uncertain;
 
@@ -222,6 +224,7 @@ pub struct StaticResult {
 }
 
 /// The AX=XB verification.
+#[allow(clippy::large_enum_variant)] // one per run: its size does not matter
 #[derive(Debug, Clone, PartialEq)]
 pub enum Verification {
     /// No robot data (or fewer than 3 configurations with it).
@@ -293,7 +296,10 @@ impl Clock {
 
 /// Name the project field and file in an error from reading or computing with a file.
 fn in_field(e: Error, project: &Project, f: &FileRef, what: &str) -> Error {
-    let pfile = project.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().to_string());
+    let pfile = project
+        .path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().to_string());
     match e {
         Error::Input(mut ie) => {
             if ie.file.is_none() {
@@ -321,7 +327,9 @@ fn read_point_ref(project: &Project, f: &FileRef, what: &str) -> Result<PointSet
     };
     let set = read_points(&f.path, &options).map_err(|e| in_field(e.into(), project, f, what))?;
     let set = match &f.selector {
-        Some(label) => set.with_label(label).map_err(|e| in_field(e.into(), project, f, what))?,
+        Some(label) => set
+            .with_label(label)
+            .map_err(|e| in_field(e.into(), project, f, what))?,
         None => set,
     };
     if let Some(w) = set.warnings.iter().find(|w| w.contains("unit") || w.contains("mm")) {
@@ -338,7 +346,8 @@ fn read_point_ref(project: &Project, f: &FileRef, what: &str) -> Result<PointSet
 }
 
 fn read_transform_ref(project: &Project, f: &FileRef, parent: &str, child: &str, what: &str) -> Result<Se3> {
-    let file = read_transform_file(&f.path, &ReadOptions::default()).map_err(|e| in_field(e.into(), project, f, what))?;
+    let file =
+        read_transform_file(&f.path, &ReadOptions::default()).map_err(|e| in_field(e.into(), project, f, what))?;
     if let Some(w) = file.warnings.iter().find(|w| w.contains("implausib")) {
         return Err(in_field(
             InputError::new(format!("unit mismatch: {w}")).into(),
@@ -406,7 +415,13 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     let world = match &project.world {
         WorldSource::Given(f) => WorldResult {
             tracker_from_world: Estimate {
-                transform: Transform::from_se3(read_transform_ref(project, f, "tracker", "world", "tracker_from_world")?),
+                transform: Transform::from_se3(read_transform_ref(
+                    project,
+                    f,
+                    "tracker",
+                    "world",
+                    "tracker_from_world",
+                )?),
                 covariance: None,
             },
             source: "given".into(),
@@ -452,7 +467,10 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             let wb: Transform<World, Board> =
                 Transform::from_se3(read_transform_ref(project, f, "world", "board", "world_from_board")?);
             let tb = world.tracker_from_world.transform * wb;
-            let covariance = world.tracker_from_world.uncertain().map(|u| (u * Uncertain::exact(wb)).covariance);
+            let covariance = world
+                .tracker_from_world
+                .uncertain()
+                .map(|u| (u * Uncertain::exact(wb)).covariance);
             BoardResult {
                 world_from_board: Some(wb),
                 tracker_from_board: Estimate {
@@ -646,7 +664,10 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 })
                 .collect::<Vec<_>>();
             for v in views.iter().filter(|v| v.outlier) {
-                warnings.push(format!("intrinsics image {}: RMS {:.3} px, an outlier view", v.image, v.rms_px));
+                warnings.push(format!(
+                    "intrinsics image {}: RMS {:.3} px, an outlier view",
+                    v.image, v.rms_px
+                ));
             }
             CameraResult {
                 camera: cal.calibration.camera,
@@ -713,7 +734,8 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                     &what,
                 ));
             }
-            let pose = board_pose(&camera.camera, &object, &d.points()).map_err(|e| in_field(e, project, image, &what))?;
+            let pose =
+                board_pose(&camera.camera, &object, &d.points()).map_err(|e| in_field(e, project, image, &what))?;
             let (tracker_from_flange, flange_source, marker_residuals) = match &spec.flange {
                 FlangePose::Given(f) => (
                     Estimate {
@@ -725,8 +747,9 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 ),
                 FlangePose::Markers(f) => {
                     let m = read_point_ref(project, f, &what)?;
-                    let r: Registration<Tracker, Flange> = register(&flange.markers_in_flange, &m.points, &marker_options)
-                        .map_err(|e| in_field(e, project, f, &format!("{what}: the flange markers")))?;
+                    let r: Registration<Tracker, Flange> =
+                        register(&flange.markers_in_flange, &m.points, &marker_options)
+                            .map_err(|e| in_field(e, project, f, &format!("{what}: the flange markers")))?;
                     check_scale(&r, project, f, &what)?;
                     // The flange frame's own error is shared: ε in the flange frame → Ad_T·ε.
                     let covariance = flange.frame_covariance.map(|c| {
@@ -761,9 +784,17 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             };
             let (base_from_flange, robot_source) = match (&spec.robot, &robot_model) {
                 (Some(RobotPose::Joints(q, source)), Some(model)) => (
-                    Some(*model.forward(q).map_err(|e| {
-                        Error::from(e.file(&project.path).item(format!("configurations.{}.joints", spec.name)))
-                    })?.se3()),
+                    Some(
+                        *model
+                            .forward(q)
+                            .map_err(|e| {
+                                Error::from(
+                                    e.file(&project.path)
+                                        .item(format!("configurations.{}.joints", spec.name)),
+                                )
+                            })?
+                            .se3(),
+                    ),
                     Some(source.clone()),
                 ),
                 (Some(RobotPose::BaseFromFlange(f)), _) => (
@@ -822,7 +853,10 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     let labelling = check_labelling(&board, square, &configurations, &board_in_world, &mut warnings)?;
 
     // 8. Mean.
-    let estimates: Vec<Se3> = configurations.iter().map(|c| *c.flange_from_camera.transform.se3()).collect();
+    let estimates: Vec<Se3> = configurations
+        .iter()
+        .map(|c| *c.flange_from_camera.transform.se3())
+        .collect();
     let static_result = StaticResult {
         method: project.mean,
         mean: mean(&estimates, project.mean)?,
@@ -921,12 +955,28 @@ fn check_labelling(
             .enumerate()
             .filter(|(k, c)| {
                 let t = estimate(c, true);
-                let others: Vec<&Se3> = plain.iter().enumerate().filter(|(m, _)| m != k).map(|(_, p)| p).collect();
-                let agree_turned = others.iter().filter(|p| angle_deg(&t, p) < LABELLING_DISAGREEMENT_DEG).count();
-                let agree_plain = others.iter().filter(|p| angle_deg(&plain[*k], p) < LABELLING_DISAGREEMENT_DEG).count();
+                let others: Vec<&Se3> = plain
+                    .iter()
+                    .enumerate()
+                    .filter(|(m, _)| m != k)
+                    .map(|(_, p)| p)
+                    .collect();
+                let agree_turned = others
+                    .iter()
+                    .filter(|p| angle_deg(&t, p) < LABELLING_DISAGREEMENT_DEG)
+                    .count();
+                let agree_plain = others
+                    .iter()
+                    .filter(|p| angle_deg(&plain[*k], p) < LABELLING_DISAGREEMENT_DEG)
+                    .count();
                 agree_turned > agree_plain
             })
-            .map(|(_, c)| format!("`{}` (corner (0, 0) found at pixel ({:.0}, {:.0}))", c.name, c.detection.origin_px.x, c.detection.origin_px.y))
+            .map(|(_, c)| {
+                format!(
+                    "`{}` (corner (0, 0) found at pixel ({:.0}, {:.0}))",
+                    c.name, c.detection.origin_px.x, c.detection.origin_px.y
+                )
+            })
             .collect();
         return Err(Error::degenerate(
             "flange_from_camera",
@@ -945,11 +995,15 @@ fn check_labelling(
             ),
         ));
     }
-    Ok(Labelling::Consistent { spread_deg: spread, turned_deg })
+    Ok(Labelling::Consistent {
+        spread_deg: spread,
+        turned_deg,
+    })
 }
 
 fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verification {
-    let with_robot: Vec<&ConfigurationResult> = configurations.iter().filter(|c| c.base_from_flange.is_some()).collect();
+    let with_robot: Vec<&ConfigurationResult> =
+        configurations.iter().filter(|c| c.base_from_flange.is_some()).collect();
     if with_robot.is_empty() {
         return Verification::Absent("no robot poses are given".into());
     }
@@ -1006,4 +1060,3 @@ fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verifica
         }
     }
 }
-

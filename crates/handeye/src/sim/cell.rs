@@ -112,7 +112,8 @@ impl CellSpec {
             Preset::Paper => {
                 let [fx, fy] = crate::paper::TABLE1_FOCAL_PX;
                 let [cx, cy] = crate::paper::TABLE1_PRINCIPAL_POINT_PX;
-                let mut camera = CameraModel::pinhole(fx, fy, cx, cy).with_distortion(&[-0.12, 0.25, 4e-4, -3e-4, 0.0])?;
+                let mut camera =
+                    CameraModel::pinhole(fx, fy, cx, cy).with_distortion(&[-0.12, 0.25, 4e-4, -3e-4, 0.0])?;
                 camera.image_size = Some((640, 480));
                 let m = |p: [f64; 3]| Point3::new(p[0], p[1], p[2]);
                 Ok(CellSpec {
@@ -254,15 +255,27 @@ fn random_rotation(g: &mut Gaussian, max_angle: f64) -> Rotation3<f64> {
 
 /// The projections of the board's corners; `None` unless the whole board with its outer
 /// squares is inside the image with `margin` px to spare.
-fn project_board(camera: &CameraModel, board: &BoardSpec, camera_from_board: &Se3, margin: f64) -> Option<Vec<Point2<f64>>> {
+fn project_board(
+    camera: &CameraModel,
+    board: &BoardSpec,
+    camera_from_board: &Se3,
+    margin: f64,
+) -> Option<Vec<Point2<f64>>> {
     let (w, h) = camera.image_size?;
     let s = board.square_mm?;
-    let inside = |p: &Point2<f64>| p.x >= margin && p.y >= margin && p.x <= w as f64 - 1.0 - margin && p.y <= h as f64 - 1.0 - margin;
+    let inside = |p: &Point2<f64>| {
+        p.x >= margin && p.y >= margin && p.x <= w as f64 - 1.0 - margin && p.y <= h as f64 - 1.0 - margin
+    };
     // The outer squares' edge, sampled densely (distortion bends it).
     let (x1, y1) = (board.cols as f64 * s, board.rows as f64 * s);
     for k in 0..=40 {
         let f = k as f64 / 40.0;
-        for (x, y) in [(-s + f * (x1 + s), -s), (-s + f * (x1 + s), y1), (-s, -s + f * (y1 + s)), (x1, -s + f * (y1 + s))] {
+        for (x, y) in [
+            (-s + f * (x1 + s), -s),
+            (-s + f * (x1 + s), y1),
+            (-s, -s + f * (y1 + s)),
+            (x1, -s + f * (y1 + s)),
+        ] {
             let p = camera.project(&camera_from_board.transform_point(&Point3::new(x, y, 0.0)))?;
             if !inside(&p) {
                 return None;
@@ -314,7 +327,9 @@ pub fn inverse_kinematics(model: &KinematicModel, target: &Se3, starts: &[Vec<f6
             for k in 0..q.len() {
                 a[(k, k)] += lambda;
             }
-            let Some(step) = a.lu().solve(&(&jt * e)) else { continue 'starts };
+            let Some(step) = a.lu().solve(&(&jt * e)) else {
+                continue 'starts;
+            };
             let trial: Vec<f64> = q.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
             let Some(et) = error(&trial) else { continue 'starts };
             if et.norm() < e.norm() {
@@ -351,7 +366,11 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
     let noise = spec.noise;
     let fail = |what: &str| Error::degenerate("the simulated cell", format!("{what} (seed {seed}); try another seed"));
     let s = spec.board.square()?;
-    let board_centre = Vector3::new((spec.board.cols as f64 - 1.0) * s / 2.0, (spec.board.rows as f64 - 1.0) * s / 2.0, 0.0);
+    let board_centre = Vector3::new(
+        (spec.board.cols as f64 - 1.0) * s / 2.0,
+        (spec.board.rows as f64 - 1.0) * s / 2.0,
+        0.0,
+    );
 
     // The true board, hand-eye transform and robot.
     let placement = Se3::new(
@@ -363,15 +382,20 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
     let flange_from_camera = Se3::new(
         random_rotation(&mut g, max_rot.to_radians()) * spec.flange_from_camera_nominal.rotation,
         spec.flange_from_camera_nominal.translation
-            + Vector3::new(g.uniform(-max_t, max_t), g.uniform(-max_t, max_t), g.uniform(-max_t, max_t)),
+            + Vector3::new(
+                g.uniform(-max_t, max_t),
+                g.uniform(-max_t, max_t),
+                g.uniform(-max_t, max_t),
+            ),
     );
-    let robot_nominal = crate::robot::builtin(&spec.robot)
-        .ok_or_else(|| fail(&format!("no built-in robot `{}`", spec.robot)))?;
+    let robot_nominal =
+        crate::robot::builtin(&spec.robot).ok_or_else(|| fail(&format!("no built-in robot `{}`", spec.robot)))?;
     let robot_true = perturbed_robot(&robot_nominal, &mut g, &noise);
 
     // The robot stands beside the block, 480 mm off the board centre horizontally, its base
     // 400 mm below the flange of a view straight down.
-    let world_from_camera_down = world_from_board * Se3::new(Rotation3::identity(), board_centre - Vector3::z() * 780.0);
+    let world_from_camera_down =
+        world_from_board * Se3::new(Rotation3::identity(), board_centre - Vector3::z() * 780.0);
     let world_from_flange_down = world_from_camera_down * flange_from_camera.inverse();
     let f = world_from_flange_down.translation;
     let world_from_base = Se3::new(
@@ -411,9 +435,14 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         let mut found = None;
         for _attempt in 0..200 {
             let azimuth = phase + k as f64 * std::f64::consts::TAU / spec.configurations as f64 + g.uniform(-0.3, 0.3);
-            let Some(camera_from_board) =
-                view_pose(&mut g, spec.configuration_distance_mm, spec.configuration_tilt_deg, azimuth, 12.0, 15.0)
-            else {
+            let Some(camera_from_board) = view_pose(
+                &mut g,
+                spec.configuration_distance_mm,
+                spec.configuration_tilt_deg,
+                azimuth,
+                12.0,
+                15.0,
+            ) else {
                 continue;
             };
             let Some(corners) = project_board(camera, &spec.board, &camera_from_board, 12.0) else {
@@ -461,9 +490,14 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         let mut found = None;
         for _attempt in 0..500 {
             let azimuth = (k as f64 + g.uniform(0.0, 1.0)) * std::f64::consts::TAU / spec.intrinsics_views as f64;
-            let Some(camera_from_board) =
-                view_pose(&mut g, spec.intrinsics_distance_mm, spec.intrinsics_tilt_deg, azimuth, 25.0, 40.0)
-            else {
+            let Some(camera_from_board) = view_pose(
+                &mut g,
+                spec.intrinsics_distance_mm,
+                spec.intrinsics_tilt_deg,
+                azimuth,
+                25.0,
+                40.0,
+            ) else {
                 continue;
             };
             if let Some(corners) = project_board(camera, &spec.board, &camera_from_board, 12.0) {
@@ -489,7 +523,11 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         let e = s + 20.0;
         let corners = [
             board_in_world(Point3::new(-e, -e, 0.0)),
-            board_in_world(Point3::new(spec.board.cols as f64 * s + 20.0, spec.board.rows as f64 * s + 20.0, 0.0)),
+            board_in_world(Point3::new(
+                spec.board.cols as f64 * s + 20.0,
+                spec.board.rows as f64 * s + 20.0,
+                0.0,
+            )),
         ];
         (
             corners[0].x.min(corners[1].x),
@@ -506,7 +544,10 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         if x > bx0 && x < bx1 && y > by0 && y < by1 {
             continue; // on the printed board: the user probes the marble
         }
-        block.push(("primary".to_string(), tw.transform_point(&Point3::new(x, y, 0.0)) + g.vec3(point_sigma)));
+        block.push((
+            "primary".to_string(),
+            tw.transform_point(&Point3::new(x, y, 0.0)) + g.vec3(point_sigma),
+        ));
         k += 1;
     }
     for _ in 0..spec.block_points[1] {
@@ -532,7 +573,10 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         if (p - pin).norm() < 5.0 {
             continue;
         }
-        flange.push(("face".to_string(), reference.transform_point(&Point3::from(p)) + g.vec3(point_sigma)));
+        flange.push((
+            "face".to_string(),
+            reference.transform_point(&Point3::from(p)) + g.vec3(point_sigma),
+        ));
         k += 1;
     }
     let start = g.uniform(0.0, std::f64::consts::TAU);
@@ -540,7 +584,10 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         // 300° of the cylinder: the camera bracket hides the rest.
         let t = start + g.uniform(0.0, 300f64.to_radians());
         let p = Point3::new(50.0 * t.cos(), 50.0 * t.sin(), g.uniform(-15.0, -3.0));
-        flange.push(("cylinder".to_string(), reference.transform_point(&p) + g.vec3(point_sigma)));
+        flange.push((
+            "cylinder".to_string(),
+            reference.transform_point(&p) + g.vec3(point_sigma),
+        ));
     }
     for i in 0..spec.flange_points[2] {
         let t = i as f64 / spec.flange_points[2] as f64 * std::f64::consts::TAU;
@@ -550,7 +597,12 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
     let measure_markers = |g: &mut Gaussian, tracker_from_flange: &Se3| -> Vec<(String, Point3<f64>)> {
         spec.markers_in_flange
             .iter()
-            .map(|(id, m)| (id.clone(), tracker_from_flange.transform_point(m) + g.vec3(marker_sigma)))
+            .map(|(id, m)| {
+                (
+                    id.clone(),
+                    tracker_from_flange.transform_point(m) + g.vec3(marker_sigma),
+                )
+            })
             .collect()
     };
     let reference_markers = measure_markers(&mut g, &reference);

@@ -125,7 +125,6 @@ impl RayMap {
             .collect();
         Ok(RayMap { width, height, rays })
     }
-
 }
 
 /// Cast a normalized ray `(x, y, 1)` onto the board plane: the board point `(X, Y)`. Plain
@@ -142,7 +141,17 @@ impl Caster {
         let inv = camera_from_board.inverse();
         let m = inv.rotation.matrix();
         Self {
-            r: [m[(0, 0)], m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(1, 1)], m[(1, 2)], m[(2, 0)], m[(2, 1)], m[(2, 2)]],
+            r: [
+                m[(0, 0)],
+                m[(0, 1)],
+                m[(0, 2)],
+                m[(1, 0)],
+                m[(1, 1)],
+                m[(1, 2)],
+                m[(2, 0)],
+                m[(2, 1)],
+                m[(2, 2)],
+            ],
             o: [inv.translation.x, inv.translation.y, inv.translation.z],
         }
     }
@@ -197,7 +206,12 @@ pub fn render(
     let mut radiance = vec![0.0; w * h];
     radiance.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
         for (i, out) in row.iter_mut().enumerate() {
-            let k = [j * stride + i, j * stride + i + 1, (j + 1) * stride + i, (j + 1) * stride + i + 1];
+            let k = [
+                j * stride + i,
+                j * stride + i + 1,
+                (j + 1) * stride + i,
+                (j + 1) * stride + i + 1,
+            ];
             let corners = k.map(|k| seen[k]);
             let rays = k.map(|k| map.rays[k]);
             let (Some(a), Some(b), Some(c), Some(d)) = (rays[0], rays[1], rays[2], rays[3]) else {
@@ -205,12 +219,15 @@ pub fn render(
                 continue;
             };
             let first = corners[0].map(|s| s.0);
-            if corners.iter().all(|s| s.map(|s| s.0) == first) {
-                if let Some(region) = first {
-                    let (bx, by) = corners.iter().flatten().fold((0.0, 0.0), |acc, s| (acc.0 + s.1 / 4.0, acc.1 + s.2 / 4.0));
-                    *out = pattern.radiance(region, bx, by);
-                    continue;
-                }
+            if corners.iter().all(|s| s.map(|s| s.0) == first)
+                && let Some(region) = first
+            {
+                let (bx, by) = corners
+                    .iter()
+                    .flatten()
+                    .fold((0.0, 0.0), |acc, s| (acc.0 + s.1 / 4.0, acc.1 + s.2 / 4.0));
+                *out = pattern.radiance(region, bx, by);
+                continue;
             }
             let mut sum = 0.0;
             for q in 0..n {
@@ -250,7 +267,9 @@ fn gaussian_blur(img: &mut [f64], w: usize, h: usize, sigma: f64) {
         return;
     }
     let r = (3.5 * sigma).ceil() as i64;
-    let kernel: Vec<f64> = (-r..=r).map(|x| (-(x * x) as f64 / (2.0 * sigma * sigma)).exp()).collect();
+    let kernel: Vec<f64> = (-r..=r)
+        .map(|x| (-(x * x) as f64 / (2.0 * sigma * sigma)).exp())
+        .collect();
     let total: f64 = kernel.iter().sum();
     let kernel: Vec<f64> = kernel.iter().map(|k| k / total).collect();
     let mut tmp = vec![0.0; img.len()];

@@ -37,9 +37,11 @@ pub struct TruthReport {
 }
 
 fn transform(v: &Value, item: &str, path: &Path) -> Result<Se3> {
-    Ok(parse_transform_value(v, item, LengthUnit::Millimetre, &ReadOptions::default())
-        .map_err(|e| e.file(path))?
-        .se3)
+    Ok(
+        parse_transform_value(v, item, LengthUnit::Millimetre, &ReadOptions::default())
+            .map_err(|e| e.file(path))?
+            .se3,
+    )
 }
 
 fn error(what: impl Into<String>, estimate: &Se3, truth: &Se3) -> TruthError {
@@ -64,13 +66,21 @@ pub fn compare_with_truth(result: &RunResult, ground_truth: &Path) -> Result<Tru
         error("static (geodesic mean)", &s.geodesic.mean, &fc),
     ];
     for c in &result.configurations {
-        hand_eye.push(error(format!("{} alone (eq. 4)", c.name), c.flange_from_camera.transform.se3(), &fc));
+        hand_eye.push(error(
+            format!("{} alone (eq. 4)", c.name),
+            c.flange_from_camera.transform.se3(),
+            &fc,
+        ));
     }
     if let Verification::Solved { solution, .. } = &result.verification {
         hand_eye.push(error(format!("AX=XB ({})", solution.method), &solution.x, &fc));
     }
     let mut intermediate = vec![
-        error("tracker_from_world", result.world.tracker_from_world.transform.se3(), &get("tracker_from_world")?),
+        error(
+            "tracker_from_world",
+            result.world.tracker_from_world.transform.se3(),
+            &get("tracker_from_world")?,
+        ),
         error(
             "tracker_from_board",
             result.board_in_world.tracker_from_board.transform.se3(),
@@ -106,7 +116,10 @@ pub fn compare_with_truth(result: &RunResult, ground_truth: &Path) -> Result<Tru
         }
     }
     let k = &truth["camera"]["camera_matrix"];
-    let number = |v: &Value| v.as_f64().ok_or_else(|| InputError::new("camera_matrix is not numeric").file(ground_truth));
+    let number = |v: &Value| {
+        v.as_f64()
+            .ok_or_else(|| InputError::new("camera_matrix is not numeric").file(ground_truth))
+    };
     let cam = &result.camera.camera;
     let intrinsics = vec![
         ("fx".to_string(), cam.fx - number(&k[0][0])?),

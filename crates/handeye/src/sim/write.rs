@@ -87,7 +87,14 @@ pub fn render_png(cell: &Cell, map: &RayMap, view: &View, stream: u64) -> Result
     );
     let depth = view.camera_from_board.transform_point(&centre).z;
     let mut noise = Gaussian::stream(cell.seed, stream);
-    let pixels = render(map, &view.camera_from_board, &pattern, &cell.spec.noise.image, depth, &mut noise);
+    let pixels = render(
+        map,
+        &view.camera_from_board,
+        &pattern,
+        &cell.spec.noise.image,
+        depth,
+        &mut noise,
+    );
     let (w, h) = cell.spec.camera.image_size.unwrap_or((0, 0));
     let img = image::GrayImage::from_raw(w, h, pixels)
         .ok_or_else(|| Error::degenerate("the rendered image", "its size does not match the camera"))?;
@@ -278,7 +285,11 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
         .intrinsics
         .iter()
         .map(|v| (format!("intrinsics/{}.png", v.name), v))
-        .chain(cell.configurations.iter().map(|c| (format!("images/{}.png", c.name), &c.view)))
+        .chain(
+            cell.configurations
+                .iter()
+                .map(|c| (format!("images/{}.png", c.name), &c.view)),
+        )
         .collect();
     let images: Vec<Result<(String, Vec<u8>)>> = views
         .par_iter()
@@ -294,7 +305,10 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
     let header = "# units: mm\n# tracker frame\n";
     files.push(text(
         "probe/block.csv",
-        format!("# probe points on three faces of the marble block\n{header}{}", point_lines(&cell.block_probe.points, "label")),
+        format!(
+            "# probe points on three faces of the marble block\n{header}{}",
+            point_lines(&cell.block_probe.points, "label")
+        ),
     ));
     files.push(text(
         "probe/flange.csv",
@@ -305,7 +319,10 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
     ));
     files.push(text(
         "probe/board_points.csv",
-        format!("# probed board corners, ids i_j (corner column i, row j)\n{header}{}", point_lines(&cell.board_probe, "id")),
+        format!(
+            "# probed board corners, ids i_j (corner column i, row j)\n{header}{}",
+            point_lines(&cell.board_probe, "id")
+        ),
     ));
     files.push(text(
         "tracker/flange_reference.csv",
@@ -317,10 +334,17 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
     for c in &cell.configurations {
         files.push(text(
             &format!("tracker/{}.csv", c.name),
-            format!("# flange markers, configuration {}\n{header}{}", c.name, point_lines(&c.markers_measured, "id")),
+            format!(
+                "# flange markers, configuration {}\n{header}{}",
+                c.name,
+                point_lines(&c.markers_measured, "id")
+            ),
         ));
     }
-    let mut joints = format!("# joint angles reported by the controller ({}), degrees\nid", cell.robot_nominal.name);
+    let mut joints = format!(
+        "# joint angles reported by the controller ({}), degrees\nid",
+        cell.robot_nominal.name
+    );
     for k in 0..cell.robot_nominal.dof() {
         joints += &format!(",q{}", k + 1);
     }
