@@ -138,7 +138,7 @@ fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
         "c2.png differs when rendered again"
     );
     assert_eq!(
-        handeye::sim::project_toml(&cell),
+        handeye::sim::project_toml(&cell, handeye::sim::Views::Rendered),
         std::fs::read_to_string(a.join(PROJECT_FILE)).expect("project")
     );
     // The same folder run twice, once moved elsewhere: paths in the results are relative to
@@ -293,4 +293,42 @@ fn probed_board_points_replace_world_from_board() {
         &r.static_result.rodrigues.mean.rotation,
     );
     assert!(angle.to_degrees() < 0.01);
+}
+
+#[test]
+fn a_corner_file_replaces_detection_and_exact_corners_give_exact_board_poses() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = handeye::sim::build(&handeye::sim::CellSpec::preset(Preset::Paper).expect("spec"), 4).expect("cell");
+    handeye::sim::write_project_with(&cell, dir.path(), handeye::sim::Views::Corners { sigma_px: 0.0 }).expect("write");
+    assert!(!dir.path().join("images").exists(), "no image is rendered");
+    let project = dir.path().join(PROJECT_FILE);
+    let r = run(&read_project(&project).expect("project"), &RunOptions::default()).expect("run");
+    let report = compare_with_truth(&r, &dir.path().join(GROUND_TRUTH_FILE)).expect("truth");
+    // Exact corners: the intrinsics and every board pose come out exact (to the solver's
+    // tolerance); what remains is the tracker's and the probe's error.
+    for (k, v) in &report.intrinsics {
+        assert!(v.abs() < 1e-6, "{k} off by {v} px");
+    }
+    for e in report
+        .intermediate
+        .iter()
+        .filter(|e| e.what.ends_with("camera_from_board"))
+    {
+        assert!(e.rotation_deg < 1e-7 && e.translation_mm < 1e-6, "{e:?}");
+    }
+    let e = &report.static_result;
+    assert!(e.rotation_deg < 0.1 && e.translation_mm < 0.5, "{e:?}");
+
+    // An image the corner file does not have is detected in the image, which here does not exist:
+    // the error names the configuration and the image.
+    let corners = dir.path().join(handeye::sim::CORNER_FILE);
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&corners).expect("corners")).expect("json");
+    doc["images"]
+        .as_array_mut()
+        .expect("images")
+        .retain(|v| v["path"] != "images/c2.png");
+    std::fs::write(&corners, doc.to_string()).expect("write");
+    let e = run(&read_project(&project).expect("project"), &RunOptions::default()).expect_err("c2 has no image");
+    let e = e.to_string();
+    assert!(e.contains("configuration `c2`") && e.contains("c2.png"), "{e}");
 }

@@ -9,7 +9,6 @@ use handeye::InputError;
 use handeye::target::{BoardDetection, BoardSpec, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
 use image::{Rgb, RgbImage};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::{Value, json};
 
 /// Detection flags shared by the image commands.
 #[derive(clap::Args)]
@@ -111,31 +110,8 @@ pub fn status_text(d: &BoardDetection) -> String {
     }
 }
 
-/// The per-image JSON of `detect --json`.
-pub fn detection_json(d: &BoardDetection) -> Value {
-    let corners: Vec<[f64; 2]> = d.corners.iter().map(|c| [c.position.x, c.position.y]).collect();
-    let labels: Vec<[usize; 2]> = d.corners.iter().map(|c| [c.col, c.row]).collect();
-    let mut v = json!({
-        "path": d.path.display().to_string(),
-        "found": d.found(),
-        "complete": d.complete,
-        "corner_count": d.corners.len(),
-        "width": d.width,
-        "height": d.height,
-        "sharpness_px": d.sharpness_px,
-        "ambiguous": d.ambiguous,
-        "corners": corners,
-    });
-    if d.found() && !d.complete {
-        v["labels"] = json!(labels);
-    }
-    match &d.status {
-        DetectStatus::NotFound(why) => v["reason"] = json!(why),
-        DetectStatus::Unreadable(e) => v["error"] = json!(e.to_string()),
-        DetectStatus::Found => {}
-    }
-    v
-}
+/// The per-image JSON of `detect --json` (a corner file's entry).
+pub use handeye::target::detection_json;
 
 /// Draw the corners (circles, (0, 0) larger), the grid lines and the board axes (x red, y green)
 /// on the image and write it as PNG to `dir/<stem>.png`.

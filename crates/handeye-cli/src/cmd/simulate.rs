@@ -4,7 +4,10 @@
 use std::path::PathBuf;
 
 use handeye::Error;
-use handeye::sim::{DEFAULT_SEED, GROUND_TRUTH_FILE, PROJECT_FILE, Preset, TruthReport, compare_with_truth, simulate};
+use handeye::sim::{
+    CellSpec, DEFAULT_SEED, GROUND_TRUTH_FILE, PROJECT_FILE, Preset, TruthReport, Views, build, compare_with_truth,
+    simulate, write_project_with,
+};
 use serde_json::json;
 
 use crate::cmd::run::{execute, summary_text, timings_text};
@@ -21,6 +24,10 @@ pub struct Args {
     /// The cell: `paper` (the paper's setup).
     #[arg(long, default_value = "paper")]
     preset: String,
+    /// Write a corner file (`corners.json`: the exact corners plus Gaussian noise of this σ per
+    /// coordinate, px) instead of rendering images; the project then reads the corners from it.
+    #[arg(long, value_name = "PX")]
+    corners: Option<f64>,
     /// Print a JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -29,7 +36,19 @@ pub struct Args {
 pub fn run_simulate(args: &Args) -> Result<(), Error> {
     let preset: Preset = args.preset.parse()?;
     let started = std::time::Instant::now();
-    let w = simulate(preset, args.seed, &args.out)?;
+    let views = match args.corners {
+        None => Views::Rendered,
+        Some(sigma_px) if sigma_px.is_finite() && sigma_px >= 0.0 => Views::Corners { sigma_px },
+        Some(other) => {
+            return Err(
+                handeye::InputError::new(format!("the corner noise must be a finite σ ≥ 0 px, got {other}"))
+                    .item("--corners")
+                    .into(),
+            );
+        }
+    };
+    let cell = build(&CellSpec::preset(preset)?, args.seed)?;
+    let w = write_project_with(&cell, &args.out, views)?;
     let seconds = started.elapsed().as_secs_f64();
     if args.json {
         let doc = json!({"directory": args.out.display().to_string(), "project": w.project.display().to_string(),

@@ -170,6 +170,9 @@ pub struct Project {
     pub robot: Option<RobotSpec>,
     /// The configurations, in file order.
     pub configurations: Vec<ConfigurationSpec>,
+    /// A corner file (`handeye detect --json`) with detections of some or all images: those
+    /// are not detected again.
+    pub detections: Option<FileRef>,
 }
 
 struct Ctx<'a> {
@@ -301,6 +304,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
             "probe",
             "static",
             "robot",
+            "detections",
             "configurations",
         ],
     )?;
@@ -330,8 +334,14 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         cx.err("board.spec", "missing `spec`")
             .help("e.g. spec = \"chessboard:8x6:30mm\"")
     })?;
-    let board: BoardSpec = spec.parse().map_err(|e: InputError| e.file(path).item("board.spec"))?;
-    board.square().map_err(|e| e.file(path).item("board.spec"))?;
+    let board: BoardSpec = spec.parse().map_err(|mut e: InputError| {
+        e.item = None; // the parser names the command-line flag
+        e.file(path).item("board.spec")
+    })?;
+    board.square().map_err(|mut e| {
+        e.item = None;
+        e.file(path).item("board.spec")
+    })?;
 
     // [camera]
     let c = section("camera")?;
@@ -500,6 +510,17 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         }
     }
 
+    // [detections]
+    let mut detections = None;
+    if let Some(v) = root.get("detections") {
+        let d = cx.table(v, "detections")?;
+        cx.keys(d, "detections", &["file"])?;
+        detections = Some(cx.file(d, "file", "detections")?.ok_or_else(|| {
+            cx.err("detections.file", "missing `file`")
+                .help("e.g. file = \"corners.json\"")
+        })?);
+    }
+
     // [robot]
     let mut robot = None;
     let mut joint_table: Option<JointTable> = None;
@@ -664,6 +685,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         mean,
         robot,
         configurations,
+        detections,
     })
 }
 

@@ -5,7 +5,8 @@
 //!    registering probed board corners;
 //! 3. **flange**: the flange frame from its probe points in the reference configuration, and the
 //!    flange markers in that frame (`flange_from_tracker · markers`);
-//! 4. **detect**: the board in every image (intrinsics and configurations, in parallel);
+//! 4. **detect**: the board in every image (intrinsics and configurations, in parallel), or its
+//!    corners from the project's corner file;
 //! 5. **intrinsics**: the camera (Zhang + Levenberg–Marquardt), or a camera file;
 //! 6. **configurations**: per configuration `camera_from_board` (PnP), `tracker_from_flange`
 //!    (markers registered), and eq. 4, with first-order covariances;
@@ -39,7 +40,10 @@ use crate::measure::{
 use crate::project::file::{
     BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
 };
-use crate::target::{BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
+use crate::target::corner_file::normalize;
+use crate::target::{
+    BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
+};
 use crate::uncertainty::Uncertain;
 
 /// Options of [`run`].
@@ -400,6 +404,43 @@ pub fn half_turn(cols: usize, rows: usize, square_mm: f64) -> Se3 {
     )
 }
 
+/// The detections of `paths`, in their order: from the project's corner file where it has the
+/// image (matched by the normalized path), detected in the image otherwise (in parallel).
+fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetection>> {
+    let known: Vec<BoardDetection> = match &project.detections {
+        Some(f) => {
+            read_corner_file(&f.path, &project.board).map_err(|e| in_field(e.into(), project, f, "the corner file"))?
+        }
+        None => Vec::new(),
+    };
+    let keys: Vec<PathBuf> = paths.iter().map(|p| normalize(p)).collect();
+    let missing: Vec<PathBuf> = paths
+        .iter()
+        .zip(&keys)
+        .filter(|(_, k)| !known.iter().any(|d| &d.path == *k))
+        .map(|(p, _)| p.clone())
+        .collect();
+    let detected = detect_files(
+        &missing,
+        &project.board,
+        &CalibTargetsDetector::default(),
+        &DetectOptions::default(),
+        &|_| {},
+    );
+    let mut detected = detected.into_iter();
+    let mut out = Vec::with_capacity(paths.len());
+    for (p, k) in paths.iter().zip(&keys) {
+        match known.iter().position(|d| &d.path == k) {
+            Some(i) => out.push(BoardDetection {
+                path: p.clone(),
+                ..known[i].clone()
+            }),
+            None => out.push(detected.next().expect("one detection per missing image")),
+        }
+    }
+    Ok(out)
+}
+
 /// Run the project's pipeline (see the module documentation).
 pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     let mut clock = Clock {
@@ -591,13 +632,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     };
     let mut paths: Vec<PathBuf> = intrinsics_images.iter().map(|f| f.path.clone()).collect();
     paths.extend(project.configurations.iter().map(|c| c.image.path.clone()));
-    let detections = detect_files(
-        &paths,
-        &board,
-        &CalibTargetsDetector::default(),
-        &DetectOptions::default(),
-        &|_| {},
-    );
+    let detections = detect_or_read(project, &paths)?;
     let (intr_det, config_det) = detections.split_at(intrinsics_images.len());
     clock.lap("detect");
 

@@ -28,7 +28,10 @@ use std::path::Path;
 pub use cell::{Cell, CellSpec, Configuration, Preset, View, build, inverse_kinematics};
 pub use noise::{Gaussian, ImageNoise, NoiseModel};
 pub use truth::{TruthError, TruthReport, compare_with_truth};
-pub use write::{GROUND_TRUTH_FILE, PROJECT_FILE, Written, ground_truth_json, project_toml, write_project};
+pub use write::{
+    CORNER_FILE, GROUND_TRUTH_FILE, PROJECT_FILE, Views, Written, ground_truth_json, project_toml, write_project,
+    write_project_with,
+};
 
 /// The default seed of `handeye simulate` and `handeye demo`.
 pub const DEFAULT_SEED: u64 = 1;

@@ -14,10 +14,15 @@
 //! robot/joints.csv                  the controller's joint angles per configuration (degrees)
 //! ground_truth.json                 every true transform, the true camera, exact corners
 //! ```
+//!
+//! With [`Views::Corners`] no image is rendered: `corners.json` holds every view's corners (the
+//! exact projections plus Gaussian noise), as `handeye detect --json` would have written them, and
+//! the project names it under `[detections]` (the images it lists are then not read). This is the
+//! fast mode of the Monte Carlo study.
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::Point3;
+use nalgebra::{Point2, Point3};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
@@ -27,11 +32,28 @@ use crate::io::{LengthUnit, camera_json, transform_to_json, write_atomic};
 use crate::sim::cell::{Cell, View};
 use crate::sim::noise::Gaussian;
 use crate::sim::render::{Pattern, RayMap, render};
+use crate::target::{BoardCorner, BoardDetection, DetectStatus, corner_file_json};
 
 /// The project file's name inside a simulated folder.
 pub const PROJECT_FILE: &str = "project.toml";
 /// The ground truth's name inside a simulated folder.
 pub const GROUND_TRUTH_FILE: &str = "ground_truth.json";
+
+/// The corner file's name inside a simulated folder written with [`Views::Corners`].
+pub const CORNER_FILE: &str = "corners.json";
+
+/// How the camera's views are written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Views {
+    /// Rendered PNG images (the default): the run detects the corners in them.
+    Rendered,
+    /// A corner file instead of images: the exact corner projections plus independent Gaussian
+    /// noise of `sigma_px` per coordinate (px).
+    Corners {
+        /// σ per coordinate, px.
+        sigma_px: f64,
+    },
+}
 
 /// What [`write_project`] wrote.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,8 +138,8 @@ fn point_lines(points: &[(String, Point3<f64>)], column: &str) -> String {
     s
 }
 
-/// The project file of a simulated cell.
-pub fn project_toml(cell: &Cell) -> String {
+/// The project file of a simulated cell whose views are written as `views`.
+pub fn project_toml(cell: &Cell, views: Views) -> String {
     let board = &cell.spec.board;
     let images: Vec<String> = cell
         .intrinsics
@@ -176,6 +198,12 @@ pub fn project_toml(cell: &Cell) -> String {
         marker_sigma = noise.marker_point_sigma_mm(),
         robot = cell.robot_nominal.name,
     );
+    if let Views::Corners { sigma_px } = views {
+        s += &format!(
+            "\n[detections]                   # the corners of every view, instead of detecting them in the images\n\
+             file = \"{CORNER_FILE}\"          # (simulated: exact projections plus σ = {sigma_px} px noise; no image is written)\n"
+        );
+    }
     for c in &cell.configurations {
         s += &format!(
             "\n[configurations.{n}]\nimage = \"images/{n}.png\"\nflange_markers = \"tracker/{n}.csv\"\n",
@@ -263,8 +291,68 @@ pub fn ground_truth_json(cell: &Cell) -> Result<Value> {
     }))
 }
 
-/// Write `cell` as a project folder in `dir` (created; refused if it exists and is not empty).
+/// The corner file of [`Views::Corners`]: every view's exact corners plus Gaussian noise of
+/// `sigma_px` per coordinate, from noise stream `k + 1` for the `k`-th view (intrinsics views
+/// first, as the images are rendered).
+pub fn corner_file(cell: &Cell, sigma_px: f64) -> Result<Value> {
+    let (width, height) = cell
+        .spec
+        .camera
+        .image_size
+        .ok_or_else(|| Error::degenerate("the corner file", "the camera has no image size"))?;
+    let cols = cell.spec.board.cols;
+    let detections: Vec<BoardDetection> = views_in_order(cell)
+        .iter()
+        .enumerate()
+        .map(|(k, (name, v))| {
+            let mut g = Gaussian::stream(cell.seed, k as u64 + 1);
+            BoardDetection {
+                path: name.into(),
+                status: DetectStatus::Found,
+                width,
+                height,
+                corners: v
+                    .corners
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| BoardCorner {
+                        col: i % cols,
+                        row: i / cols,
+                        position: Point2::new(p.x + sigma_px * g.normal(), p.y + sigma_px * g.normal()),
+                        covariance: None,
+                    })
+                    .collect(),
+                complete: true,
+                ambiguous: false,
+                sharpness_px: None,
+                detected_corners: v.corners.len(),
+            }
+        })
+        .collect();
+    Ok(corner_file_json(&cell.spec.board, &detections))
+}
+
+/// Every view with its image's name: the intrinsics views, then the configurations.
+fn views_in_order(cell: &Cell) -> Vec<(String, &View)> {
+    cell.intrinsics
+        .iter()
+        .map(|v| (format!("intrinsics/{}.png", v.name), v))
+        .chain(
+            cell.configurations
+                .iter()
+                .map(|c| (format!("images/{}.png", c.name), &c.view)),
+        )
+        .collect()
+}
+
+/// Write `cell` as a project folder in `dir` (created; refused if it exists and is not empty),
+/// its views rendered.
 pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
+    write_project_with(cell, dir, Views::Rendered)
+}
+
+/// Write `cell` as a project folder in `dir`, its views as `views`.
+pub fn write_project_with(cell: &Cell, dir: &Path, views: Views) -> Result<Written> {
     if dir.exists() {
         let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, "read the folder", e))?;
         if entries.next().is_some() {
@@ -274,34 +362,38 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
                 .into());
         }
     }
-    for sub in ["intrinsics", "images", "probe", "tracker", "robot"] {
+    let image_folders: &[&str] = match views {
+        Views::Rendered => &["intrinsics", "images"],
+        Views::Corners { .. } => &[],
+    };
+    for sub in image_folders.iter().chain(&["probe", "tracker", "robot"]) {
         let d = dir.join(sub);
         std::fs::create_dir_all(&d).map_err(|e| io_error(&d, "create the folder", e))?;
     }
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let started = std::time::Instant::now();
-    let map = RayMap::new(&cell.spec.camera)?;
-    let views: Vec<(String, &View)> = cell
-        .intrinsics
-        .iter()
-        .map(|v| (format!("intrinsics/{}.png", v.name), v))
-        .chain(
-            cell.configurations
-                .iter()
-                .map(|c| (format!("images/{}.png", c.name), &c.view)),
-        )
-        .collect();
-    let images: Vec<Result<(String, Vec<u8>)>> = views
-        .par_iter()
-        .enumerate()
-        .map(|(k, (name, v))| Ok((name.clone(), render_png(cell, &map, v, k as u64 + 1)?)))
-        .collect();
-    for i in images {
-        files.push(i?);
+    match views {
+        Views::Rendered => {
+            let map = RayMap::new(&cell.spec.camera)?;
+            let images: Vec<Result<(String, Vec<u8>)>> = views_in_order(cell)
+                .par_iter()
+                .enumerate()
+                .map(|(k, (name, v))| Ok((name.clone(), render_png(cell, &map, v, k as u64 + 1)?)))
+                .collect();
+            for i in images {
+                files.push(i?);
+            }
+        }
+        Views::Corners { sigma_px } => {
+            files.push((
+                CORNER_FILE.to_string(),
+                json_pretty(&corner_file(cell, sigma_px)?).into_bytes(),
+            ));
+        }
     }
     let render_seconds = started.elapsed().as_secs_f64();
     let text = |name: &str, s: String| (name.to_string(), s.into_bytes());
-    files.push(text(PROJECT_FILE, project_toml(cell)));
+    files.push(text(PROJECT_FILE, project_toml(cell, views)));
     let header = "# units: mm\n# tracker frame\n";
     files.push(text(
         "probe/block.csv",

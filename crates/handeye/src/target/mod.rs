@@ -1,5 +1,5 @@
 //! Calibration targets: board specifications, canonical corner labelling, and (feature
-//! `images`) image decoding and chessboard detection behind an adapter trait.
+//! `images`) image decoding, chessboard detection behind an adapter trait, and corner files.
 //!
 //! ```
 //! use handeye::target::BoardSpec;
@@ -10,6 +10,8 @@
 
 pub mod board;
 #[cfg(feature = "images")]
+pub mod corner_file;
+#[cfg(feature = "images")]
 pub mod detect;
 #[cfg(feature = "images")]
 pub mod image;
@@ -18,6 +20,8 @@ pub mod label;
 pub mod refine;
 
 pub use board::{BoardSpec, BoardSymmetry, parse_length_mm};
+#[cfg(feature = "images")]
+pub use corner_file::{corner_file_json, detection_json, read_corner_file};
 #[cfg(feature = "images")]
 pub use detect::{
     BoardDetection, CalibTargetsDetector, CornerDetector, DetectOptions, DetectStatus, detect_board, detect_file,

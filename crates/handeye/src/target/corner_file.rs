@@ -1,0 +1,338 @@
+//! Corner files: detections written by `handeye detect --json` (or by any tool in that format),
+//! read back instead of detecting again.
+//!
+//! ```json
+//! {"board": "chessboard:8x6:30mm",
+//!  "images": [{"path": "images/c1.png", "found": true, "complete": true, "width": 640, "height": 480,
+//!              "corners": [[u, v], …], "labels": [[col, row], …]}]}
+//! ```
+//! `corners` are pixel positions (origin at the centre of the top-left pixel, as OpenCV), row-major
+//! from corner (0, 0) for a complete board; `labels` (each corner's column and row) is required for
+//! a partial board and optional otherwise. Images are keyed by `path`; a relative path is relative
+//! to the corner file's folder. `found: false` records an image without a board (`reason` says
+//! why). Other keys of `detect --json` (`sharpness_px`, `ambiguous`, `corner_count`) are read when
+//! present.
+
+use std::path::{Component, Path, PathBuf};
+
+use nalgebra::Point2;
+use serde_json::{Value, json};
+
+use crate::error::InputError;
+use crate::target::board::BoardSpec;
+use crate::target::detect::{BoardDetection, DetectStatus};
+use crate::target::label::BoardCorner;
+
+/// `path` without `.` components and with `a/../` removed (lexically: the files need not exist).
+pub fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if out.file_name().is_some() => {
+                out.pop();
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+/// One image's JSON in a corner file (the per-image document of `detect --json`).
+pub fn detection_json(d: &BoardDetection) -> Value {
+    let corners: Vec<[f64; 2]> = d.corners.iter().map(|c| [c.position.x, c.position.y]).collect();
+    let labels: Vec<[usize; 2]> = d.corners.iter().map(|c| [c.col, c.row]).collect();
+    let mut v = json!({
+        "path": d.path.display().to_string(),
+        "found": d.found(),
+        "complete": d.complete,
+        "corner_count": d.corners.len(),
+        "width": d.width,
+        "height": d.height,
+        "sharpness_px": d.sharpness_px,
+        "ambiguous": d.ambiguous,
+        "corners": corners,
+    });
+    if d.found() && !d.complete {
+        v["labels"] = json!(labels);
+    }
+    match &d.status {
+        DetectStatus::NotFound(why) => v["reason"] = json!(why),
+        DetectStatus::Unreadable(e) => v["error"] = json!(e.to_string()),
+        DetectStatus::Found => {}
+    }
+    v
+}
+
+/// A corner file's document: `{"board": SPEC, "images": [...]}`.
+pub fn corner_file_json(board: &BoardSpec, detections: &[BoardDetection]) -> Value {
+    json!({"board": board.to_string(), "images": detections.iter().map(detection_json).collect::<Vec<_>>()})
+}
+
+/// Read a corner file for `board`: one [`BoardDetection`] per image, its `path` resolved against
+/// the file's folder and [`normalize`]d. Refuses another board, an image listed twice, and
+/// corners that do not fit the board.
+pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetection>, InputError> {
+    let text = crate::io::document::read_text(path)?;
+    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+        InputError::new(format!("not a valid JSON file: {e}"))
+            .file(path)
+            .help("a corner file is the output of `handeye detect --json`")
+    })?;
+    let err = |item: String, message: String| InputError::new(message).file(path).item(item);
+    if let Some(spec) = doc.get("board") {
+        let spec = spec
+            .as_str()
+            .ok_or_else(|| err("board".into(), "expected a board spec string".into()))?;
+        let theirs: BoardSpec = spec.parse().map_err(|mut e: InputError| {
+            e.item = None; // the parser names the command-line flag
+            e.file(path).item("board")
+        })?;
+        if (theirs.cols, theirs.rows) != (board.cols, board.rows) {
+            return Err(err(
+                "board".into(),
+                format!("the corners are of the board {theirs}, the project's board is {board}"),
+            )
+            .help("detect again with the project's board, or correct the board spec"));
+        }
+    }
+    let images = doc
+        .get("images")
+        .and_then(Value::as_array)
+        .ok_or_else(|| err("images".into(), "missing the `images` list".into()))?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut out: Vec<BoardDetection> = Vec::with_capacity(images.len());
+    for (i, v) in images.iter().enumerate() {
+        let at = |k: &str| format!("images[{i}].{k}");
+        let p = v
+            .get("path")
+            .and_then(Value::as_str)
+            .ok_or_else(|| err(at("path"), "missing the image's `path`".into()))?;
+        let resolved = normalize(&dir.join(p));
+        if out.iter().any(|d| d.path == resolved) {
+            return Err(err(at("path"), format!("`{p}` is listed twice")).help("give each image once"));
+        }
+        let found = v
+            .get("found")
+            .and_then(Value::as_bool)
+            .ok_or_else(|| err(at("found"), "missing `found` (true or false)".into()))?;
+        let dim = |k: &str| -> Result<u32, InputError> {
+            v.get(k)
+                .and_then(Value::as_u64)
+                .and_then(|x| u32::try_from(x).ok())
+                .filter(|x| *x > 0)
+                .ok_or_else(|| err(at(k), format!("missing or invalid `{k}` (the image's size in pixels)")))
+        };
+        let (width, height) = (dim("width")?, dim("height")?);
+        let mut d = BoardDetection {
+            path: resolved,
+            status: DetectStatus::Found,
+            width,
+            height,
+            corners: Vec::new(),
+            complete: false,
+            ambiguous: v.get("ambiguous").and_then(Value::as_bool).unwrap_or(false),
+            sharpness_px: v.get("sharpness_px").and_then(Value::as_f64),
+            detected_corners: 0,
+        };
+        if !found {
+            let why = v
+                .get("reason")
+                .and_then(Value::as_str)
+                .unwrap_or("not found (corner file)");
+            d.status = DetectStatus::NotFound(why.to_string());
+            out.push(d);
+            continue;
+        }
+        let corners = v
+            .get("corners")
+            .and_then(Value::as_array)
+            .ok_or_else(|| err(at("corners"), "missing the `corners` list".into()))?;
+        let mut positions = Vec::with_capacity(corners.len());
+        for (k, c) in corners.iter().enumerate() {
+            let xy = c
+                .as_array()
+                .filter(|a| a.len() == 2)
+                .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]))
+                .filter(|a| a.iter().all(|x| x.is_finite()))
+                .ok_or_else(|| {
+                    err(
+                        format!("images[{i}].corners[{k}]"),
+                        "expected [u, v], two finite numbers".into(),
+                    )
+                })?;
+            positions.push(Point2::new(xy[0], xy[1]));
+        }
+        let n = board.cols * board.rows;
+        let labels: Vec<(usize, usize)> = match v.get("labels") {
+            Some(l) => {
+                let l = l
+                    .as_array()
+                    .ok_or_else(|| err(at("labels"), "expected a list of [col, row]".into()))?;
+                let mut labels = Vec::with_capacity(l.len());
+                for (k, c) in l.iter().enumerate() {
+                    let cr = c
+                        .as_array()
+                        .filter(|a| a.len() == 2)
+                        .and_then(|a| Some((a[0].as_u64()? as usize, a[1].as_u64()? as usize)))
+                        .filter(|(c, r)| *c < board.cols && *r < board.rows)
+                        .ok_or_else(|| {
+                            err(
+                                format!("images[{i}].labels[{k}]"),
+                                format!("expected [col, row] within the {}×{} corners", board.cols, board.rows),
+                            )
+                        })?;
+                    if labels.contains(&cr) {
+                        return Err(err(
+                            format!("images[{i}].labels[{k}]"),
+                            format!("corner {cr:?} is listed twice"),
+                        ));
+                    }
+                    labels.push(cr);
+                }
+                if labels.len() != positions.len() {
+                    return Err(err(
+                        at("labels"),
+                        format!("{} labels for {} corners", labels.len(), positions.len()),
+                    ));
+                }
+                labels
+            }
+            None if positions.len() == n => (0..n).map(|k| (k % board.cols, k / board.cols)).collect(),
+            None => {
+                return Err(err(
+                    at("corners"),
+                    format!(
+                        "{} corners without `labels`; the board {board} has {n}",
+                        positions.len()
+                    ),
+                )
+                .help("a partial board needs `labels` ([col, row] of each corner)"));
+            }
+        };
+        d.complete = labels.len() == n;
+        d.detected_corners = positions.len();
+        d.corners = labels
+            .into_iter()
+            .zip(positions)
+            .map(|((col, row), position)| BoardCorner {
+                col,
+                row,
+                position,
+                covariance: None,
+            })
+            .collect();
+        d.corners.sort_by_key(|c| (c.row, c.col));
+        out.push(d);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn board() -> BoardSpec {
+        "chessboard:3x2:10mm".parse().expect("board")
+    }
+
+    fn write(dir: &Path, text: &str) -> PathBuf {
+        let p = dir.join("corners.json");
+        std::fs::write(&p, text).expect("write");
+        p
+    }
+
+    #[test]
+    fn round_trip_keyed_by_resolved_path() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let corners: Vec<BoardCorner> = (0..6)
+            .map(|k| BoardCorner {
+                col: k % 3,
+                row: k / 3,
+                position: Point2::new(10.0 + k as f64 * 1.25, 20.0 - k as f64 * 0.5),
+                covariance: None,
+            })
+            .collect();
+        let d = BoardDetection {
+            path: "./images/../images/a.png".into(),
+            status: DetectStatus::Found,
+            width: 640,
+            height: 480,
+            corners,
+            complete: true,
+            ambiguous: false,
+            sharpness_px: Some(1.5),
+            detected_corners: 6,
+        };
+        let missing = BoardDetection {
+            path: "b.png".into(),
+            status: DetectStatus::NotFound("too dark".into()),
+            corners: Vec::new(),
+            complete: false,
+            ..d.clone()
+        };
+        let text = corner_file_json(&board(), &[d.clone(), missing]).to_string();
+        let p = write(dir.path(), &text);
+        let back = read_corner_file(&p, &board()).expect("read");
+        assert_eq!(back[0].path, dir.path().join("images/a.png"));
+        assert_eq!(back[0].corners, d.corners);
+        assert!(back[0].complete && back[0].found());
+        assert_eq!(back[0].sharpness_px, Some(1.5));
+        assert_eq!(back[1].status, DetectStatus::NotFound("too dark".into()));
+    }
+
+    #[test]
+    fn partial_boards_need_labels_and_bad_files_name_the_item() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let cases = [
+            (
+                r#"{"board": "chessboard:4x2:10mm", "images": []}"#,
+                "board",
+                "project's board",
+            ),
+            (
+                r#"{"images": [{"path": "a.png", "found": true, "width": 640, "height": 480, "corners": [[1, 2]]}]}"#,
+                "images[0].corners",
+                "without `labels`",
+            ),
+            (
+                r#"{"images": [{"path": "a.png", "found": true, "width": 640, "height": 480, "corners": [[1, 2]], "labels": [[3, 0]]}]}"#,
+                "images[0].labels[0]",
+                "within",
+            ),
+            (
+                r#"{"images": [{"path": "a.png", "found": true, "height": 480, "corners": []}]}"#,
+                "images[0].width",
+                "size",
+            ),
+            (
+                r#"{"images": [{"path": "a.png", "found": false, "width": 1, "height": 1}, {"path": "./a.png", "found": false, "width": 1, "height": 1}]}"#,
+                "images[1].path",
+                "twice",
+            ),
+            (
+                r#"{"images": [{"path": "a.png", "found": true, "width": 640, "height": 480, "corners": [[1, "x"]]}]}"#,
+                "images[0].corners[0]",
+                "finite",
+            ),
+        ];
+        for (text, item, needle) in cases {
+            let p = write(dir.path(), text);
+            let e = read_corner_file(&p, &board()).expect_err(text);
+            assert_eq!(e.item.as_deref(), Some(item), "{text}: {e}");
+            assert!(e.message.contains(needle), "{text}: {e}");
+            assert_eq!(e.file.as_deref(), Some(p.as_path()));
+        }
+        // A partial board with labels is read, sorted row-major.
+        let p = write(
+            dir.path(),
+            r#"{"images": [{"path": "a.png", "found": true, "width": 640, "height": 480, "corners": [[5, 6], [1, 2]], "labels": [[1, 1], [0, 0]]}]}"#,
+        );
+        let d = &read_corner_file(&p, &board()).expect("partial")[0];
+        assert!(!d.complete);
+        assert_eq!(
+            (d.corners[0].col, d.corners[0].row, d.corners[0].position.x),
+            (0, 0, 1.0)
+        );
+    }
+}
