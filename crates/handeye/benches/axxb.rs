@@ -35,6 +35,7 @@ fn fifty() -> PoseSet {
                 id: format!("p{k}"),
                 base_from_flange: r,
                 camera_from_target: x.inverse() * r.inverse() * y,
+                camera_covariance: None,
             }
         })
         .collect();

@@ -33,6 +33,7 @@ fn visp_set(dir: &std::path::Path) -> PoseSet {
                 base_from_flange: read_visp_pose_vector(&dir.join(format!("franka_pose_rPe_{n}.yaml")))
                     .expect("pose vector"),
                 camera_from_target: Se3::from_rotvec_translation(&v("thetau"), &(v("t") * 1000.0)),
+                camera_covariance: None,
             }
         })
         .collect();

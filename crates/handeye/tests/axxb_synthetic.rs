@@ -63,6 +63,7 @@ fn cell(seed: u64, setup: Setup, n: usize, noise: Option<(f64, f64, f64, f64)>) 
                 id: format!("station-{k:02}"),
                 base_from_flange,
                 camera_from_target: camera,
+                camera_covariance: None,
             }
         })
         .collect();

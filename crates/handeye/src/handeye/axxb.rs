@@ -139,6 +139,11 @@ pub struct HandEyeSolution {
     pub x: Se3,
     /// Y and the residual of every station against it.
     pub consistency: Consistency,
+    /// Covariance of X on the left perturbation `exp(δ)·X`, `δ = (ω, v)` (rad², mm²), where the
+    /// method gives one (`nonlinear`, `reprojection`).
+    pub covariance: Option<nalgebra::Matrix6<f64>>,
+    /// The station noise the refinement estimated (`nonlinear`).
+    pub noise: Option<crate::handeye::refine::StationNoise>,
 }
 
 /// Solve AX=XB with one method, after the checks. Returns the solution and the check report.
@@ -168,6 +173,8 @@ pub fn solve_axxb_unchecked(
         method: method.name().to_string(),
         x,
         consistency,
+        covariance: None,
+        noise: None,
     })
 }
 

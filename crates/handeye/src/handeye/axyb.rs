@@ -85,6 +85,10 @@ pub struct AxybSolution {
     pub x: Se3,
     /// Y (its translation in mm) with the residual of every station against it.
     pub consistency: Consistency,
+    /// Covariance of X on the left perturbation `exp(δ)·X` (rad², mm²), for `nonlinear`.
+    pub covariance: Option<nalgebra::Matrix6<f64>>,
+    /// The station noise the refinement estimated (`nonlinear`).
+    pub noise: Option<crate::handeye::refine::StationNoise>,
 }
 
 /// Solve AX=YB with one method, after the checks of [`check_motions`].
@@ -124,6 +128,8 @@ pub fn solve_axyb_unchecked(
         method: method.name().to_string(),
         x,
         consistency: set.consistency_with(&x, &y),
+        covariance: None,
+        noise: None,
     })
 }
 

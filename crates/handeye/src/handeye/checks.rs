@@ -443,6 +443,7 @@ mod tests {
                 id: format!("pose{k}"),
                 base_from_flange: *r,
                 camera_from_target: x.inverse() * r.inverse() * y,
+                camera_covariance: None,
             })
             .collect();
         PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs).unwrap()

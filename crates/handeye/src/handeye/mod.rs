@@ -7,6 +7,7 @@ pub mod checks;
 mod linalg;
 pub mod pairs;
 pub mod refine;
+pub mod reprojection;
 pub mod robust;
 pub mod static_method;
 

@@ -19,6 +19,7 @@ use std::str::FromStr;
 use crate::error::{Error, InputError};
 use crate::geometry::{MeanMethod, Se3, mean, so3};
 use crate::io::LengthUnit;
+use nalgebra::Matrix6;
 
 /// Where the camera is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -104,6 +105,23 @@ pub struct PosePair {
     pub base_from_flange: Se3,
     /// The target pose in the camera (board pose from PnP, marker pose).
     pub camera_from_target: Se3,
+    /// Covariance of `camera_from_target` where it is known (a board pose from detection, or
+    /// given in the pairs file): 6×6 on the left perturbation `C = exp(δ)·Ĉ`, `δ = (ω, v)` in the
+    /// camera frame, rad² and mm². `nonlinear` weighs the station with it
+    /// ([`crate::handeye::refine`]).
+    pub camera_covariance: Option<Matrix6<f64>>,
+}
+
+impl PosePair {
+    /// A pair without a covariance.
+    pub fn new(id: impl Into<String>, base_from_flange: Se3, camera_from_target: Se3) -> Self {
+        Self {
+            id: id.into(),
+            base_from_flange,
+            camera_from_target,
+            camera_covariance: None,
+        }
+    }
 }
 
 /// A set of stations with their setup and the unit results are reported in.
@@ -161,6 +179,16 @@ impl PoseSet {
                 return Err(
                     InputError::new("a transform has a non-finite element").item(format!("pairs[{k}] ({})", p.id))
                 );
+            }
+            if let Some(c) = &p.camera_covariance {
+                let symmetric = (c - c.transpose()).abs().max() <= 1e-9 * c.abs().max();
+                let positive = c.iter().all(|v| v.is_finite()) && symmetric && c.cholesky().is_some();
+                if !positive {
+                    return Err(InputError::new(
+                        "the camera_from_target covariance is not a finite symmetric positive-definite 6×6 matrix",
+                    )
+                    .item(format!("pairs[{k}] ({})", p.id)));
+                }
             }
         }
         Ok(Self { setup, unit, pairs })
@@ -303,6 +331,7 @@ mod tests {
                         id: format!("p{k}"),
                         base_from_flange,
                         camera_from_target: x.inverse() * robot.inverse() * y,
+                        camera_covariance: None,
                     }
                 })
                 .collect();
@@ -326,6 +355,7 @@ mod tests {
             id: "a".into(),
             base_from_flange: Se3::identity(),
             camera_from_target: Se3::identity(),
+            camera_covariance: None,
         };
         let e = PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, vec![p.clone(), p]).unwrap_err();
         assert!(e.message.contains("used twice"), "{e}");

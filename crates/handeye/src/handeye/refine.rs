@@ -1,31 +1,73 @@
-//! `nonlinear`: joint refinement of X and Y from the best closed form.
+//! `nonlinear`: joint refinement of X and Y from the best closed form, weighted by a noise model
+//! of the stations whose variances are estimated from the data.
 //!
-//! The cost is the weighted pose residual of every station's camera observation: with the
-//! prediction `Ĉ_i = X⁻¹·Â_i⁻¹·Y` of `C_i = camera_from_target_i`,
+//! **Residual.** Each station `i` predicts its camera observation `Ĉ_i = X⁻¹·Â_i⁻¹·Y` of
+//! `C_i = camera_from_target_i` ([`PoseSet`]); its residual is the left error in the camera frame
 //!
 //! ```text
-//! r_i = ( log(R_Ĉᵢᵀ·R_Cᵢ) / σ_r ,  (t_Cᵢ − t_Ĉᵢ) / σ_t )        minimize Σ |r_i|²
+//! e_i = ( log(R_Δ), t_Δ ),   Δ = C_i·Ĉ_i⁻¹        (rad, mm; C_i = exp(e_i)·Ĉ_i to first order)
 //! ```
 //!
-//! over `X` and `Y` on SE(3) (left perturbations `exp(δ)·T`). The weights are the noise of each
-//! part estimated from the data: `σ_r` and `σ_t` are the RMS rotation (rad) and translation (mm)
-//! residual components of the starting solution, re-estimated once at the first optimum and the
-//! problem solved again, so that neither part dominates because of its unit. For AX=XB the
-//! start is the closed form with the smallest normalized residual and Y is a nuisance parameter;
-//! for AX=YB the start is the better of Shah and Li. Residuals are independent per station (a
-//! station's noise enters one residual, not the n − 1 motions it takes part in).
+//! and the cost is `Σ e_iᵀ·Σ_i⁻¹·e_i` over `X` and `Y` on SE(3) (left perturbations `exp(δ)·T`),
+//! minimized by [`crate::solve::minimize`] with the analytic Jacobian. A station's noise enters
+//! one residual, not the n − 1 motions it takes part in.
 //!
-//! The minimizer is a small Levenberg–Marquardt with a finite-difference Jacobian on the
-//! 12-dimensional tangent space (deterministic; every trial with a non-finite residual is
-//! rejected).
+//! **Noise model.** `Σ_i` is a sum of components, each a fixed 6×6 shape times a variance `θ_k`:
+//!
+//! | component | shape (camera frame) | what it models |
+//! |---|---|---|
+//! | target rotation | `Ad_{C_i}·diag(I, 0)·Ad_{C_i}ᵀ` | the camera's view of the target turning about the target origin (pose estimation) |
+//! | flange rotation | `Ad_{F_i}·diag(I, 0)·Ad_{F_i}ᵀ`, `F_i = camera_from_flange_i` | the robot's flange pose turning about the flange (kinematic error) |
+//! | translation | `diag(0, I)` | isotropic position noise (the same in every frame; camera and robot parts cannot be told apart) |
+//! | pose covariance | `Σ_board,i` ([`crate::handeye::PosePair::camera_covariance`]) | the board pose's own covariance from its corners, scaled; used when every pair has one |
+//!
+//! Rotation noise about the target origin and about the flange differ in the translation they
+//! drag along (the lever arm between the two points), which is what lets the data tell them
+//! apart. The variances are estimated by Fisher scoring of the Gaussian likelihood of the
+//! residuals (`θ ← F⁻¹·q`, `F_jk = Σ tr(P G_j P G_k)`, `q_j = Σ eᵀ P G_j P e`, `P = Σ_i⁻¹`,
+//! negative components set to a floor), with the residual degrees of freedom `6n − 12` in place
+//! of `6n` (REML-like), alternated with the weighted solve until the variances settle. A
+//! component the data do not support goes to its floor (1e-12 rad, 1e-12 of the typical length).
+//!
+//! **Why.** A board pose's covariance from its corners is strongly anisotropic (depth and the
+//! tilt about in-plane axes are its weak directions), and real stations are often limited by
+//! other errors (robot kinematics, intrinsics): on the ViSP Franka data the stations disagree
+//! by 0.46° / 5.4 mm RMS where the board poses are good to 0.02–0.1° / 0.1–0.6 mm. A fixed
+//! weighting (per-part RMS in the target frame, or the board covariance alone) is then biased
+//! towards whichever error it ignores; estimating the components lets the data say which errors
+//! they contain. The covariance of the estimate is `(JᵀΣ⁻¹J)⁻¹` with the estimated `Σ`
+//! ([`HandEyeSolution::covariance`]).
+//!
+//! For AX=XB the start is the closed form with the smallest normalized residual and Y is a
+//! nuisance parameter; for AX=YB the start is the better of Shah and Li.
 
-use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, so3};
 use crate::handeye::axxb::{AxxbMethod, AxxbOptions, HandEyeSolution, closed_form};
 use crate::handeye::axyb::{AxybMethod, AxybSolution, solve_axyb_unchecked};
-use crate::handeye::pairs::PoseSet;
+use crate::handeye::checks::median;
+use crate::handeye::pairs::{Consistency, PoseSet, Setup};
+use crate::solve::{self, Options, Problem, ResidualScale};
+
+/// The estimated noise of the stations (1σ per axis), the result of the variance estimation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StationNoise {
+    /// Rotation of the target's pose about the target origin, rad.
+    pub target_rotation: f64,
+    /// Rotation of the robot's flange pose about the flange, rad.
+    pub flange_rotation: f64,
+    /// Isotropic position noise, mm.
+    pub translation: f64,
+    /// Factor on the given board-pose standard deviations (`None`: the pairs carry no
+    /// covariance, or not all of them do).
+    pub pose_covariance_scale: Option<f64>,
+    /// Residual degrees of freedom `6n − 12`.
+    pub dof: usize,
+    /// `Σ e_iᵀ Σ_i⁻¹ e_i` at the solution (about `dof` when the model fits).
+    pub chi2: f64,
+}
 
 /// Refine AX=XB from the best closed form.
 pub fn refine_axxb(set: &PoseSet, options: &AxxbOptions) -> Result<HandEyeSolution, Error> {
@@ -44,11 +86,13 @@ pub fn refine_axxb(set: &PoseSet, options: &AxxbOptions) -> Result<HandEyeSoluti
     }
     let (x0, c0) = best_start(starts)
         .ok_or_else(|| last_error.unwrap_or_else(|| Error::degenerate(&what, "no closed form could be computed")))?;
-    let (x, y) = refine(set, x0, c0.y)?;
+    let r = refine(set, x0, c0.y)?;
     Ok(HandEyeSolution {
         method: AxxbMethod::Nonlinear.name().to_string(),
-        x,
-        consistency: set.consistency_with(&x, &y),
+        x: r.x,
+        consistency: set.consistency_with(&r.x, &r.y),
+        covariance: r.covariance_x,
+        noise: Some(r.noise),
     })
 }
 
@@ -65,19 +109,19 @@ pub fn refine_axyb(set: &PoseSet, options: &AxxbOptions) -> Result<AxybSolution,
     let what = format!("{} and {}", set.setup.x_name(), set.setup.y_name());
     let (x0, c0) = best_start(starts)
         .ok_or_else(|| last_error.unwrap_or_else(|| Error::degenerate(&what, "no closed form could be computed")))?;
-    let (x, y) = refine(set, x0, c0.y)?;
+    let r = refine(set, x0, c0.y)?;
     Ok(AxybSolution {
         method: AxybMethod::Nonlinear.name().to_string(),
-        x,
-        consistency: set.consistency_with(&x, &y),
+        x: r.x,
+        consistency: set.consistency_with(&r.x, &r.y),
+        covariance: r.covariance_x,
+        noise: Some(r.noise),
     })
 }
 
 /// The start with the smallest residual, rotation and translation each normalized by the
 /// smallest RMS among the candidates.
-fn best_start(
-    starts: Vec<(Se3, crate::handeye::pairs::Consistency)>,
-) -> Option<(Se3, crate::handeye::pairs::Consistency)> {
+pub(crate) fn best_start(starts: Vec<(Se3, Consistency)>) -> Option<(Se3, Consistency)> {
     let min_r = starts
         .iter()
         .map(|s| s.1.rms_rotation_deg)
@@ -92,149 +136,457 @@ fn best_start(
         .into_iter()
         .filter(|s| s.1.rms_rotation_deg.is_finite() && s.1.rms_translation.is_finite())
         .min_by(|a, b| {
-            let f = |c: &crate::handeye::pairs::Consistency| c.rms_rotation_deg / min_r + c.rms_translation / min_t;
+            let f = |c: &Consistency| c.rms_rotation_deg / min_r + c.rms_translation / min_t;
             f(&a.1).total_cmp(&f(&b.1))
         })
 }
 
-/// The station residual problem.
-struct Stations<'a> {
+/// The result of [`refine`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refined {
+    /// X.
+    pub x: Se3,
+    /// Y.
+    pub y: Se3,
+    /// Covariance of X on the left perturbation `exp(δ)·X`, `δ = (ω, v)` (rad², mm²), with Y
+    /// marginalized; `None` where the normal matrix is rank-deficient.
+    pub covariance_x: Option<Matrix6<f64>>,
+    /// The estimated noise.
+    pub noise: StationNoise,
+}
+
+/// `(log R, t)` of a transform: the decoupled error used for the station residuals.
+fn decoupled(t: &Se3) -> Vector6<f64> {
+    let w = so3::log(&t.rotation);
+    Vector6::new(w.x, w.y, w.z, t.translation.x, t.translation.y, t.translation.z)
+}
+
+fn block(rotation: f64, translation: f64) -> Matrix6<f64> {
+    Matrix6::from_diagonal(&Vector6::new(
+        rotation,
+        rotation,
+        rotation,
+        translation,
+        translation,
+        translation,
+    ))
+}
+
+/// The weighted station residuals for fixed weights.
+pub(crate) struct Stations<'a> {
     set: &'a PoseSet,
     /// `Â_i⁻¹` per station.
     robot_inv: Vec<Se3>,
-    sigma_r: f64,
-    sigma_t: f64,
-    /// Typical length, mm (for finite-difference steps).
-    length: f64,
+    /// Whitening `W_i` with `W_iᵀ·W_i = Σ_i⁻¹`.
+    whitening: Vec<Matrix6<f64>>,
 }
 
-impl Stations<'_> {
-    fn raw_residuals(&self, x: &Se3, y: &Se3) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+impl<'a> Stations<'a> {
+    pub(crate) fn new(set: &'a PoseSet, whitening: Vec<Matrix6<f64>>) -> Self {
+        Self {
+            set,
+            robot_inv: (0..set.pairs.len()).map(|i| set.robot_side(i).inverse()).collect(),
+            whitening,
+        }
+    }
+
+    /// Unweighted residual `e_i` of every station.
+    pub(crate) fn raw(&self, x: &Se3, y: &Se3) -> Vec<Vector6<f64>> {
         let x_inv = x.inverse();
         self.robot_inv
             .iter()
             .zip(&self.set.pairs)
-            .map(|(ai, p)| {
-                let predicted = x_inv * *ai * *y;
-                let c = p.camera_from_target;
-                let rt = predicted.rotation.inverse();
-                (
-                    so3::log(&(rt * c.rotation)),
-                    rt * (c.translation - predicted.translation),
-                )
-            })
+            .map(|(ai, p)| decoupled(&(p.camera_from_target * (x_inv * *ai * *y).inverse())))
             .collect()
     }
+}
 
-    fn residuals(&self, x: &Se3, y: &Se3) -> DVector<f64> {
-        let raw = self.raw_residuals(x, y);
-        let mut r = DVector::zeros(6 * raw.len());
-        for (k, (w, t)) in raw.iter().enumerate() {
-            r.fixed_rows_mut::<3>(6 * k).copy_from(&(w / self.sigma_r));
-            r.fixed_rows_mut::<3>(6 * k + 3).copy_from(&(t / self.sigma_t));
-        }
-        r
+impl Problem for Stations<'_> {
+    type Params = (Se3, Se3);
+
+    fn num_params(&self) -> usize {
+        12
     }
-
-    fn retract(&self, x: &Se3, y: &Se3, delta: &DVector<f64>) -> (Se3, Se3) {
+    fn num_residuals(&self) -> usize {
+        6 * self.set.pairs.len()
+    }
+    fn residual_blocks(&self) -> Vec<usize> {
+        vec![6; self.set.pairs.len()]
+    }
+    fn residuals(&self, (x, y): &(Se3, Se3), r: &mut DVector<f64>) {
+        for (k, (e, w)) in self.raw(x, y).iter().zip(&self.whitening).enumerate() {
+            r.fixed_rows_mut::<6>(6 * k).copy_from(&(w * e));
+        }
+    }
+    /// With `Ĉ(δ) = exp(ε)·Ĉ`, `ε = −Ad_{X⁻¹}·δx + Ad_{X⁻¹Â⁻¹}·δy`, and `Δ(ε) = Δ·exp(−ε)`:
+    /// `∂e/∂ε = −diag(J_r⁻¹(log R_Δ), R_Δ)`.
+    fn jacobian(&self, (x, y): &(Se3, Se3), j: &mut DMatrix<f64>) {
+        let x_inv = x.inverse();
+        let ad_x_inv = x_inv.adjoint();
+        for (k, (ai, p)) in self.robot_inv.iter().zip(&self.set.pairs).enumerate() {
+            let predicted = x_inv * *ai * *y;
+            let delta = p.camera_from_target * predicted.inverse();
+            let phi = so3::log(&delta.rotation);
+            let mut d = Matrix6::zeros();
+            d.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(-so3::right_jacobian_inverse(&phi)));
+            d.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-delta.rotation.matrix()));
+            let wd = self.whitening[k] * d;
+            let jx = wd * (-ad_x_inv);
+            let jy = wd * (x_inv * *ai).adjoint();
+            j.view_mut((6 * k, 0), (6, 6)).copy_from(&jx);
+            j.view_mut((6 * k, 6), (6, 6)).copy_from(&jy);
+        }
+    }
+    fn retract(&self, (x, y): &(Se3, Se3), delta: &DVector<f64>) -> (Se3, Se3) {
         let dx = Vector6::from_fn(|i, _| delta[i]);
         let dy = Vector6::from_fn(|i, _| delta[6 + i]);
         (Se3::exp(&dx) * *x, Se3::exp(&dy) * *y)
     }
-
-    fn jacobian(&self, x: &Se3, y: &Se3) -> DMatrix<f64> {
-        let m = self.residuals(x, y).len();
-        let mut j = DMatrix::zeros(m, 12);
-        for i in 0..12 {
-            let h = if i % 6 < 3 { 1e-6 } else { 1e-6 * self.length };
-            let mut d = DVector::zeros(12);
-            d[i] = h;
-            let (xp, yp) = self.retract(x, y, &d);
-            d[i] = -h;
-            let (xm, ym) = self.retract(x, y, &d);
-            let col = (self.residuals(&xp, &yp) - self.residuals(&xm, &ym)) / (2.0 * h);
-            j.set_column(i, &col);
-        }
-        j
-    }
-
-    /// Per-part RMS of the residual components at (x, y).
-    fn noise(&self, x: &Se3, y: &Se3) -> (f64, f64) {
-        let raw = self.raw_residuals(x, y);
-        let n = (3 * raw.len()).max(1) as f64;
-        let r = (raw.iter().map(|(w, _)| w.norm_squared()).sum::<f64>() / n).sqrt();
-        let t = (raw.iter().map(|(_, t)| t.norm_squared()).sum::<f64>() / n).sqrt();
-        (r, t)
+    fn parameter_name(&self, index: usize) -> String {
+        let (t, i) = if index < 6 { ("X", index) } else { ("Y", index - 6) };
+        format!("{t} {}", ["ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z"][i])
     }
 }
 
-/// Minimize the weighted station residuals from `(x0, y0)`.
-pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<(Se3, Se3), Error> {
+/// `camera_from_flange_i` for the flange-rotation component (see the module documentation).
+fn camera_from_flange(set: &PoseSet, x: &Se3, i: usize) -> Se3 {
+    match set.setup {
+        Setup::EyeInHand => x.inverse(),
+        Setup::EyeToHand => x.inverse() * set.pairs[i].base_from_flange,
+    }
+}
+
+/// The component shapes `G_ik` of every station (see the module documentation).
+fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<Vec<Matrix6<f64>>> {
+    (0..set.pairs.len())
+        .map(|i| {
+            let adc = set.pairs[i].camera_from_target.adjoint();
+            let adf = camera_from_flange(set, x, i).adjoint();
+            let rot = block(1.0, 0.0);
+            let mut g = vec![
+                adc * rot * adc.transpose(),
+                adf * rot * adf.transpose(),
+                block(0.0, 1.0),
+            ];
+            if with_pose_covariance && let Some(c) = set.pairs[i].camera_covariance {
+                g.push(c);
+            }
+            g
+        })
+        .collect()
+}
+
+fn combine(g: &[Matrix6<f64>], theta: &[f64]) -> Matrix6<f64> {
+    g.iter().zip(theta).map(|(g, t)| g * *t).sum()
+}
+
+/// `W` with `WᵀW = Σ⁻¹` (`W = L⁻¹` for `Σ = L·Lᵀ`).
+fn whitening_of(sigma: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+    let symmetric = (sigma + sigma.transpose()) * 0.5;
+    let l = symmetric.cholesky()?.l();
+    let w = l.try_inverse()?;
+    w.iter().all(|v| v.is_finite()).then_some(w)
+}
+
+/// Fisher scoring of the variances `θ` for fixed residuals `e` (REML-like: `dof` in place of
+/// the number of residuals). Components falling below their floor are held at it.
+fn estimate_variances(
+    g: &[Vec<Matrix6<f64>>],
+    e: &[Vector6<f64>],
+    theta0: &[f64],
+    floors: &[f64],
+    dof: usize,
+) -> Vec<f64> {
+    let k = theta0.len();
+    let m = 6.0 * e.len() as f64;
+    let correction = m / (dof.max(1) as f64);
+    let mut theta = theta0.to_vec();
+    // Per-component step factors, halved when a component's change reverses direction (a
+    // component near zero otherwise oscillates between its floor and a small value).
+    let mut step = vec![1.0; k];
+    let mut last_delta = vec![0.0; k];
+    for _ in 0..30 {
+        // F_ab = Σ tr(P G_a P G_b), q_a = Σ eᵀ P G_a P e over all components.
+        let mut f = DMatrix::<f64>::zeros(k, k);
+        let mut q = DVector::<f64>::zeros(k);
+        for (gi, ei) in g.iter().zip(e) {
+            let Some(p) = combine(gi, &theta).try_inverse() else {
+                return theta;
+            };
+            let pe = p * ei;
+            let pg: Vec<Matrix6<f64>> = gi.iter().map(|ga| p * ga).collect();
+            for a in 0..k {
+                q[a] += pe.dot(&(gi[a] * pe));
+                for b in a..k {
+                    // tr(A·B) = Σ A_rc·B_cr
+                    let tr = pg[a].component_mul(&pg[b].transpose()).sum();
+                    f[(a, b)] += tr;
+                    if a != b {
+                        f[(b, a)] += tr;
+                    }
+                }
+            }
+        }
+        // Solve F·θ = q on the active set (the others held at their floors), dropping
+        // components that come out below their floor.
+        let mut active: Vec<usize> = (0..k).collect();
+        let next = loop {
+            let na = active.len();
+            if na == 0 {
+                break floors.to_vec();
+            }
+            let inactive: Vec<usize> = (0..k).filter(|a| !active.contains(a)).collect();
+            let fa = DMatrix::from_fn(na, na, |r, c| f[(active[r], active[c])]);
+            let qa = DVector::from_fn(na, |r, _| {
+                q[active[r]] * correction - inactive.iter().map(|&b| f[(active[r], b)] * floors[b]).sum::<f64>()
+            });
+            let Some(sol) = fa.cholesky().map(|c| c.solve(&qa)) else {
+                return theta;
+            };
+            let low: Vec<usize> = (0..na).filter(|&r| !(sol[r] > floors[active[r]])).collect();
+            if low.is_empty() {
+                let mut next = floors.to_vec();
+                for (r, &a) in active.iter().enumerate() {
+                    next[a] = sol[r];
+                }
+                break next;
+            }
+            let drop: Vec<usize> = low.iter().map(|&r| active[r]).collect();
+            active.retain(|a| !drop.contains(a));
+        };
+        let mut damped = theta.clone();
+        for a in 0..k {
+            let delta = next[a] - theta[a];
+            if delta * last_delta[a] < 0.0 {
+                step[a] *= 0.5;
+            }
+            last_delta[a] = delta;
+            damped[a] = (theta[a] + step[a] * delta).max(floors[a]);
+        }
+        let change = variance_change(&damped, &theta);
+        theta = damped;
+        if change < 1e-5 {
+            break;
+        }
+    }
+    theta
+}
+
+/// The largest change between two sets of variances, each relative to the total variance of its
+/// kind (the two rotation components together; the translation; the pose-covariance factor), so
+/// that a component near zero does not count more than its share of the noise.
+fn variance_change(a: &[f64], b: &[f64]) -> f64 {
+    let rotation = (a[0] + a[1]).max(b[0] + b[1]).max(1e-300);
+    a.iter()
+        .zip(b)
+        .enumerate()
+        .map(|(k, (x, y))| {
+            let scale = if k < 2 { rotation } else { x.max(*y).max(1e-300) };
+            (x - y).abs() / scale
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Minimize the weighted station residuals from `(x0, y0)`, estimating the noise components.
+pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     let what = set.setup.x_name();
+    let n = set.pairs.len();
+    let dof = (6 * n).saturating_sub(12);
     let lengths: Vec<f64> = set
         .pairs
         .iter()
         .map(|p| p.camera_from_target.translation.norm())
         .collect();
-    let length = crate::handeye::checks::median(&lengths).max(1.0);
-    let mut problem = Stations {
-        set,
-        robot_inv: (0..set.pairs.len()).map(|i| set.robot_side(i).inverse()).collect(),
-        sigma_r: 1.0,
-        sigma_t: 1.0,
-        length,
-    };
+    let length = median(&lengths).max(1.0);
+    let with_cov = n > 0 && set.pairs.iter().all(|p| p.camera_covariance.is_some());
+    // Start: the variances from the RMS of the starting residuals, split evenly.
     let (mut x, mut y) = (x0, y0);
-    for _round in 0..2 {
-        let (nr, nt) = problem.noise(&x, &y);
-        // Floors keep noise-free data well scaled: 1e-12 rad and 1e-12 of the typical length.
-        problem.sigma_r = nr.max(1e-12);
-        problem.sigma_t = nt.max(1e-12 * length);
-        (x, y) = levenberg_marquardt(&problem, x, y);
+    let unweighted = Stations::new(set, vec![Matrix6::identity(); n]);
+    let e0 = unweighted.raw(&x, &y);
+    let count = (3 * n).max(1) as f64;
+    let rot2 = (e0.iter().map(|e| e.fixed_rows::<3>(0).norm_squared()).sum::<f64>() / count).max(1e-24);
+    let tr2 =
+        (e0.iter().map(|e| e.fixed_rows::<3>(3).norm_squared()).sum::<f64>() / count).max((1e-12 * length).powi(2));
+    // Floors: a component the data do not support stays at 1e-6 of the starting variance of its
+    // kind (σ at 1e-3 of the starting RMS), which keeps every Σ_i well conditioned (two rotation
+    // shapes alone have rank 5).
+    let mut floors = vec![1e-6 * rot2, 1e-6 * rot2, 1e-6 * tr2];
+    let mut theta = vec![0.5 * rot2, 0.5 * rot2, tr2];
+    if with_cov {
+        floors.push(1e-6);
+        theta = vec![0.25 * rot2, 0.25 * rot2, 0.5 * tr2, 1.0];
     }
+
+    let options = Options::default();
+    for _round in 0..10 {
+        let g = shapes(set, &x, with_cov);
+        let mut whitening = Vec::with_capacity(n);
+        for gi in &g {
+            whitening.push(
+                whitening_of(&combine(gi, &theta))
+                    .ok_or_else(|| Error::degenerate(&what, "the station noise model is not positive definite"))?,
+            );
+        }
+        let problem = Stations::new(set, whitening);
+        let s = solve::minimize(&problem, (x, y), &options)?;
+        (x, y) = s.params;
+        let e = problem.raw(&x, &y);
+        let g = shapes(set, &x, with_cov);
+        let next = estimate_variances(&g, &e, &theta, &floors, dof);
+        let change = variance_change(&next, &theta);
+        theta = next;
+        if change < 1e-3 {
+            break;
+        }
+    }
+    // The final solve with the settled variances (its covariance is the reported one).
+    let g = shapes(set, &x, with_cov);
+    let mut whitening = Vec::with_capacity(n);
+    for gi in &g {
+        whitening.push(
+            whitening_of(&combine(gi, &theta))
+                .ok_or_else(|| Error::degenerate(&what, "the station noise model is not positive definite"))?,
+        );
+    }
+    let problem = Stations::new(set, whitening);
+    let s = solve::minimize(&problem, (x, y), &options)?;
+    (x, y) = s.params;
     if !(x.to_matrix().iter().chain(y.to_matrix().iter()).all(|v| v.is_finite())) {
         return Err(Error::degenerate(what, "the nonlinear refinement diverged"));
     }
-    Ok((x, y))
+    let covariance_x = s
+        .covariance(ResidualScale::Known(1.0))
+        .ok()
+        .map(|c| Matrix6::from_fn(|i, j| c.matrix[(i, j)]));
+    let noise = StationNoise {
+        target_rotation: theta[0].sqrt(),
+        flange_rotation: theta[1].sqrt(),
+        translation: theta[2].sqrt(),
+        pose_covariance_scale: with_cov.then(|| theta[3].sqrt()),
+        dof,
+        chi2: 2.0 * s.cost,
+    };
+    Ok(Refined {
+        x,
+        y,
+        covariance_x,
+        noise,
+    })
 }
 
-fn levenberg_marquardt(p: &Stations<'_>, mut x: Se3, mut y: Se3) -> (Se3, Se3) {
-    let mut r = p.residuals(&x, &y);
-    let mut cost = r.norm_squared();
-    let mut lambda = 1e-4;
-    for _ in 0..100 {
-        let j = p.jacobian(&x, &y);
-        let jtj = j.transpose() * &j;
-        let g = j.transpose() * &r;
-        if g.amax() < 1e-14 * (1.0 + cost) {
-            break;
-        }
-        let mut improved = false;
-        for _ in 0..12 {
-            let mut a = jtj.clone();
-            for i in 0..12 {
-                a[(i, i)] += lambda * jtj[(i, i)].max(1e-12);
-            }
-            let Some(chol) = a.cholesky() else {
-                lambda *= 10.0;
-                continue;
-            };
-            let delta = -chol.solve(&g);
-            let (xn, yn) = p.retract(&x, &y, &delta);
-            let rn = p.residuals(&xn, &yn);
-            let cn = rn.norm_squared();
-            if cn.is_finite() && cn < cost {
-                let small = cost - cn <= 1e-15 * cost;
-                (x, y, r, cost) = (xn, yn, rn, cn);
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = !small;
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            break;
+/// Standard deviations of a 6×6 left-perturbation covariance: `(rotation rad, translation)` per
+/// axis of the parent frame.
+pub fn std_devs(covariance: &Matrix6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let s = covariance.diagonal().map(|v| v.max(0.0).sqrt());
+    (Vector3::new(s[0], s[1], s[2]), Vector3::new(s[3], s[4], s[5]))
+}
+
+/// The largest standard deviation of the rotation (rad) and of the translation of a 6×6
+/// left-perturbation covariance, with the directions (unit vectors in the parent frame).
+pub fn worst_directions(covariance: &Matrix6<f64>) -> ((f64, Vector3<f64>), (f64, Vector3<f64>)) {
+    let worst = |m: Matrix3<f64>| {
+        let eig = m.symmetric_eigen();
+        let k = eig.eigenvalues.imax();
+        (
+            eig.eigenvalues[k].max(0.0).sqrt(),
+            eig.eigenvectors.column(k).into_owned(),
+        )
+    };
+    (
+        worst(covariance.fixed_view::<3, 3>(0, 0).into_owned()),
+        worst(covariance.fixed_view::<3, 3>(3, 3).into_owned()),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::handeye::pairs::PosePair;
+    use crate::io::LengthUnit;
+
+    fn t(w: [f64; 3], p: [f64; 3]) -> Se3 {
+        Se3::from_rotvec_translation(&Vector3::from(w), &Vector3::from(p))
+    }
+
+    fn noisy_set(setup: Setup) -> (PoseSet, Se3, Se3) {
+        let x = t([0.1, -0.3, 1.2], [50.0, -30.0, 80.0]);
+        let y = t([2.9, 0.2, -0.1], [600.0, 100.0, -50.0]);
+        let pairs = (0..9)
+            .map(|k| {
+                let f = k as f64;
+                let robot = t(
+                    [0.5 * (1.3 * f).sin(), 0.4 * (0.7 * f).cos(), 0.6 * (0.3 * f).sin()],
+                    [450.0 + 40.0 * (0.9 * f).sin(), 50.0 * f.cos(), 400.0],
+                );
+                let noise = t(
+                    [2e-3 * (3.1 * f).sin(), 1e-3 * (1.7 * f).cos(), 1.5e-3 * (2.9 * f).sin()],
+                    [0.4 * (2.3 * f).sin(), 0.3 * f.cos(), 0.5 * (1.1 * f).sin()],
+                );
+                let base_from_flange = match setup {
+                    Setup::EyeInHand => robot,
+                    Setup::EyeToHand => robot.inverse(),
+                };
+                PosePair::new(
+                    format!("p{k}"),
+                    base_from_flange,
+                    noise * x.inverse() * robot.inverse() * y,
+                )
+            })
+            .collect();
+        (PoseSet::new(setup, LengthUnit::Millimetre, pairs).unwrap(), x, y)
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        for setup in [Setup::EyeInHand, Setup::EyeToHand] {
+            let (set, x, y) = noisy_set(setup);
+            let w: Vec<Matrix6<f64>> = (0..set.pairs.len())
+                .map(|k| {
+                    Matrix6::from_fn(|i, j| {
+                        if i == j {
+                            1.0 + 0.1 * k as f64
+                        } else {
+                            0.05 * ((i + 2 * j + k) as f64).sin()
+                        }
+                    })
+                })
+                .collect();
+            let problem = Stations::new(&set, w);
+            // Away from the optimum, so that the rotation errors are not small.
+            let x1 = t([0.02, -0.01, 0.03], [3.0, -2.0, 1.0]) * x;
+            let y1 = t([-0.01, 0.02, 0.01], [-4.0, 1.0, 2.0]) * y;
+            let check = solve::check_jacobian(&problem, &(x1, y1));
+            assert!(
+                check.is_within(1e-6),
+                "{setup}: {} at {:?}",
+                check.max_error,
+                check.worst
+            );
         }
     }
-    (x, y)
+
+    #[test]
+    fn noise_free_stations_are_recovered_exactly_with_the_noise_at_its_floor() {
+        let x = t([0.1, -0.3, 1.2], [50.0, -30.0, 80.0]);
+        let y = t([2.9, 0.2, -0.1], [600.0, 100.0, -50.0]);
+        let pairs = (0..6)
+            .map(|k| {
+                let f = k as f64;
+                let r = t(
+                    [0.4 * (1.3 * f).sin(), 0.5 * (0.7 * f).cos(), 0.3 * f],
+                    [400.0 + 20.0 * f, 30.0, 500.0],
+                );
+                PosePair::new(format!("p{k}"), r, x.inverse() * r.inverse() * y)
+            })
+            .collect();
+        let set = PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs).unwrap();
+        let start = t([1e-3, 0.0, -2e-3], [1.0, 0.5, -0.3]) * x;
+        let r = refine(&set, start, y).unwrap();
+        assert!(so3::angle_between(&r.x.rotation, &x.rotation) < 1e-10);
+        assert!((r.x.translation - x.translation).norm() < 1e-8);
+        // Every component at its floor: 1e-3 of the start's RMS (about 2e-3 rad and 1 mm).
+        assert!(r.noise.translation < 1e-3 && r.noise.flange_rotation < 3e-6, "{:?}", r.noise);
+        assert!(r.noise.chi2 < 1e-6, "{:?}", r.noise);
+    }
 }

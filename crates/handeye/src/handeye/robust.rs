@@ -137,6 +137,7 @@ mod tests {
                     id: format!("p{k}"),
                     base_from_flange: r,
                     camera_from_target: c,
+                    camera_covariance: None,
                 }
             })
             .collect();

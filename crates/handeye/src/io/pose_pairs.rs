@@ -362,6 +362,7 @@ pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions)
             id,
             base_from_flange,
             camera_from_target: rec.se3,
+            camera_covariance: None,
         });
     }
     if pairs.is_empty() {
@@ -457,6 +458,7 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
             id: row[0].to_string(),
             base_from_flange: side(&values[..nb], &fb, "base_from_flange")?,
             camera_from_target: side(&values[nb..], &fc, "camera_from_target")?,
+            camera_covariance: None,
         });
     }
     if pairs.is_empty() {
@@ -497,6 +499,7 @@ pub fn import_moveit(path: &Path, setup: Setup) -> Result<PoseSetFile, InputErro
             id: format!("sample_{k}"),
             base_from_flange: bf.scale_translation(1000.0),
             camera_from_target: ct.scale_translation(1000.0),
+            camera_covariance: None,
         });
     }
     Ok(PoseSetFile {
@@ -574,6 +577,7 @@ pub fn import_camodocal(path: &Path, setup: Setup, options: &ReadOptions) -> Res
             id: format!("T_{i}"),
             base_from_flange: get(format!("T1_{i}"))?,
             camera_from_target: get(format!("T2_{i}"))?,
+            camera_covariance: None,
         });
     }
     if let Some(count) = obj.get("frameCount").and_then(Value::as_f64)
@@ -656,6 +660,7 @@ pub fn import_visp(dir: &Path, setup: Setup) -> Result<PoseSetFile, InputError> 
             id: n.to_string(),
             base_from_flange: read_visp_pose_vector(rp)?,
             camera_from_target: read_visp_pose_vector(&cp.1)?,
+            camera_covariance: None,
         });
     }
     Ok(PoseSetFile {
@@ -721,6 +726,7 @@ pub fn parse_aubo(text: &str, setup: Setup) -> Result<PoseSet, InputError> {
                     id: format!("line_{l}"),
                     base_from_flange: hand,
                     camera_from_target: pose(&fields, n + 1)?,
+                    camera_covariance: None,
                 });
             }
             other => {
