@@ -344,7 +344,9 @@ fn estimate_variances(
             let Some(sol) = fa.cholesky().map(|c| c.solve(&qa)) else {
                 return theta;
             };
-            let low: Vec<usize> = (0..na).filter(|&r| !(sol[r] > floors[active[r]])).collect();
+            let low: Vec<usize> = (0..na)
+                .filter(|&r| sol[r].is_nan() || sol[r] <= floors[active[r]])
+                .collect();
             if low.is_empty() {
                 let mut next = floors.to_vec();
                 for (r, &a) in active.iter().enumerate() {
@@ -586,7 +588,11 @@ mod tests {
         assert!(so3::angle_between(&r.x.rotation, &x.rotation) < 1e-10);
         assert!((r.x.translation - x.translation).norm() < 1e-8);
         // Every component at its floor: 1e-3 of the start's RMS (about 2e-3 rad and 1 mm).
-        assert!(r.noise.translation < 1e-3 && r.noise.flange_rotation < 3e-6, "{:?}", r.noise);
+        assert!(
+            r.noise.translation < 1e-3 && r.noise.flange_rotation < 3e-6,
+            "{:?}",
+            r.noise
+        );
         assert!(r.noise.chi2 < 1e-6, "{:?}", r.noise);
     }
 }
