@@ -269,17 +269,59 @@ fn verify_compares_with_the_static_result() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-#[test]
-fn moveit_samples_import_through_the_command() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/moveit-pose-samples");
+/// `../shared/data/<name>`, or `None` with a notice (a panic under `CI=true`).
+fn shared_data(name: &str) -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(name);
     if !dir.is_dir() {
         assert!(
             std::env::var("CI").map_or(true, |v| v != "true"),
             "shared data missing under CI"
         );
         eprintln!("notice: skipping, {} is absent", dir.display());
-        return;
+        return None;
     }
+    Some(dir)
+}
+
+#[test]
+fn the_three_fishros_pairs_exit_1_naming_the_undetermined_part() {
+    let Some(dir) = shared_data("fishros-aubo") else {
+        return;
+    };
+    let f = dir.join("base_hand_on_eye_test_data.csv");
+    for method in ["park", "all"] {
+        let out = handeye()
+            .args([
+                "axxb",
+                "--pairs",
+                f.to_str().unwrap(),
+                "--import",
+                "aubo",
+                "--method",
+                method,
+            ])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        // 3 stations, 2 independent motions with axes 4° apart: the translation along the common
+        // axis is predicted to ±600 mm.
+        assert!(
+            err.contains("the translation of flange_from_camera is not determined"),
+            "{err}"
+        );
+        assert!(err.contains("spread 4.0°"), "{err}");
+        assert!(out.stdout.is_empty(), "a number was printed");
+    }
+}
+
+#[test]
+fn moveit_samples_import_through_the_command() {
+    let Some(dir) = shared_data("moveit-pose-samples") else {
+        return;
+    };
     let f = dir.join("pose_samples.json");
     let doc = json(&[
         "axxb",

@@ -159,7 +159,14 @@ fn fishros_aubo_csvs_import_and_the_three_pair_file_is_refused() {
     assert!((p.translation - Vector3::new(0.36945715011716274, -883.9821223981196, 552.3193840441242)).norm() < 1e-9);
     let e = solve_axxb(&three.set, AxxbMethod::Park, &options).unwrap_err();
     assert_eq!(e.exit_code(), 1);
-    assert!(e.to_string().contains("too few motions"), "{e}");
+    // Two independent motions whose axes are 4° apart: the translation along their common axis is
+    // predicted to ±600 mm, which the observability check refuses, naming the part.
+    let msg = e.to_string();
+    assert!(
+        msg.contains("the translation of flange_from_camera is not determined"),
+        "{msg}"
+    );
+    assert!(msg.contains("spread 4.0°"), "{msg}");
     let i5 = import_aubo(&dir.join("base_aubo_i5_data.csv"), Setup::EyeInHand).expect("import");
     assert_eq!(i5.set.pairs.len(), 32);
     let (s, _) = solve_axxb(&i5.set, AxxbMethod::Park, &options).expect("i5 solves");

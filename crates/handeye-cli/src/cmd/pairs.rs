@@ -27,9 +27,16 @@ pub struct PairArgs {
     /// A motion counts as rotating above this angle, degrees.
     #[arg(long, value_name = "DEG", default_value_t = 5.0)]
     pub min_rotation: f64,
-    /// Independent rotating motions required before solving (at least 2).
-    #[arg(long, value_name = "N", default_value_t = 3)]
+    /// Independent rotating motions required before solving (at least 2; whether they determine
+    /// X is decided by the predicted precision, --max-std-rotation and --max-std-translation).
+    #[arg(long, value_name = "N", default_value_t = 2)]
     pub min_motions: usize,
+    /// Refuse the data when the predicted standard deviation of X's rotation exceeds this, degrees.
+    #[arg(long, value_name = "DEG", default_value_t = 1.0)]
+    pub max_std_rotation: f64,
+    /// Refuse the data when the predicted standard deviation of X's translation exceeds this, mm.
+    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    pub max_std_translation: f64,
     /// Reject outlier pairs (least median of squares over subsets of pairs) and list them.
     #[arg(long)]
     pub robust: bool,
@@ -53,9 +60,19 @@ impl PairArgs {
             )
             .into());
         }
+        for (name, v) in [
+            ("--max-std-rotation", self.max_std_rotation),
+            ("--max-std-translation", self.max_std_translation),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(InputError::new(format!("{name} {v} must be positive")).into());
+            }
+        }
         Ok(CheckOptions {
             min_motion_rotation_deg: self.min_rotation,
             min_rotating_motions: self.min_motions,
+            max_std_rotation_deg: self.max_std_rotation,
+            max_std_translation_mm: self.max_std_translation,
             ..CheckOptions::default()
         })
     }
@@ -79,6 +96,12 @@ pub fn report_json(report: &MotionReport, unit: LengthUnit) -> Value {
         "axis_spread_deg": report.axis_spread_deg,
         "screw_angle_noise_deg": report.angle_noise_deg,
         "screw_pitch_noise": report.pitch_noise_mm / unit.in_mm(),
+        "predicted_std": {
+            "rotation_deg": report.observability.std_rotation_deg.0,
+            "rotation_axis": report.observability.std_rotation_deg.1.as_slice(),
+            "translation": report.observability.std_translation_mm.0 / unit.in_mm(),
+            "translation_direction": report.observability.std_translation_mm.1.as_slice(),
+        },
         "flagged_pairs": report.flagged_ids(),
         "least_consistent": report.ranking.iter().take(5).map(|s| json!({"id": s.id, "score": s.score})).collect::<Vec<_>>(),
         "warnings": report.warnings,
@@ -114,6 +137,10 @@ pub fn print_report(report: &MotionReport) {
         report.axis_spread_deg,
         report.angle_noise_deg,
         report.pitch_noise_mm
+    );
+    println!(
+        "  predicted precision of X (1σ, worst direction): {:.3}° rotation, {:.2} mm translation",
+        report.observability.std_rotation_deg.0, report.observability.std_translation_mm.0
     );
     let flagged = report.flagged_ids();
     if flagged.is_empty() {

@@ -1,10 +1,23 @@
 //! Checks of the motion data before solving, naming the offending pairs by id.
 //!
 //! * **Enough poses and enough rotation**: at least 3 stations, and at least
-//!   [`CheckOptions::min_rotating_motions`] *independent* motions rotating more than
-//!   [`CheckOptions::min_motion_rotation_deg`] (independent: the number of edges of a spanning
-//!   forest of the graph whose edges are the rotating motions, i.e. stations − components). With
-//!   all pairs of 3 stations there are 3 motions but only 2 independent ones.
+//!   [`CheckOptions::min_rotating_motions`] (default 2, the mathematical minimum) *independent*
+//!   motions rotating more than [`CheckOptions::min_motion_rotation_deg`] (independent: the
+//!   number of edges of a spanning forest of the graph whose edges are the rotating motions, i.e.
+//!   stations − components). With all pairs of 3 stations there are 3 motions but only 2
+//!   independent ones, which determine X when their axes are not parallel.
+//! * **Observability**: how precisely the data can determine X, predicted before solving. The
+//!   station residuals of [`crate::handeye::refine`] are linearized at Park's solution; each
+//!   station is given isotropic noise `σ_r = σ_θ/√2` (rotation, rad) and `σ_t = σ_d/√2`
+//!   (translation) from the screw-invariant disagreements `σ_θ`, `σ_d` of the motions (a motion
+//!   combines two stations), floored at [`CheckOptions::noise_floor_deg`] and
+//!   [`CheckOptions::noise_floor_mm`]; the covariance of X is the X block of `(JᵀWJ)⁻¹` (Y
+//!   marginalized). If the largest standard deviation of X's rotation exceeds
+//!   [`CheckOptions::max_std_rotation_deg`] or that of its translation exceeds
+//!   [`CheckOptions::max_std_translation_mm`], the data are refused with the direction that is
+//!   not determined (the eigenvector of the worst block) and the reason in terms of the motions.
+//!   This replaces a count of motions: 3 stations rotating about well-spread axes are accepted
+//!   (the paper's own verification), 30 stations rotating about nearly one axis are not.
 //! * **Rotation axes not all parallel**: if every rotating motion turns about one axis `u`, the
 //!   translation of X along `u` cannot be determined (Shiu & Ahmad 1989; Chen 1991). The spread of
 //!   the axes is `atan2(√(λ₂+λ₃), √λ₁)` with `λ` the eigenvalues of `Σ uᵢuᵢᵀ`.
@@ -29,7 +42,8 @@ use crate::handeye::pairs::{Motion, PoseSet};
 pub struct CheckOptions {
     /// A motion "rotates" above this angle, degrees (default 5°).
     pub min_motion_rotation_deg: f64,
-    /// Independent rotating motions required (default 3; at least 2 are needed mathematically).
+    /// Independent rotating motions required (default 2, the mathematical minimum; the
+    /// observability test decides whether they suffice).
     pub min_rotating_motions: usize,
     /// Below this RMS angle of the rotation axes from a common axis, degrees, the axes count as
     /// parallel and the data as degenerate (default 2°).
@@ -41,17 +55,30 @@ pub struct CheckOptions {
     /// A motion is flagged when its disagreement exceeds this many robust standard deviations
     /// (default 4).
     pub screw_sigmas: f64,
+    /// Largest predicted standard deviation of X's rotation, degrees (default 1°).
+    pub max_std_rotation_deg: f64,
+    /// Largest predicted standard deviation of X's translation, mm (default 10 mm).
+    pub max_std_translation_mm: f64,
+    /// Smallest motion rotation noise assumed by the prediction, degrees (default 0.05°, a good
+    /// robot with a good board pose): noise-free data are judged by their geometry at this noise.
+    pub noise_floor_deg: f64,
+    /// Smallest motion translation noise assumed by the prediction, mm (default 0.5 mm).
+    pub noise_floor_mm: f64,
 }
 
 impl Default for CheckOptions {
     fn default() -> Self {
         Self {
             min_motion_rotation_deg: 5.0,
-            min_rotating_motions: 3,
+            min_rotating_motions: 2,
             min_axis_spread_deg: 2.0,
             screw_angle_floor_deg: 0.05,
             screw_pitch_floor_mm: 0.5,
             screw_sigmas: 4.0,
+            max_std_rotation_deg: 1.0,
+            max_std_translation_mm: 10.0,
+            noise_floor_deg: 0.05,
+            noise_floor_mm: 0.5,
         }
     }
 }
@@ -106,6 +133,8 @@ pub struct MotionReport {
     pub screw: Vec<ScrewCheck>,
     /// Stations ranked from least to most consistent (largest score first).
     pub ranking: Vec<StationScore>,
+    /// The predicted precision of X (see the module documentation).
+    pub observability: Observability,
     /// Things the user should know that do not stop the solve.
     pub warnings: Vec<String>,
 }
@@ -119,6 +148,19 @@ impl MotionReport {
             .map(|s| s.id.as_str())
             .collect()
     }
+}
+
+/// The precision of X predicted from the motions' geometry and the screw-invariant noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observability {
+    /// Station noise assumed: rotation (rad) and translation (mm), 1σ per axis.
+    pub station_noise: (f64, f64),
+    /// Largest standard deviation of X's rotation, degrees, and its axis (parent frame of X).
+    pub std_rotation_deg: (f64, Vector3<f64>),
+    /// Largest standard deviation of X's translation, mm, and its direction.
+    pub std_translation_mm: (f64, Vector3<f64>),
+    /// The predicted 6×6 covariance of X (left perturbation, rad² and mm²).
+    pub covariance: nalgebra::Matrix6<f64>,
 }
 
 /// Rotation axis (unit) and angle (rad) of a rotation; the axis is `None` below 1e-9 rad.
@@ -247,7 +289,7 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
             &x_name,
             format!(
                 "too few motions: {independent} independent motion(s) rotate more than {:.1}° ({} poses), at least {} \
-                 are needed to check the result; add poses with different orientations",
+                 are required (--min-motions); add poses with different orientations",
                 options.min_motion_rotation_deg,
                 n,
                 options.min_rotating_motions.max(2)
@@ -265,6 +307,39 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
 
     let (screw, angle_noise_deg, pitch_noise_mm) = screw_checks(set, &rotating, options);
     let ranking = rank_stations(set, &rotating, &screw, options);
+    let observability = observability(set, motions, angle_noise_deg, pitch_noise_mm, options)?;
+    let (sr, ar) = observability.std_rotation_deg;
+    let (st, at) = observability.std_translation_mm;
+    let frame = set.setup.x_frames().0;
+    let why = |part: &str| {
+        let (what, limit) = if part == "rotation" {
+            (
+                format!("{sr:.3}° about {}", fmt_axis(&ar)),
+                format!("--max-std-rotation {}°", options.max_std_rotation_deg),
+            )
+        } else {
+            (
+                format!("{st:.2} mm along {}", fmt_axis(&at)),
+                format!("--max-std-translation {} mm", options.max_std_translation_mm),
+            )
+        };
+        format!(
+            "the {part} of {x_name} is not determined by these poses: predicted ±{what} in the {frame} frame \
+             (1σ, from the geometry of the {n} poses and a station noise of {:.3}° / {:.3} mm estimated from the \
+             screw invariants; limit {limit}); the rotation axes of the motions spread {spread:.1}° about u = {} in \
+             the {} frame; add poses that rotate the flange about other axes",
+            observability.station_noise.0.to_degrees(),
+            observability.station_noise.1,
+            fmt_axis(&axis),
+            set.setup.motion_frame()
+        )
+    };
+    if st.is_nan() || st > options.max_std_translation_mm {
+        return Err(Error::degenerate(&x_name, why("translation")));
+    }
+    if sr.is_nan() || sr > options.max_std_rotation_deg {
+        return Err(Error::degenerate(&x_name, why("rotation")));
+    }
     Ok(MotionReport {
         stations: n,
         motions: motions.len(),
@@ -275,7 +350,64 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
         pitch_noise_mm,
         screw,
         ranking,
+        observability,
         warnings,
+    })
+}
+
+/// The predicted covariance of X (see the module documentation).
+fn observability(
+    set: &PoseSet,
+    motions: &[Motion],
+    angle_noise_deg: f64,
+    pitch_noise_mm: f64,
+    options: &CheckOptions,
+) -> Result<Observability, Error> {
+    use crate::handeye::axxb::{AxxbMethod, closed_form};
+    use crate::solve::Problem;
+    use nalgebra::{DMatrix, Matrix6};
+    let x_name = set.setup.x_name();
+    let x = closed_form(AxxbMethod::Park, motions, 2.0, &x_name)?;
+    let y = set.robot_side(0) * x * set.camera_side(0);
+    // A motion combines two stations: σ_station = σ_motion/√2.
+    let sr = angle_noise_deg.max(options.noise_floor_deg).to_radians() / 2f64.sqrt();
+    let st = pitch_noise_mm.max(options.noise_floor_mm) / 2f64.sqrt();
+    let w = Matrix6::from_diagonal(&nalgebra::Vector6::new(
+        1.0 / sr,
+        1.0 / sr,
+        1.0 / sr,
+        1.0 / st,
+        1.0 / st,
+        1.0 / st,
+    ));
+    let problem = crate::handeye::refine::Stations::new(set, vec![w; set.pairs.len()]);
+    let mut j = DMatrix::zeros(problem.num_residuals(), 12);
+    problem.jacobian(&(x, y), &mut j);
+    let h = j.transpose() * &j;
+    // Scale to unit diagonal before inverting (rotation and translation differ by orders of
+    // magnitude); a direction without information is reported as infinitely uncertain.
+    let d = h.diagonal().map(|v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 });
+    let c = DMatrix::from_fn(12, 12, |r, k| h[(r, k)] * d[r] * d[k]);
+    let eig = c.symmetric_eigen();
+    let largest = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+    let mut inv = DMatrix::zeros(12, 12);
+    for (i, &l) in eig.eigenvalues.iter().enumerate() {
+        let v = eig.eigenvectors.column(i);
+        let scale = if l > 1e-14 * largest { 1.0 / l } else { 1e300 };
+        inv += v * v.transpose() * scale;
+    }
+    let covariance = Matrix6::from_fn(|r, k| inv[(r, k)] * d[r] * d[k]);
+    let covariance = if covariance.iter().all(|v| v.is_finite()) && d.iter().take(6).all(|v| *v > 0.0) {
+        covariance
+    } else {
+        Matrix6::from_diagonal_element(f64::INFINITY)
+    };
+    let ((rot, rot_axis), (tr, tr_axis)) = crate::handeye::refine::worst_directions(&covariance);
+    Ok(Observability {
+        station_noise: (sr, st),
+        std_rotation_deg: (rot.to_degrees(), rot_axis),
+        std_translation_mm: (tr, tr_axis),
+        covariance,
     })
 }
 
@@ -524,5 +656,157 @@ mod tests {
         }
         let e = check_motions(&set, &CheckOptions::default()).unwrap_err();
         assert!(e.to_string().contains("metres and the other in millimetres"), "{e}");
+    }
+    /// Stations seen by a camera with pseudo-random pose noise (rotation rad, translation mm).
+    fn noisy(robots: &[crate::geometry::Se3], rotation: f64, translation: f64, seed: u64) -> PoseSet {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut g = move || {
+            // Box–Muller
+            let u1: f64 = rng.random::<f64>().max(1e-300);
+            let u2: f64 = rng.random::<f64>();
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        };
+        let mut set = set_from_robot(robots);
+        for p in &mut set.pairs {
+            let e = t(
+                [rotation * g(), rotation * g(), rotation * g()],
+                [translation * g(), translation * g(), translation * g()],
+            );
+            p.camera_from_target = e * p.camera_from_target;
+        }
+        set
+    }
+
+    #[test]
+    fn noise_free_stations_with_two_non_parallel_motions_are_accepted() {
+        // Three stations: all pairs give 3 motions of which 2 are independent, about x and y.
+        let robots = [
+            t([0.0, 0.0, 0.0], [400.0, 0.0, 500.0]),
+            t([0.5, 0.0, 0.0], [420.0, 30.0, 480.0]),
+            t([0.0, 0.5, 0.0], [380.0, -20.0, 510.0]),
+        ];
+        let report = check_motions(&set_from_robot(&robots), &CheckOptions::default()).unwrap();
+        assert_eq!(report.independent_rotating_motions, 2);
+        // Judged at the noise floor (0.05° / 0.5 mm per motion): X to a few tenths of a degree
+        // and a few millimetres.
+        let o = &report.observability;
+        assert!(o.std_rotation_deg.0 < 0.2 && o.std_translation_mm.0 < 5.0, "{o:?}");
+        // And the data do determine X exactly.
+        let (s, _) = crate::handeye::solve_axxb(
+            &set_from_robot(&robots),
+            crate::handeye::AxxbMethod::Park,
+            &Default::default(),
+        )
+        .unwrap();
+        let x = t([0.1, 0.2, -1.0], [40.0, -20.0, 60.0]);
+        assert!(so3::angle_between(&s.x.rotation, &x.rotation) < 1e-9);
+        assert!((s.x.translation - x.translation).norm() < 1e-9);
+    }
+
+    #[test]
+    fn three_well_spread_stations_with_realistic_noise_are_accepted() {
+        // The paper's verification uses three stations; axes about 90° apart, 0.05° / 0.5 mm noise.
+        let robots = [
+            t([0.0, 0.0, 0.0], [400.0, 0.0, 500.0]),
+            t([0.6, 0.0, 0.1], [420.0, 30.0, 480.0]),
+            t([0.0, 0.6, -0.1], [380.0, -20.0, 510.0]),
+        ];
+        let set = noisy(&robots, 0.05f64.to_radians(), 0.5, 1);
+        let report = check_motions(&set, &CheckOptions::default()).unwrap();
+        let o = &report.observability;
+        assert!(o.std_rotation_deg.0 < 0.5 && o.std_translation_mm.0 < 5.0, "{o:?}");
+    }
+
+    #[test]
+    fn thirty_stations_rotating_about_nearly_one_axis_are_refused_naming_the_axis() {
+        // The wrist turns about z with a wobble of ±1.4° of the axis: the spread (above the 2° of the
+        // parallel-axis test) and 29 independent rotating motions satisfy any count, but the
+        // translation of X along z is determined only through the wobble.
+        let robots: Vec<_> = (0..30)
+            .map(|k| {
+                let f = k as f64;
+                let wobble = 0.025;
+                t(
+                    [wobble * (1.7 * f).sin(), wobble * (2.3 * f).cos(), 0.2 * f],
+                    [400.0 + 5.0 * (0.9 * f).sin(), 30.0 * (0.4 * f).cos(), 500.0],
+                )
+            })
+            .collect();
+        let set = noisy(&robots, 0.15f64.to_radians(), 1.5, 2);
+        let options = CheckOptions::default();
+        let msg = match check_motions(&set, &options) {
+            Ok(r) => panic!("accepted: {:?}, spread {}°", r.observability, r.axis_spread_deg),
+            Err(e) => {
+                assert_eq!(e.exit_code(), 1, "{e}");
+                e.to_string()
+            }
+        };
+        assert!(
+            msg.contains("the translation of flange_from_camera is not determined"),
+            "{msg}"
+        );
+        assert!(msg.contains("along (-0.00"), "{msg}");
+        // The undetermined direction is the common axis (in the flange frame, X's parent), z.
+        let report = check_motions(
+            &set,
+            &CheckOptions {
+                max_std_translation_mm: f64::INFINITY,
+                ..options
+            },
+        )
+        .unwrap();
+        assert!(report.axis_spread_deg > 2.0, "{}", report.axis_spread_deg);
+        assert_eq!(report.independent_rotating_motions, 29);
+        let (st, dir) = report.observability.std_translation_mm;
+        let z = Vector3::z();
+        let along = dir.cross(&z).norm().atan2(dir.dot(&z).abs()).to_degrees();
+        assert!(st > 10.0 && along < 5.0, "{st} mm along {dir:?} ({along}° from z)");
+    }
+
+    #[test]
+    fn the_predicted_spread_of_x_matches_monte_carlo() {
+        // Independent reference: the scatter of the nonlinear estimate over noise draws with the
+        // noise the prediction assumes (isotropic per station) agrees with the predicted σ.
+        let robots: Vec<_> = (0..6)
+            .map(|k| {
+                let f = k as f64;
+                t(
+                    [0.4 * (f * 1.3).sin(), 0.5 * (f * 0.7).cos(), 0.3 * f],
+                    [400.0 + 20.0 * f, 30.0 * (f * 2.0).sin(), 500.0],
+                )
+            })
+            .collect();
+        let x = t([0.1, 0.2, -1.0], [40.0, -20.0, 60.0]);
+        let (sr, st) = (0.1f64.to_radians(), 1.0);
+        let trials = 100;
+        let mut predicted = (0.0, 0.0);
+        let mut cov_t = Matrix3::zeros();
+        let mut cov_r = Matrix3::zeros();
+        for seed in 0..trials {
+            let set = noisy(&robots, sr, st, 100 + seed);
+            // The prediction at the noise the data show.
+            let report = check_motions(&set, &CheckOptions::default()).unwrap();
+            predicted.0 += report.observability.std_rotation_deg.0 / trials as f64;
+            predicted.1 += report.observability.std_translation_mm.0 / trials as f64;
+            let s = crate::handeye::refine::refine_axxb(&set, &Default::default()).unwrap();
+            let w = so3::log(&(s.x.rotation * x.rotation.inverse()));
+            let d = s.x.translation - x.translation;
+            cov_r += w * w.transpose() / trials as f64;
+            cov_t += d * d.transpose() / trials as f64;
+        }
+        let worst = |m: Matrix3<f64>| m.symmetric_eigen().eigenvalues.max().sqrt();
+        let (mr, mt) = (worst(cov_r).to_degrees(), worst(cov_t));
+        eprintln!("predicted {predicted:?}, Monte Carlo {mr:.4}° {mt:.3} mm");
+        // Seen: predicted 0.199° / 2.05 mm, Monte Carlo 0.189° / 2.15 mm (200 draws). With 100 draws
+        // the Monte Carlo σ itself is good to about ±15 %.
+        assert!(
+            (0.7..1.4).contains(&(predicted.0 / mr)),
+            "{predicted:?} vs {mr}° {mt} mm"
+        );
+        assert!(
+            (0.7..1.4).contains(&(predicted.1 / mt)),
+            "{predicted:?} vs {mr}° {mt} mm"
+        );
     }
 }
