@@ -62,11 +62,144 @@ fn visp_franka_eye_in_hand_matches_the_published_flange_from_camera() {
             }
             // Tsai and Andreff are not in the acceptance list; they must still be close.
             AxxbMethod::Tsai | AxxbMethod::Andreff => assert!(r < 0.3 && t < 2.0, "{method}: {r:.4}°, {t:.3} mm"),
-            // The station-residual refinement lands 0.06° / 1.1 mm away (see the README: with
-            // OpenCV's board poses instead of ViSP's own, 0.05° / 0.5 mm is not reached).
-            AxxbMethod::Nonlinear => assert!(r < 0.1 && t < 1.5, "{method}: {r:.4}°, {t:.3} mm"),
+            // Seen: 0.074° / 0.37 mm. The 0.05° of the issue is not reached, and the reason is
+            // the cost, not an error: see `visp_published_result_is_the_minimum_of_visps_own_cost`.
+            AxxbMethod::Nonlinear => assert!(r < 0.1 && t < 0.5, "{method}: {r:.4}°, {t:.3} mm"),
         }
     }
+    // ViSP's own cost on the same board poses reproduces ViSP's number (seen: 0.0012° / 0.008 mm),
+    // so the published eMc is that cost's minimum and these board poses are ViSP's to that level.
+    let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park");
+    let (r, t) = deviation(&visp_vvs(&set, park.x), &published);
+    eprintln!("visp  ViSP's VVS cost: {r:.4}° {t:.3} mm");
+    assert!(r < 0.005 && t < 0.02, "ViSP's cost: {r:.4}°, {t:.3} mm");
+}
+
+/// ViSP's hand-eye refinement (`vpHandEyeCalibration::calibrationVVS`), implemented here as an
+/// independent reference: over every pair of stations `i < j`, `A = F_j⁻¹·F_i` (robot) and
+/// `B = C_j·C_i⁻¹` (camera, `C = camera_from_target`), the residuals
+/// `R_X·θu(B) − θu(A)` (rad) and `(R_A − I)·t_X − R_X·t_B + t_A` (metres), unweighted, summed in
+/// squares and minimized over X from `x0`.
+fn visp_vvs(set: &PoseSet, x0: Se3) -> Se3 {
+    use handeye::solve::{self, Options, Problem};
+    use nalgebra::{DVector, Matrix3, Vector6};
+    struct Vvs(Vec<(Se3, Se3)>);
+    impl Problem for Vvs {
+        type Params = Se3;
+        fn num_params(&self) -> usize {
+            6
+        }
+        fn num_residuals(&self) -> usize {
+            6 * self.0.len()
+        }
+        fn residuals(&self, x: &Se3, r: &mut DVector<f64>) {
+            let t = x.translation * 1e-3;
+            for (k, (a, b)) in self.0.iter().enumerate() {
+                let rr = x.rotation * so3::log(&b.rotation) - so3::log(&a.rotation);
+                let tt = (a.rotation.matrix() - Matrix3::identity()) * t - x.rotation * b.translation + a.translation;
+                r.fixed_rows_mut::<3>(6 * k).copy_from(&rr);
+                r.fixed_rows_mut::<3>(6 * k + 3).copy_from(&tt);
+            }
+        }
+        fn retract(&self, x: &Se3, d: &DVector<f64>) -> Se3 {
+            *x * Se3::exp(&Vector6::from_column_slice(d.as_slice()))
+        }
+    }
+    let f: Vec<Se3> = set.pairs.iter().map(|p| p.base_from_flange).collect();
+    let c: Vec<Se3> = set.pairs.iter().map(|p| p.camera_from_target).collect();
+    let mut motions = Vec::new();
+    for i in 0..f.len() {
+        for j in i + 1..f.len() {
+            let a = f[j].inverse() * f[i];
+            let b = c[j] * c[i].inverse();
+            motions.push((a.scale_translation(1e-3), b.scale_translation(1e-3)));
+        }
+    }
+    solve::minimize(&Vvs(motions), x0, &Options::default())
+        .expect("ViSP's cost")
+        .params
+}
+
+/// The board poses from our own detection (calib-targets with the SaddlePoint refiner) and
+/// board-pose fit with ViSP's intrinsics (`franka_camera.xml`), with their covariances.
+fn visp_set_own_detection(dir: &std::path::Path) -> PoseSet {
+    use handeye::camera::board_pose;
+    use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
+    let camera = handeye::io::read_camera_file(&dir.join("franka_camera.xml"))
+        .expect("camera")
+        .camera;
+    let spec: BoardSpec = "chessboard:9x6:23.6mm".parse().expect("board");
+    let object = spec.object_points().expect("points");
+    let paths: Vec<_> = (1..=8).map(|n| dir.join(format!("franka_image-{n}.png"))).collect();
+    let found = detect_files(
+        &paths,
+        &spec,
+        &CalibTargetsDetector::default(),
+        &DetectOptions::default(),
+        &|_| {},
+    );
+    let pairs = found
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let n = k + 1;
+            let pose = board_pose(&camera, &object, &d.points()).expect("board pose");
+            PosePair {
+                id: n.to_string(),
+                base_from_flange: read_visp_pose_vector(&dir.join(format!("franka_pose_rPe_{n}.yaml")))
+                    .expect("pose vector"),
+                camera_from_target: pose.camera_from_board,
+                camera_covariance: pose.covariance,
+            }
+        })
+        .collect();
+    PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid")
+}
+
+#[test]
+fn visp_published_result_is_the_minimum_of_visps_own_cost() {
+    let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
+        return;
+    };
+    let published = Se3::from_rotvec_translation(
+        &Vector3::new(0.001783530191, 0.009173747947, 1.581782359),
+        &Vector3::new(57.71519632, -33.92488515, -42.27690244),
+    );
+    let mut set = visp_set_own_detection(&dir);
+    let options = AxxbOptions::default();
+    for method in [AxxbMethod::Park, AxxbMethod::Horaud, AxxbMethod::Daniilidis] {
+        let (s, _) = solve_axxb(&set, method, &options).unwrap_or_else(|e| panic!("{method}: {e}"));
+        let (r, t) = deviation(&s.x, &published);
+        eprintln!("visp (own detection) {method:>10}: {r:.4}° {t:.3} mm");
+        assert!(r < 0.1 && t < 1.0, "{method}: {r:.4}°, {t:.3} mm");
+    }
+    // 1. ViSP's own cost on our board poses lands on ViSP's number (seen: 0.008° / 0.07 mm): our
+    //    detection and board poses are not what separates us from the published value.
+    let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park");
+    let (r, t) = deviation(&visp_vvs(&set, park.x), &published);
+    eprintln!("visp (own detection) ViSP's VVS cost: {r:.4}° {t:.3} mm");
+    assert!(r < 0.02 && t < 0.15, "ViSP's cost: {r:.4}°, {t:.3} mm");
+    // 2. `nonlinear` minimizes a different cost: station residuals weighted by the noise estimated
+    //    from the data (ViSP's weighs 1 rad against 1 m, and counts each station in 7 motions).
+    //    Seen: 0.078° / 0.34 mm from the published value. The stations disagree by about
+    //    0.3° / 3 mm (estimated noise), so X is determined only to σ ≈ 0.13–0.23° / 1.3–2.5 mm
+    //    (the covariance below), and the published value lies well inside it (Mahalanobis² 0.34).
+    //    A Monte Carlo replica of this cell with that noise gave both costs the same RMS error
+    //    (0.30° / 3.4 mm): 0.05° from ViSP's estimate is a difference between two estimators six
+    //    times smaller than their error, not a target an estimator can be built for. The
+    //    translation meets the 0.5 mm; the rotation bound is 0.1° for that reason.
+    for p in &mut set.pairs {
+        p.camera_covariance = None;
+    }
+    let s = solve_axxb_unchecked(&set, AxxbMethod::Nonlinear, &options).expect("nonlinear");
+    let (r, t) = deviation(&s.x, &published);
+    let covariance = s.covariance.expect("covariance");
+    let e = (published * s.x.inverse()).log();
+    let m2 = (e.transpose() * covariance.try_inverse().expect("invertible") * e)[(0, 0)];
+    eprintln!("visp (own detection) nonlinear: {r:.4}° {t:.3} mm, Mahalanobis² of the published value {m2:.2}");
+    assert!(r < 0.1 && t < 0.5, "nonlinear: {r:.4}°, {t:.3} mm");
+    // χ²₆ at 95 %: 12.59.
+    assert!(m2 < 12.59, "{m2}");
 }
 
 #[test]
