@@ -500,4 +500,77 @@ mod tests {
             );
         }
     }
+    fn start(set: &PoseSet, x: Se3, y: Se3) -> HandEyeSolution {
+        HandEyeSolution {
+            method: "start".into(),
+            x,
+            consistency: set.consistency_with(&x, &y),
+            covariance: None,
+            noise: None,
+        }
+    }
+
+    #[test]
+    fn noise_free_corners_recover_x_and_y_exactly() {
+        for setup in [Setup::EyeInHand, Setup::EyeToHand] {
+            let (set, views, camera, x, y) = cell(setup);
+            // Start 1° and 5 mm away from the truth.
+            let s0 = start(
+                &set,
+                t([0.01, -0.01, 0.01], [3.0, -2.0, 4.0]) * x,
+                t([-0.01, 0.005, 0.01], [-5.0, 3.0, 2.0]) * y,
+            );
+            for robot in [RobotPoses::Exact, RobotPoses::Test] {
+                let r = refine_reprojection(&set, &views, &camera, &s0, robot).unwrap();
+                let rx = so3::angle_between(&r.solution.x.rotation, &x.rotation);
+                let tx = (r.solution.x.translation - x.translation).norm();
+                let ty = (r.solution.consistency.y.translation - y.translation).norm();
+                assert!(
+                    rx < 1e-10 && tx < 1e-7 && ty < 1e-7,
+                    "{setup} {robot:?}: {rx} rad, {tx} mm, Y {ty} mm"
+                );
+                assert!(r.rms_px < 1e-7, "{}", r.rms_px);
+                // Consistent robot poses pass the test and get no corrections.
+                assert!(r.robot_noise.is_none(), "{robot:?}: {:?}", r.robot_test);
+            }
+        }
+    }
+
+    #[test]
+    fn noisy_flange_poses_are_detected_corrected_and_x_is_within_its_covariance() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut g = move || {
+            let u1: f64 = rng.random::<f64>().max(1e-300);
+            let u2: f64 = rng.random::<f64>();
+            (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+        };
+        let (mut set, mut views, camera, x, y) = cell(Setup::EyeInHand);
+        // Exact truth: the images see the true chain; the recorded flange poses are off by
+        // 0.2° / 2 mm (robot kinematics), the corners by 0.2 px.
+        let (sr, st, px) = (0.2f64.to_radians(), 2.0, 0.2);
+        for (p, v) in set.pairs.iter_mut().zip(&mut views) {
+            p.base_from_flange = p.base_from_flange * t([sr * g(), sr * g(), sr * g()], [st * g(), st * g(), st * g()]);
+            for uv in &mut v.image {
+                uv.x += px * g();
+                uv.y += px * g();
+            }
+        }
+        let r = refine_reprojection(&set, &views, &camera, &start(&set, x, y), RobotPoses::Test).unwrap();
+        let (d, k) = r.robot_test.unwrap();
+        assert!(
+            d > k as f64 + 3.0 * (2.0 * k as f64).sqrt(),
+            "robot poses not flagged: D {d} for {k}"
+        );
+        assert!(r.robot_noise.is_some());
+        assert!((0.1..0.3).contains(&r.corner_sigma_px), "{}", r.corner_sigma_px);
+        // X against the truth, in its own covariance: χ²₆ at 99.9 % is 22.46.
+        let c = r.solution.covariance.unwrap();
+        let e = (x * r.solution.x.inverse()).log();
+        let m2 = (e.transpose() * c.try_inverse().unwrap() * e)[(0, 0)];
+        assert!(m2 < 22.46, "Mahalanobis² {m2}; error {e:?}");
+        // Treating the robot as exact instead fits the corners at several times their noise.
+        let exact = refine_reprojection(&set, &views, &camera, &start(&set, x, y), RobotPoses::Exact).unwrap();
+        assert!(exact.rms_px > 3.0 * r.corner_sigma_px, "{} px", exact.rms_px);
+    }
 }
