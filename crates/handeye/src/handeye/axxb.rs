@@ -18,6 +18,21 @@
 //! | `andreff` | Andreff, Horaud & Espiau, *3DIM* 1999: `vec(R_X)` spans the null space of `I₉ − R_B⊗R_A` (Kronecker form), scaled to det = 1 and projected onto SO(3) | linear least squares with the projected rotation |
 //! | `daniilidis` | Daniilidis, *IJRR* 18(3), 1999: rotation and translation together from the dual-quaternion screw equations (null space of a 6N×8 matrix, two quadratic constraints); lengths are scaled so that rotation and translation rows carry equal noise | (joint) |
 //!
+//! **Park–Martin with all pairs, not consecutive motions.** Park & Martin (and many tools) form the
+//! motions `A_k` between consecutive stations `k, k+1`. Here every method, Park included, uses
+//! every pair `i < j` ([`PoseSet::motions`]): n(n−1)/2 motions instead of n − 1, so the result
+//! does not depend on the order of the stations in the file, and pairs of stations far apart in
+//! the list (often the largest rotations) take part. The motions are not independent (only n − 1
+//! are; a station's noise enters n − 1 of them), so all pairs is no maximum-likelihood estimate
+//! either; it is the convention of OpenCV's `calibrateHandEye` and ViSP, which makes results
+//! comparable. Use `nonlinear` for an estimate that counts each station once. Our motions are
+//! `A = Â_i⁻¹·Â_j`, `B = C_i·C_j⁻¹`; OpenCV and ViSP write the inverses (`A = F_j⁻¹·F_i`). The
+//! rotation is the same either way; the translation least squares is not invariant under that
+//! inversion with noisy data (it weighs the rotation's inconsistency `R_A·R_X − R_X·R_B` by
+//! different lever arms): on ViSP's Franka data with OpenCV's board poses Park gives the same
+//! rotation as OpenCV's Park (0.014° from the published value) and a translation 0.35 mm from
+//! OpenCV's, inside the data's uncertainty (σ ≈ 1.3–2.5 mm).
+//!
 //! **Failure modes handled** (those behind OpenCV #17986 and #24871, fixed there by PR #24897):
 //! motions that rotate less than [`AxxbOptions::min_rotation_deg`] are left out of the rotation
 //! estimate (their axes are noise); the quaternions of A and B are given the same sign (w ≥ 0),
