@@ -184,8 +184,8 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     //    Seen: 0.078° / 0.34 mm from the published value. The stations disagree by about
     //    0.3° / 3 mm (estimated noise), so X is determined only to σ ≈ 0.13–0.23° / 1.3–2.5 mm
     //    (the covariance below), and the published value lies well inside it (Mahalanobis² 0.34).
-    //    A Monte Carlo replica of this cell with that noise gave both costs the same RMS error
-    //    (0.30° / 3.4 mm): 0.05° from ViSP's estimate is a difference between two estimators six
+    //    A Monte Carlo replica of this cell with that noise (a development experiment, 200 draws)
+    //    gave both costs the same RMS error (0.30° / 3.4 mm): 0.05° from ViSP's estimate is a difference between two estimators six
     //    times smaller than their error, not a target an estimator can be built for. The
     //    translation meets the 0.5 mm; the rotation bound is 0.1° for that reason.
     for p in &mut set.pairs {
