@@ -30,7 +30,6 @@ use crate::error::{Error, InputError, Result};
 use crate::geometry::{
     Board, Camera, Comparison, Flange, Mean, MeanMethod, Se3, Tracker, Transform, World, compare, mean, so3,
 };
-use crate::handeye::checks::CheckOptions;
 use crate::handeye::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
 use crate::io::{LengthUnit, ReadOptions, read_camera_file, read_transform_file};
 use crate::measure::{
@@ -1055,6 +1054,10 @@ fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verifica
                 id: c.name.clone(),
                 base_from_flange: c.base_from_flange?,
                 camera_from_target: c.board_pose.camera_from_board,
+                // As for a pose-pairs file: the weights come from the motions' screw
+                // disagreements, which include the robot's kinematic error that the board pose's
+                // covariance does not.
+                camera_covariance: None,
             })
         })
         .collect();
@@ -1062,17 +1065,10 @@ fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verifica
         Ok(s) => s,
         Err(e) => return Verification::Refused(e.to_string()),
     };
-    // The paper verifies with its three configurations: 3 stations give only 2 independent
-    // motions, so the default requirement of 3 (which exists to let the data check itself) is
-    // lowered to the mathematical minimum of 2 here, explicitly. (Another change replaces this
-    // count by an observability criterion; this call says what the verification needs.)
-    let options = AxxbOptions {
-        checks: CheckOptions {
-            min_rotating_motions: 2,
-            ..CheckOptions::default()
-        },
-        ..AxxbOptions::default()
-    };
+    // The paper verifies with its three configurations: 3 stations give 2 independent motions,
+    // which the checks accept when their axes are spread enough to determine X (the
+    // observability check); otherwise the refusal says which part of X is not determined.
+    let options = AxxbOptions::default();
     match solve_axxb(&set, AxxbMethod::Nonlinear, &options) {
         Err(e) => Verification::Refused(e.to_string()),
         Ok((solution, report)) => {
