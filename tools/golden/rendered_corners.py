@@ -118,51 +118,56 @@ def median_time(fn, img, size, repeat):
     return float(np.median(times))
 
 
-cv2.setNumThreads(1)
-scenes = [
-    scene("clean", 640, 480, 9, 6, 45.0, 20.0, -12.0, 7.0, 0.8, 1.0),
-    scene("tilted", 640, 480, 9, 6, 40.0, 50.0, 10.0, -5.0, 1.0, 3.0),
-    scene("noisy", 640, 480, 9, 6, 45.0, 15.0, 20.0, 3.0, 1.5, 8.0),
-    scene("5mp", 2592, 1944, 13, 9, 130.0, 25.0, -15.0, 4.0, 1.2, 3.0),
-]
-draws = 8
-for s in scenes:
-    exact = exact_corners(s)
-    size = (s["cols"], s["rows"])
-    n = draws if s["name"] != "5mp" else 2
-    for label, fn in [("opencv_classic_subpix", classic), ("opencv_sb", sb)]:
-        errors, misses = [], 0
-        for seed in range(n):
-            img = render(s, np.random.default_rng(seed))
-            found = fn(img, size)
-            if found is None:
-                misses += 1
-            else:
-                errors.append(corner_error(found, exact))
-        s[label] = {"rms_px": float(np.sqrt(np.mean(np.square(errors)))) if errors else None, "misses": misses, "draws": n}
-    img = render(s, np.random.default_rng(0))
-    if s["name"] == "5mp":
-        s["opencv_time_s"] = {
-            "classic_subpix": median_time(classic, img, size, 5),
-            "sb": median_time(sb, img, size, 3),
-        }
-    print(s["name"], s["opencv_classic_subpix"], s["opencv_sb"])
+def main():
+    cv2.setNumThreads(1)
+    scenes = [
+        scene("clean", 640, 480, 9, 6, 45.0, 20.0, -12.0, 7.0, 0.8, 1.0),
+        scene("tilted", 640, 480, 9, 6, 40.0, 50.0, 10.0, -5.0, 1.0, 3.0),
+        scene("noisy", 640, 480, 9, 6, 45.0, 15.0, 20.0, 3.0, 1.5, 8.0),
+        scene("5mp", 2592, 1944, 13, 9, 130.0, 25.0, -15.0, 4.0, 1.2, 3.0),
+    ]
+    draws = 8
+    for s in scenes:
+        exact = exact_corners(s)
+        size = (s["cols"], s["rows"])
+        n = draws if s["name"] != "5mp" else 2
+        for label, fn in [("opencv_classic_subpix", classic), ("opencv_sb", sb)]:
+            errors, misses = [], 0
+            for seed in range(n):
+                img = render(s, np.random.default_rng(seed))
+                found = fn(img, size)
+                if found is None:
+                    misses += 1
+                else:
+                    errors.append(corner_error(found, exact))
+            s[label] = {"rms_px": float(np.sqrt(np.mean(np.square(errors)))) if errors else None, "misses": misses, "draws": n}
+        img = render(s, np.random.default_rng(0))
+        if s["name"] == "5mp":
+            s["opencv_time_s"] = {
+                "classic_subpix": median_time(classic, img, size, 5),
+                "sb": median_time(sb, img, size, 3),
+            }
+        print(s["name"], s["opencv_classic_subpix"], s["opencv_sb"])
 
-left = sorted((DATA / "opencv-left").glob("left*.jpg"))
-timing = {}
-if left:
-    imgs = [cv2.imread(str(p), cv2.IMREAD_GRAYSCALE) for p in left]
-    for label, fn in [("classic_subpix", classic), ("sb", sb)]:
-        per = [median_time(fn, im, (9, 6), 5 if label == "classic_subpix" else 2) for im in imgs]
-        timing[label] = float(np.median(per))
-doc = {
-    "generator": "tools/golden/rendered_corners.py",
-    "opencv_version": cv2.__version__,
-    "classic": "findChessboardCorners(ADAPTIVE_THRESH|NORMALIZE_IMAGE) + cornerSubPix(11x11, EPS|MAX_ITER 30, 1e-3)",
-    "sb": "findChessboardCornersSB(EXHAUSTIVE|ACCURACY)",
-    "threads": 1,
-    "scenes": scenes,
-    "opencv_left_median_time_s": timing,
-}
-OUT.write_text(json.dumps(doc, indent=1) + "\n")
-print("wrote", OUT, timing)
+    left = sorted((DATA / "opencv-left").glob("left*.jpg"))
+    timing = {}
+    if left:
+        imgs = [cv2.imread(str(p), cv2.IMREAD_GRAYSCALE) for p in left]
+        for label, fn in [("classic_subpix", classic), ("sb", sb)]:
+            per = [median_time(fn, im, (9, 6), 5 if label == "classic_subpix" else 2) for im in imgs]
+            timing[label] = float(np.median(per))
+    doc = {
+        "generator": "tools/golden/rendered_corners.py",
+        "opencv_version": cv2.__version__,
+        "classic": "findChessboardCorners(ADAPTIVE_THRESH|NORMALIZE_IMAGE) + cornerSubPix(11x11, EPS|MAX_ITER 30, 1e-3)",
+        "sb": "findChessboardCornersSB(EXHAUSTIVE|ACCURACY)",
+        "threads": 1,
+        "scenes": scenes,
+        "opencv_left_median_time_s": timing,
+    }
+    OUT.write_text(json.dumps(doc, indent=1) + "\n")
+    print("wrote", OUT, timing)
+
+
+if __name__ == "__main__":
+    main()
