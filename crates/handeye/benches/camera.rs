@@ -1,6 +1,8 @@
 //! Camera benchmarks: chessboard detection per image (opencv-left, and a 5 MP rendered image),
 //! and the full calibration of the 13 opencv-left views from their detected corners.
 //! `cargo bench -p handeye --bench camera` (needs ../shared/data for the opencv-left parts).
+//! calib-targets runs parts of its corner detection on rayon's pool: `RAYON_NUM_THREADS=1` gives
+//! the one-core figures that compare with OpenCV on one thread (`tools/bench/opencv_detect.py`).
 
 use std::path::{Path, PathBuf};
 
@@ -46,6 +48,14 @@ fn detection(c: &mut Criterion) {
             b.iter(|| {
                 for (p, img) in paths.iter().zip(&images) {
                     std::hint::black_box(detect_board(p, img, &board, &detector, &upstream));
+                }
+            })
+        });
+        let half = CalibTargetsDetector::default().with_seed_scales(&[2, 1]);
+        c.bench_function("detect opencv-left, 13 images, seeds at 1/2 resolution", |b| {
+            b.iter(|| {
+                for (p, img) in paths.iter().zip(&images) {
+                    std::hint::black_box(detect_board(p, img, &board, &half, &options));
                 }
             })
         });

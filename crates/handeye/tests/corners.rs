@@ -149,3 +149,99 @@ fn symmetric_board_is_flagged_and_labelled_from_the_image() {
             .all(|c| origin.x + origin.y <= c.position.x + c.position.y + 1e-9)
     );
 }
+
+/// High noise (blur 1.5 px, noise 8 grey levels): better than OpenCV's accurate detector
+/// `findChessboardCornersSB` on the same scene (the noise-adaptive point-symmetry refinement).
+#[test]
+fn high_noise_is_better_than_opencv_sb() {
+    let (s, v) = scene("noisy");
+    let ours = rms_error(&s, 4, &DetectOptions::default());
+    let sb = v["opencv_sb"]["rms_px"].as_f64().unwrap();
+    let unsmoothed = rms_error(
+        &s,
+        4,
+        &DetectOptions {
+            refine_smoothing: Some(0.0),
+            ..Default::default()
+        },
+    );
+    eprintln!("noisy: ours {ours:.4} (without smoothing {unsmoothed:.4}), OpenCV SB {sb:.4}");
+    assert!(ours < sb, "{ours} vs {sb}");
+    // The smoothing chosen from the measured noise helps at this noise.
+    assert!(ours < unsmoothed, "{ours} vs {unsmoothed}");
+}
+
+/// The noise measured on the board is the scene's (the renderer adds white noise of a known σ
+/// to an image whose squares are flat, plus the 8-bit rounding, σ² + 1/12).
+#[test]
+fn board_noise_is_the_rendered_noise() {
+    for name in ["clean", "tilted", "noisy"] {
+        let (s, _) = scene(name);
+        let board = BoardSpec::chessboard(s.cols, s.rows, None).unwrap();
+        let d = detect_board(
+            Path::new(name),
+            &s.render(5),
+            &board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+        );
+        let expected = (s.noise_sigma.powi(2) + 1.0 / 12.0).sqrt();
+        let measured = d.noise_sigma.expect("noise measured on the squares");
+        eprintln!("{name}: noise {measured:.3} (rendered {expected:.3})");
+        assert!(
+            (measured / expected - 1.0).abs() < 0.1,
+            "{name}: {measured} vs {expected}"
+        );
+    }
+}
+
+/// Squares too small for the quarter-resolution seeds are found by the later passes (half
+/// resolution, then every pixel), as accurately.
+#[test]
+fn small_squares_are_found_by_the_fallback_passes() {
+    let (clean, _) = scene("clean");
+    let board = BoardSpec::chessboard(clean.cols, clean.rows, None).unwrap();
+    for square in [12.0, 20.0] {
+        // The clean scene scaled about the image centre to `square` px per board unit.
+        let k = square / 53.0;
+        let m = nalgebra::Matrix3::new(k, 0.0, (1.0 - k) * 320.0, 0.0, k, (1.0 - k) * 240.0, 0.0, 0.0, 1.0);
+        let s = Scene {
+            homography: m * clean.homography,
+            name: format!("{square} px squares"),
+            ..clean.clone()
+        };
+        let img = s.render(2);
+        let quarter_only = CalibTargetsDetector::default().with_seed_scales(&[4]);
+        let first = detect_board(
+            Path::new("small"),
+            &img,
+            &board,
+            &quarter_only,
+            &DetectOptions::default(),
+        );
+        assert!(
+            !first.found(),
+            "{}: the quarter-resolution pass alone should miss it",
+            s.name
+        );
+        let d = detect_board(
+            Path::new("small"),
+            &img,
+            &board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+        );
+        assert!(d.found() && d.complete, "{}: {:?}", s.name, d.status);
+        let exact = s.corners();
+        let rms = (d
+            .corners
+            .iter()
+            .zip(&exact)
+            .map(|(c, e)| (c.position - e).norm_squared())
+            .sum::<f64>()
+            / exact.len() as f64)
+            .sqrt();
+        eprintln!("{}: rms {rms:.4} px", s.name);
+        assert!(rms < 0.03, "{}: {rms}", s.name);
+    }
+}

@@ -61,8 +61,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 .sharpness_px
                 .map(|s| format!("  edge width {s:.2} px"))
                 .unwrap_or_default();
+            let noise = d.noise_sigma.map(|s| format!("  noise {s:.1}")).unwrap_or_default();
             println!(
-                "{:<width$}  {:>3} corners  {}{sharp}",
+                "{:<width$}  {:>3} corners  {}{sharp}{noise}",
                 d.path.display(),
                 d.corners.len(),
                 images::status_text(d)

@@ -46,6 +46,7 @@ pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Re
         } else {
             Some(handeye::target::detect::DEFAULT_REFINE_WINDOW)
         },
+        ..DetectOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() && paths.len() > 1 {
         let b = ProgressBar::new(paths.len() as u64);
@@ -123,6 +124,7 @@ pub fn detection_json(d: &BoardDetection) -> Value {
         "width": d.width,
         "height": d.height,
         "sharpness_px": d.sharpness_px,
+        "noise_sigma": d.noise_sigma,
         "ambiguous": d.ambiguous,
         "corners": corners,
     });

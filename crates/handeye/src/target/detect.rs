@@ -13,48 +13,83 @@ use rayon::prelude::*;
 use crate::error::InputError;
 use crate::target::board::BoardSpec;
 use crate::target::image::{bilinear, read_gray};
-use crate::target::label::{BoardCorner, GridCorner, LabelError, label_grid};
-use crate::target::refine::refine_corner;
+use crate::target::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
+use crate::target::refine::{noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
 
 /// A detector of a chessboard corner grid, labelled relative to the image (any origin and
 /// orientation: [`label_grid`] makes the labels canonical).
+///
+/// A detector may have several passes, fastest first: [`detect_board`] runs the next one only
+/// while the previous ones gave no complete board.
 pub trait CornerDetector: Sync {
     /// A short name for reports (`calib-targets 0.16.1, ChESS + saddle point`).
     fn name(&self) -> String;
-    /// The largest grid of chessboard corners in the image; empty if there is none.
-    fn detect_grid(&self, image: &GrayImage) -> Vec<GridCorner>;
-    /// A slower, more thorough attempt, used when [`Self::detect_grid`] gives no usable board.
-    /// Default: none (an empty grid).
-    fn detect_grid_thorough(&self, _image: &GrayImage) -> Vec<GridCorner> {
-        Vec::new()
+    /// Number of passes for an image of `width × height` px (at least 1).
+    fn passes(&self, _width: u32, _height: u32) -> usize {
+        1
+    }
+    /// The largest grid of chessboard corners that pass `pass` (`0..passes`) finds in the image;
+    /// empty if there is none.
+    fn detect_grid_pass(&self, image: &GrayImage, pass: usize) -> Vec<GridCorner>;
+    /// The largest grid found by the first (fastest) pass.
+    fn detect_grid(&self, image: &GrayImage) -> Vec<GridCorner> {
+        self.detect_grid_pass(image, 0)
     }
 }
 
 /// calib-targets 0.16.1 (ChESS corners, Delaunay grid) with its saddle-point refiner switched
 /// on: its default centre-of-mass refiner is biased by about 0.1 px.
+///
+/// ChESS corners are seeded on a coarse pyramid level and refined in the full image, so the
+/// coarse level sets the cost (on 640 × 480 images a quarter-resolution seed level takes 35 %
+/// fewer instructions than half resolution; the corners found are the same to the last bit,
+/// since their positions come from the full image) and the smallest squares found (about 8 px
+/// at the seed level). The passes, each run only while no complete board was found: seeds at a
+/// quarter of the resolution (squares from about 32 px), at half (from about 16 px), then every
+/// pixel (a single scale, about 2.5 × the time of the half-resolution pass at 640 × 480). A pass
+/// whose seed level would be the same as an earlier pass's is skipped.
 #[derive(Debug, Clone)]
 pub struct CalibTargetsDetector {
     chess: DetectorConfig,
     params: ChessboardParams,
+    /// Seed-level downscale factors tried, in order (1 = single scale).
+    scales: Vec<u32>,
 }
 
+/// Smallest side of a seed level, px: as calib-targets' default pyramid, but 120 so that a
+/// 640 × 480 image is seeded at 160 × 120 like larger images at a quarter of their size.
+const MIN_SEED_LEVEL: usize = 120;
+
 impl Default for CalibTargetsDetector {
-    /// Coarse-to-fine ChESS corners (a 3-level pyramid: half the time of a single scale on
-    /// 640×480 images, the same corners) with the saddle-point refiner.
     fn default() -> Self {
         Self {
-            chess: ct::default_chess_config()
-                .with_refiner(ImageRefiner::saddle_point())
-                .with_multiscale(chess_corners::MultiscaleConfig::pyramid_default()),
+            chess: ct::default_chess_config().with_refiner(ImageRefiner::saddle_point()),
             params: ChessboardParams::default(),
+            scales: vec![4, 2, 1],
         }
     }
 }
 
 impl CalibTargetsDetector {
-    /// Single-scale corner detection instead of the default pyramid.
-    pub fn single_scale(mut self) -> Self {
-        self.chess = self.chess.with_multiscale(chess_corners::MultiscaleConfig::SingleScale);
+    /// Single-scale corner detection only (the slowest pass, which finds the smallest squares).
+    pub fn single_scale(self) -> Self {
+        self.with_seed_scales(&[1])
+    }
+
+    /// The passes' seed-level downscale factors, in order (each rounded down to a power of two,
+    /// at least 1; default `[4, 2, 1]`).
+    pub fn with_seed_scales(mut self, scales: &[u32]) -> Self {
+        let scales: Vec<u32> = scales
+            .iter()
+            .map(|&s| {
+                if s <= 1 {
+                    1
+                } else {
+                    1 << (31 - s.leading_zeros()).min(5)
+                }
+            })
+            .collect();
+        self.scales = if scales.is_empty() { vec![1] } else { scales };
         self
     }
 
@@ -66,25 +101,53 @@ impl CalibTargetsDetector {
         d.chess = d.chess.with_refiner(ImageRefiner::SaddlePoint(saddle));
         d
     }
+
+    /// The seed-level downscale factors of the passes for an image of `width × height`: the
+    /// configured ones as the pyramid would realize them (a level is built only while both sides
+    /// stay at least [`MIN_SEED_LEVEL`]), without repeats.
+    fn effective_scales(&self, width: u32, height: u32) -> Vec<u32> {
+        let mut out: Vec<u32> = Vec::new();
+        for &s in &self.scales {
+            let mut f = 1;
+            let (mut w, mut h) = (width as usize, height as usize);
+            while f < s && w / 2 >= MIN_SEED_LEVEL && h / 2 >= MIN_SEED_LEVEL {
+                f *= 2;
+                w /= 2;
+                h /= 2;
+            }
+            if !out.contains(&f) {
+                out.push(f);
+            }
+        }
+        out
+    }
+
+    fn config_for(&self, scale: u32) -> DetectorConfig {
+        let multiscale = if scale <= 1 {
+            chess_corners::MultiscaleConfig::SingleScale
+        } else {
+            // levels = log2(scale) + 1: the base and one level per halving.
+            let levels = (scale.trailing_zeros() + 1) as u8;
+            chess_corners::MultiscaleConfig::pyramid(levels, MIN_SEED_LEVEL, 3)
+        };
+        self.chess.with_multiscale(multiscale)
+    }
 }
 
 impl CornerDetector for CalibTargetsDetector {
     fn name(&self) -> String {
-        "calib-targets 0.16.1 (ChESS corners, 3-level pyramid, saddle-point refiner)".into()
+        "calib-targets 0.16.1 (ChESS corners seeded at 1/4, 1/2, then full resolution; saddle-point refiner)".into()
     }
 
-    fn detect_grid(&self, image: &GrayImage) -> Vec<GridCorner> {
-        self.grid_with(image, &self.chess)
+    fn passes(&self, width: u32, height: u32) -> usize {
+        self.effective_scales(width, height).len()
     }
 
-    /// Single-scale ChESS corners, which find some boards the pyramid misses (large squares in
-    /// large images), at twice the time.
-    fn detect_grid_thorough(&self, image: &GrayImage) -> Vec<GridCorner> {
-        if self.chess.multiscale == chess_corners::MultiscaleConfig::SingleScale {
-            return Vec::new();
+    fn detect_grid_pass(&self, image: &GrayImage, pass: usize) -> Vec<GridCorner> {
+        match self.effective_scales(image.width(), image.height()).get(pass) {
+            Some(&scale) => self.grid_with(image, &self.config_for(scale)),
+            None => Vec::new(),
         }
-        let single = self.chess.with_multiscale(chess_corners::MultiscaleConfig::SingleScale);
-        self.grid_with(image, &single)
     }
 }
 
@@ -121,6 +184,10 @@ pub struct DetectOptions {
     /// [`MAX_REFINE_HALF_WINDOW`]);
     /// `None` keeps the detector's positions.
     pub refine_window: Option<f64>,
+    /// Gaussian pre-smoothing of the f64 refinement, px: `None` (the default) chooses it from
+    /// the image's measured noise ([`crate::target::refine::noise_adaptive_smoothing`]), `Some(0.0)`
+    /// never smooths.
+    pub refine_smoothing: Option<f64>,
 }
 
 impl Default for DetectOptions {
@@ -128,6 +195,7 @@ impl Default for DetectOptions {
         Self {
             allow_partial: false,
             refine_window: Some(DEFAULT_REFINE_WINDOW),
+            refine_smoothing: None,
         }
     }
 }
@@ -136,8 +204,9 @@ impl Default for DetectOptions {
 pub const DEFAULT_REFINE_WINDOW: f64 = 0.3;
 
 /// Largest half-window of the f64 refinement, px. Larger windows average more noise on
-/// rendered boards (0.021 → 0.014 px at 14 px) but follow real, slightly curved and unevenly
-/// blurred edges worse (the visp-franka board poses get 0.01 px worse at 11 px): 8 px is kept.
+/// rendered boards (0.0145 → 0.0126 px at 11 px, low noise) but take more of the curvature of
+/// real, distorted edges; the visp-franka board poses with the shipped intrinsics get slightly
+/// worse (by 0.006 px summed over the 8 images at 11 px): 8 px is kept.
 pub const MAX_REFINE_HALF_WINDOW: f64 = 8.0;
 
 /// What was found in one image.
@@ -174,6 +243,9 @@ pub struct BoardDetection {
     pub sharpness_px: Option<f64>,
     /// Corners the detector returned before labelling.
     pub detected_corners: usize,
+    /// Noise of the image on the board, grey levels (standard deviation; [`board_noise`]);
+    /// `None` where the squares are too small to measure it.
+    pub noise_sigma: Option<f64>,
 }
 
 impl BoardDetection {
@@ -198,11 +270,15 @@ impl BoardDetection {
             ambiguous: false,
             sharpness_px: None,
             detected_corners: 0,
+            noise_sigma: None,
         }
     }
 }
 
 /// Detect the board in a decoded image; `path` is the key stored in the result.
+///
+/// The detector's passes run in turn until one gives the complete board; of incomplete results
+/// the one with the most corners is kept. Only that one is refined.
 pub fn detect_board(
     path: &Path,
     image: &GrayImage,
@@ -210,63 +286,79 @@ pub fn detect_board(
     detector: &dyn CornerDetector,
     options: &DetectOptions,
 ) -> BoardDetection {
-    let first = detect_with(path, image, board, &detector.detect_grid(image), options);
-    if first.found() && first.complete {
-        return first;
+    let (w, h) = image.dimensions();
+    let mut best: Option<(Labelling, usize)> = None;
+    // Of the passes that found no usable board, the reason of the one that saw most corners.
+    let mut failure: Option<(String, usize)> = None;
+    for pass in 0..detector.passes(w, h).max(1) {
+        let grid = detector.detect_grid_pass(image, pass);
+        match label_pass(image, board, grid, options) {
+            Ok((l, detected)) => {
+                let complete = l.complete;
+                if best.as_ref().is_none_or(|(b, _)| l.corners.len() > b.corners.len()) {
+                    best = Some((l, detected));
+                }
+                if complete {
+                    break;
+                }
+            }
+            Err(f) => {
+                if failure.as_ref().is_none_or(|(_, n)| f.1 > *n) {
+                    failure = Some(f);
+                }
+            }
+        }
     }
-    let thorough = detector.detect_grid_thorough(image);
-    if thorough.is_empty() {
-        return first;
+    let Some((mut l, detected)) = best else {
+        let (reason, detected) = failure.unwrap_or_else(|| ("no chessboard in the image".into(), 0));
+        let mut d = BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h);
+        d.detected_corners = detected;
+        return d;
+    };
+    let noise_sigma = board_noise(image, &l.corners, board);
+    if let Some(fraction) = options.refine_window {
+        let smoothing = options
+            .refine_smoothing
+            .unwrap_or_else(|| noise_adaptive_smoothing(noise_sigma));
+        refine_all(image, &mut l.corners, board, fraction, smoothing);
     }
-    let second = detect_with(path, image, board, &thorough, options);
-    if second.found() && (!first.found() || second.corners.len() > first.corners.len()) {
-        second
-    } else {
-        first
+    let sharpness_px = edge_width(image, &l.corners, board);
+    BoardDetection {
+        path: path.to_path_buf(),
+        status: DetectStatus::Found,
+        width: w,
+        height: h,
+        corners: l.corners,
+        complete: l.complete,
+        ambiguous: l.ambiguous,
+        sharpness_px,
+        detected_corners: detected,
+        noise_sigma,
     }
 }
 
-fn detect_with(
-    path: &Path,
+/// Repair and label one pass's grid: the labelling and the number of corners detected, or why
+/// there is no board and that number.
+fn label_pass(
     image: &GrayImage,
     board: &BoardSpec,
-    grid: &[GridCorner],
+    grid: Vec<GridCorner>,
     options: &DetectOptions,
-) -> BoardDetection {
-    let (w, h) = image.dimensions();
-    let grid = grid.to_vec();
+) -> Result<(Labelling, usize), (String, usize)> {
     if grid.is_empty() {
-        return BoardDetection::empty(path, DetectStatus::NotFound("no chessboard in the image".into()), w, h);
+        return Err(("no chessboard in the image".into(), 0));
     }
-    let sample = |u: f64, v: f64| bilinear(image, u, v);
     let grid = complete_grid(image, grid, board);
+    let sample = |u: f64, v: f64| bilinear(image, u, v);
     match label_grid(&grid, board, sample, options.allow_partial) {
-        Ok(mut l) => {
-            if let Some(fraction) = options.refine_window {
-                refine_all(image, &mut l.corners, board, fraction);
-            }
-            let sharpness_px = edge_width(image, &l.corners, board);
-            BoardDetection {
-                path: path.to_path_buf(),
-                status: DetectStatus::Found,
-                width: w,
-                height: h,
-                corners: l.corners,
-                complete: l.complete,
-                ambiguous: l.ambiguous,
-                sharpness_px,
-                detected_corners: grid.len(),
-            }
-        }
+        Ok(l) => Ok((l, grid.len())),
         Err(e) => {
             let reason = match &e {
                 LabelError::Partial { .. } => format!("{e}; pass --allow-partial to use it"),
                 LabelError::WrongSize { .. } => format!("{e} {board}: check --board (COLSxROWS counts inner corners)"),
                 LabelError::Invalid(_) => e.to_string(),
             };
-            let mut d = BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h);
-            d.detected_corners = grid.len();
-            d
+            Err((reason, grid.len()))
         }
     }
 }
@@ -406,26 +498,32 @@ fn is_saddle(image: &GrayImage, p: Point2<f64>, r: f64) -> bool {
     changes == 4
 }
 
-/// Re-refine every corner; a corner whose refinement fails keeps the detector's position.
-fn refine_all(image: &GrayImage, corners: &mut [BoardCorner], board: &BoardSpec, fraction: f64) {
-    let original: Vec<BoardCorner> = corners.to_vec();
-    let index = |c: usize, r: usize| original.iter().position(|k| k.col == c && k.row == r);
+/// Re-refine every corner (pre-smoothed by `smoothing` px); a corner whose refinement fails
+/// keeps the detector's position.
+fn refine_all(image: &GrayImage, corners: &mut [BoardCorner], board: &BoardSpec, fraction: f64, smoothing: f64) {
+    let (cols, rows) = (board.cols, board.rows);
+    let mut grid: Vec<Option<Point2<f64>>> = vec![None; board.corner_count()];
+    for c in corners.iter() {
+        if c.col < cols && c.row < rows {
+            grid[c.row * cols + c.col] = Some(c.position);
+        }
+    }
     for k in corners.iter_mut() {
         let mut spacing = f64::INFINITY;
         for (dc, dr) in [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)] {
             let (c, r) = (k.col as i64 + dc, k.row as i64 + dr);
-            if c < 0 || r < 0 || c >= board.cols as i64 || r >= board.rows as i64 {
+            if c < 0 || r < 0 || c >= cols as i64 || r >= rows as i64 {
                 continue;
             }
-            if let Some(i) = index(c as usize, r as usize) {
-                spacing = spacing.min((original[i].position - k.position).norm());
+            if let Some(p) = grid[r as usize * cols + c as usize] {
+                spacing = spacing.min((p - k.position).norm());
             }
         }
         if !spacing.is_finite() {
             continue;
         }
         let half = (fraction * spacing).clamp(2.5, MAX_REFINE_HALF_WINDOW);
-        if let Some(p) = refine_corner(image, k.position, half) {
+        if let Some(p) = refine_corner_smoothed(image, k.position, half, smoothing) {
             k.position = p;
             k.covariance = None;
         }
@@ -464,6 +562,74 @@ pub fn detect_files(
         })
         .collect()
 }
+
+/// Noise of the image on the board, grey levels (standard deviation), from the absolute
+/// responses to Immerkær's second-difference mask `[1 −2 1; −2 4 −2; 1 −2 1]` (zero on constant
+/// and linearly shaded areas; `6σ` standard deviation on white noise of `σ`) inside every square
+/// whose four corners are known (the pixels within a fifth of its side, at most 4 px, of its
+/// centre, away from its blurred edges): their trimmed mean over [`TRIMMED_MEAN_PER_SIGMA`].
+/// `None` with fewer than 50 samples (squares under about 10 px). JPEG compression flattens
+/// the squares, so on JPEG images it reads low.
+pub fn board_noise(image: &GrayImage, corners: &[BoardCorner], board: &BoardSpec) -> Option<f64> {
+    let (cols, rows) = (board.cols, board.rows);
+    let mut grid: Vec<Option<Point2<f64>>> = vec![None; board.corner_count()];
+    for c in corners {
+        if c.col < cols && c.row < rows {
+            grid[c.row * cols + c.col] = Some(c.position);
+        }
+    }
+    let (w, h) = (image.width() as i64, image.height() as i64);
+    let raw = image.as_raw();
+    let px = |x: i64, y: i64| raw[(y * w + x) as usize] as f64;
+    let mut responses = Vec::new();
+    for r in 0..rows.saturating_sub(1) {
+        for c in 0..cols.saturating_sub(1) {
+            let quad = [(c, r), (c + 1, r), (c + 1, r + 1), (c, r + 1)].map(|(i, j)| grid[j * cols + i]);
+            let [Some(a), Some(b), Some(cc), Some(d)] = quad else {
+                continue;
+            };
+            let side = [(a, b), (b, cc), (cc, d), (d, a)]
+                .iter()
+                .map(|(p, q)| (p - q).norm())
+                .fold(f64::INFINITY, f64::min);
+            let reach = (0.2 * side).floor().min(4.0) as i64;
+            if reach < 2 {
+                continue;
+            }
+            let m = Point2::from((a.coords + b.coords + cc.coords + d.coords) / 4.0);
+            let (xm, ym) = (m.x.round() as i64, m.y.round() as i64);
+            if xm - reach < 0 || ym - reach < 0 || xm + reach >= w || ym + reach >= h {
+                continue;
+            }
+            for y in ym - reach + 1..ym + reach {
+                for x in xm - reach + 1..xm + reach {
+                    let l = px(x - 1, y - 1) - 2.0 * px(x, y - 1) + px(x + 1, y - 1) - 2.0 * px(x - 1, y)
+                        + 4.0 * px(x, y)
+                        - 2.0 * px(x + 1, y)
+                        + px(x - 1, y + 1)
+                        - 2.0 * px(x, y + 1)
+                        + px(x + 1, y + 1);
+                    responses.push(l.abs());
+                }
+            }
+        }
+    }
+    if responses.len() < 50 {
+        return None;
+    }
+    // The mean of the lower 90 % (robust to an edge reaching into a window, and unlike a
+    // median not stuck at whole grey levels on clean 8-bit images): for |N(0, 6σ)| it is
+    // 6σ·√(2/π)·(1 − e^(−1.645²/2))/0.9 = 3.944σ.
+    let keep = responses.len() * 9 / 10;
+    responses.select_nth_unstable_by(keep, f64::total_cmp);
+    let mean = responses[..keep].iter().sum::<f64>() / keep as f64;
+    Some(mean / TRIMMED_MEAN_PER_SIGMA)
+}
+
+/// Mean of the lower 90 % of `|L|` per unit of noise σ, `L` Immerkær's mask response
+/// (standard deviation 6σ): `6·√(2/π)·(1 − exp(−z²/2))/0.9` with `z = 1.6449`, the 90 % quantile
+/// of `|N(0, 1)|`.
+const TRIMMED_MEAN_PER_SIGMA: f64 = 3.944;
 
 /// Median 10–90 % rise distance of the intensity profile across the edges between adjacent
 /// corners, px, sampled at each edge's midpoint along its normal.
@@ -538,4 +704,29 @@ fn profile_width(image: &GrayImage, p: Point2<f64>, q: Point2<f64>) -> Option<f6
             })
     };
     Some(crossing(0.9)? - crossing(0.1)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn passes_seed_at_a_quarter_then_half_then_full_resolution() {
+        let d = CalibTargetsDetector::default();
+        assert_eq!(d.effective_scales(640, 480), [4, 2, 1]);
+        assert_eq!(d.effective_scales(2592, 1944), [4, 2, 1]);
+        // A level is built only while both sides stay ≥ 120 px; repeats are skipped.
+        assert_eq!(d.effective_scales(320, 240), [2, 1]);
+        assert_eq!(d.effective_scales(200, 150), [1]);
+        assert_eq!(d.passes(639, 239), 1);
+        let custom = CalibTargetsDetector::default().with_seed_scales(&[3, 0, 2]);
+        assert_eq!(custom.effective_scales(640, 480), [2, 1]);
+        assert_eq!(CalibTargetsDetector::default().single_scale().passes(4000, 3000), 1);
+        assert_eq!(
+            CalibTargetsDetector::default()
+                .with_seed_scales(&[])
+                .effective_scales(640, 480),
+            [1]
+        );
+    }
 }

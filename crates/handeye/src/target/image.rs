@@ -69,10 +69,12 @@ pub fn bilinear(img: &GrayImage, u: f64, v: f64) -> Option<f64> {
     if !(u >= 0.0 && v >= 0.0 && u <= (w - 1) as f64 && v <= (h - 1) as f64) {
         return None;
     }
-    let (x0, y0) = (u.floor() as u32, v.floor() as u32);
-    let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+    // u, v ≥ 0 here, so truncation is the floor (and no libm call on baseline x86-64).
+    let (x0, y0) = (u as usize, v as usize);
+    let (x1, y1) = ((x0 + 1).min(w as usize - 1), (y0 + 1).min(h as usize - 1));
     let (fx, fy) = (u - x0 as f64, v - y0 as f64);
-    let p = |x, y| img.get_pixel(x, y).0[0] as f64;
+    let (raw, row) = (img.as_raw(), w as usize);
+    let p = |x: usize, y: usize| raw[y * row + x] as f64;
     Some((1.0 - fy) * ((1.0 - fx) * p(x0, y0) + fx * p(x1, y0)) + fy * ((1.0 - fx) * p(x0, y1) + fx * p(x1, y1)))
 }
 
