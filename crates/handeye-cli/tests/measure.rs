@@ -226,6 +226,59 @@ fn board_frame_from_probed_corners() {
     }
 }
 
+/// `--board chessboard:8x6:30` (the inner-corner grid of detection's board spec) is the same
+/// board as the example's `board.yaml` (8 × 6 inner corners, 30 mm): the same frame to the last
+/// digit. Without a square size it is refused, naming `--board`.
+#[test]
+fn board_frame_from_a_chessboard_spec() {
+    let args = |board: &str| {
+        json(&[
+            "frame",
+            "board",
+            "--board",
+            board,
+            "--points",
+            &ex("board_probed.csv"),
+            "--json",
+        ])
+    };
+    let from_file = args(&ex("board.yaml"));
+    let from_spec = args("chessboard:8x6:30mm");
+    assert_eq!(from_spec["matching"], "id");
+    assert_eq!(
+        from_spec["tracker_from_board"], from_file["tracker_from_board"],
+        "{from_spec}"
+    );
+    assert_eq!(
+        matrix(&args("chessboard:8x6:3cm")["tracker_from_board"]),
+        matrix(&from_file["tracker_from_board"])
+    );
+    let e = fails(
+        &[
+            "frame",
+            "board",
+            "--board",
+            "chessboard:8x6",
+            "--points",
+            &ex("board_probed.csv"),
+        ],
+        2,
+    );
+    assert!(e.contains("square size") && e.contains("--board"), "{e}");
+    let e = fails(
+        &[
+            "frame",
+            "board",
+            "--board",
+            "chessboard:8",
+            "--points",
+            &ex("board_probed.csv"),
+        ],
+        2,
+    );
+    assert!(e.contains("chessboard:COLSxROWS"), "{e}");
+}
+
 #[test]
 fn fits_report_their_fields() {
     let s = json(&["fit", "sphere", &ex("ball.txt"), "--json"]);

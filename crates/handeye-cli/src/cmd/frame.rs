@@ -7,8 +7,8 @@ use handeye::geometry::{Board, Flange, Frame, Se3, Tracker, World};
 use handeye::io::{LengthUnit, transform_to_json};
 use handeye::measure::fit::{Fit, Plane};
 use handeye::measure::{
-    BlockOptions, FlangeOptions, PointReadOptions, PointSet, RegisterOptions, Registration, XRef, block_frame,
-    flange_frame, read_board_spec, register,
+    BlockOptions, BoardPoints, FlangeOptions, PointReadOptions, PointSet, RegisterOptions, Registration, XRef,
+    block_frame, flange_frame, read_board_points, register,
 };
 use nalgebra::Matrix6;
 use serde_json::{Map, Value, json};
@@ -86,8 +86,9 @@ struct FlangeArgs {
 
 #[derive(clap::Args)]
 struct BoardArgs {
-    /// The board's known points: JSON/YAML spec (`inner_corners`, `square_size`, `points`) or a
-    /// point file with ids, board frame.
+    /// The board's known points: a chessboard spec `chessboard:COLSxROWS:SQUARE` (its inner
+    /// corners, ids `i_j`), a JSON/YAML file (`inner_corners`, `square_size`, `points`) or a point
+    /// file with ids, board frame.
     #[arg(long, value_name = "SPEC")]
     board: String,
     /// The probed points of the board (ids `i_j` for grid corner (i, j), or no ids: matched by
@@ -445,14 +446,24 @@ pub fn registration_report<A: Frame, B: Frame>(
     (extra, text)
 }
 
-fn run_board(a: &BoardArgs) -> Result<(), Error> {
-    let spec = read_board_spec(
-        std::path::Path::new(&a.board),
+/// `--board`: a chessboard spec (`chessboard:…`, `checkerboard:…`) or a file.
+fn board_points(arg: &str, default_unit: LengthUnit) -> Result<BoardPoints, Error> {
+    let kind = arg.split(':').next().unwrap_or_default();
+    if kind.eq_ignore_ascii_case("chessboard") || kind.eq_ignore_ascii_case("checkerboard") {
+        let spec: handeye::target::BoardSpec = arg.parse().map_err(|e: handeye::InputError| e.item("--board"))?;
+        return Ok(BoardPoints::chessboard(&spec)?);
+    }
+    Ok(read_board_points(
+        std::path::Path::new(arg),
         &PointReadOptions {
-            default_unit: a.register.input_units,
+            default_unit,
             format: None,
         },
-    )?;
+    )?)
+}
+
+fn run_board(a: &BoardArgs) -> Result<(), Error> {
+    let spec = board_points(&a.board, a.register.input_units)?;
     let measured = load_points(&a.points, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&measured]);
     let r: Registration<Tracker, Board> = register(&spec.points, &measured.points, &a.register.options())?;

@@ -1,7 +1,9 @@
-//! Known geometry of the board (or any plate) in the board frame, to register to probed points.
+//! Known points of the board (or any plate) in the board frame, to register to probed points.
 //!
-//! A board spec is either a **point file** ([`crate::measure::points`]) listing points of the
-//! plate in the board frame, with ids, or a **JSON/YAML document**:
+//! [`BoardPoints`] come from a **chessboard spec** (`chessboard:COLSxROWS:SQUARE`, as
+//! [`crate::target::BoardSpec`]: its inner-corner grid, [`BoardPoints::chessboard`]), a **point
+//! file** ([`crate::measure::points`]) listing points of the plate in the board frame, with ids,
+//! or a **JSON/YAML document** ([`read_board_points`]):
 //!
 //! ```yaml
 //! units: mm                 # optional, default mm
@@ -25,11 +27,24 @@ use crate::io::LengthUnit;
 use crate::io::document::{self, Syntax};
 use crate::measure::points::{PointReadOptions, ProbedPoint, parse_points};
 
-/// The points of a board spec (board frame, millimetres).
+/// The known points of a board (board frame, millimetres), with ids. Not to be confused with
+/// [`crate::target::BoardSpec`], the printed grid that detection looks for: a chessboard spec
+/// gives its inner corners through [`BoardPoints::chessboard`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct BoardSpec {
+pub struct BoardPoints {
     /// Every known point, with its id.
     pub points: Vec<ProbedPoint>,
+}
+
+impl BoardPoints {
+    /// The inner corners of a chessboard spec: corner `(c, r)` at `(c·s, r·s, 0)` with the id
+    /// `c_r`, the board frame of detection ([`crate::target::BoardSpec::object_points`]). Needs
+    /// the square size.
+    pub fn chessboard(spec: &crate::target::BoardSpec) -> Result<Self, InputError> {
+        Ok(Self {
+            points: grid_corners(spec.cols, spec.rows, spec.square()?),
+        })
+    }
 }
 
 /// The inner corners of a printed grid: `cols × rows` corners `s` apart, ids `i_j`.
@@ -58,9 +73,9 @@ const KEYS: [&str; 7] = [
     "description",
 ];
 
-/// Read a board spec: a JSON/YAML document (by extension, or text starting with `{`) or a
-/// point file with ids.
-pub fn read_board_spec(path: &Path, options: &PointReadOptions) -> Result<BoardSpec, InputError> {
+/// Read the known points of a board: a JSON/YAML document (by extension, or text starting with
+/// `{`) or a point file with ids.
+pub fn read_board_points(path: &Path, options: &PointReadOptions) -> Result<BoardPoints, InputError> {
     let text = document::read_text(path)?;
     let ext = path
         .extension()
@@ -75,13 +90,13 @@ pub fn read_board_spec(path: &Path, options: &PointReadOptions) -> Result<BoardS
                 .item(format!("line {}", p.line))
                 .help("name every point of the board (header `id,x,y,z`) so probed points can refer to it"));
         }
-        return Ok(BoardSpec { points: set.points });
+        return Ok(BoardPoints { points: set.points });
     }
     let root = document::parse(&text, Syntax::of(path, &text), path)?;
     parse_spec(&root, options.default_unit).map_err(|e| e.file(path))
 }
 
-fn parse_spec(root: &Value, default_unit: LengthUnit) -> Result<BoardSpec, InputError> {
+fn parse_spec(root: &Value, default_unit: LengthUnit) -> Result<BoardPoints, InputError> {
     let obj = root
         .as_object()
         .ok_or_else(|| InputError::new(format!("expected an object, found {}", document::kind(root))))?;
@@ -150,7 +165,7 @@ fn parse_spec(root: &Value, default_unit: LengthUnit) -> Result<BoardSpec, Input
             InputError::new("the board spec has no points").help("give `inner_corners` and `square_size`, or `points`")
         );
     }
-    Ok(BoardSpec { points })
+    Ok(BoardPoints { points })
 }
 
 #[cfg(test)]
@@ -166,6 +181,19 @@ mod tests {
         let c = s.points.iter().find(|p| p.id.as_deref() == Some("2_1")).unwrap();
         assert!((c.position - Point3::new(60.0, 30.0, 0.0)).norm() < 1e-12);
         assert!((s.points[6].position - Point3::new(100.0, -20.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn chessboard_spec_gives_its_inner_corners() {
+        let spec: crate::target::BoardSpec = "chessboard:3x2:2.5cm".parse().unwrap();
+        let b = BoardPoints::chessboard(&spec).unwrap();
+        assert_eq!(b.points.len(), 6);
+        let ids: Vec<_> = b.points.iter().map(|p| p.id.as_deref().unwrap()).collect();
+        assert_eq!(ids, ["0_0", "1_0", "2_0", "0_1", "1_1", "2_1"]);
+        let object = spec.object_points().unwrap();
+        assert!(b.points.iter().zip(&object).all(|(p, o)| p.position == *o));
+        let e = BoardPoints::chessboard(&"chessboard:3x2".parse().unwrap()).unwrap_err();
+        assert!(e.message.contains("no square size"), "{}", e.message);
     }
 
     #[test]

@@ -38,7 +38,7 @@ mod propagate;
 pub mod register;
 pub mod robust;
 
-pub use board::{BoardSpec, read_board_spec};
+pub use board::{BoardPoints, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
 pub use frames::{BlockFrame, BlockOptions, FaceAngles, FlangeFrame, FlangeOptions, XRef, block_frame, flange_frame};
 pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_points};
