@@ -45,6 +45,7 @@ pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Re
         } else {
             Some(handeye::target::detect::DEFAULT_REFINE_WINDOW)
         },
+        ..DetectOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() && paths.len() > 1 {
         let b = ProgressBar::new(paths.len() as u64);

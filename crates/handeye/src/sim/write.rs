@@ -325,6 +325,7 @@ pub fn corner_file(cell: &Cell, sigma_px: f64) -> Result<Value> {
                 complete: true,
                 ambiguous: false,
                 sharpness_px: None,
+                noise_sigma: None,
                 detected_corners: v.corners.len(),
             }
         })

@@ -10,8 +10,8 @@
 //! from corner (0, 0) for a complete board; `labels` (each corner's column and row) is required for
 //! a partial board and optional otherwise. Images are keyed by `path`; a relative path is relative
 //! to the corner file's folder. `found: false` records an image without a board (`reason` says
-//! why). Other keys of `detect --json` (`sharpness_px`, `ambiguous`, `corner_count`) are read when
-//! present.
+//! why). Other keys of `detect --json` (`sharpness_px`, `noise_sigma`, `ambiguous`,
+//! `corner_count`) are read when present.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -50,6 +50,7 @@ pub fn detection_json(d: &BoardDetection) -> Value {
         "width": d.width,
         "height": d.height,
         "sharpness_px": d.sharpness_px,
+        "noise_sigma": d.noise_sigma,
         "ambiguous": d.ambiguous,
         "corners": corners,
     });
@@ -133,6 +134,7 @@ pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetec
             complete: false,
             ambiguous: v.get("ambiguous").and_then(Value::as_bool).unwrap_or(false),
             sharpness_px: v.get("sharpness_px").and_then(Value::as_f64),
+            noise_sigma: v.get("noise_sigma").and_then(Value::as_f64),
             detected_corners: 0,
         };
         if !found {
@@ -262,6 +264,7 @@ mod tests {
             complete: true,
             ambiguous: false,
             sharpness_px: Some(1.5),
+            noise_sigma: Some(2.0),
             detected_corners: 6,
         };
         let missing = BoardDetection {
