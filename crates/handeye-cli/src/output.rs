@@ -205,25 +205,7 @@ pub fn frame_covariance_json(
     Value::Object(o)
 }
 
-/// Per-axis standard deviations of a frame in its parent frame: rotation (rad) and the origin's
-/// position (mm), `Δt = ω × t + v`.
-pub fn frame_sigmas(
-    covariance: &nalgebra::Matrix6<f64>,
-    se3_mm: &Se3,
-) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
-    let mut j = nalgebra::Matrix3x6::zeros();
-    j.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(-so3::hat(&se3_mm.translation)));
-    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&nalgebra::Matrix3::identity());
-    let t = j * covariance * j.transpose();
-    (
-        covariance
-            .fixed_view::<3, 3>(0, 0)
-            .diagonal()
-            .map(|v| v.max(0.0).sqrt()),
-        t.diagonal().map(|v| v.max(0.0).sqrt()),
-    )
-}
+pub use handeye::uncertainty::frame_sigmas;
 
 /// Standard deviations of a frame as one text line.
 pub fn frame_sigmas_text(covariance: &nalgebra::Matrix6<f64>, se3_mm: &Se3, unit: LengthUnit) -> String {

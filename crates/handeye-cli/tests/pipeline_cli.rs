@@ -129,3 +129,40 @@ fn run_reports_bad_project_files_with_exit_code_2() {
         .clone();
     assert!(String::from_utf8_lossy(&e).contains("paper"));
 }
+
+#[test]
+fn simulate_trials_reports_both_routes_against_the_truth() {
+    let out = handeye()
+        .args(["simulate", "--trials", "2", "--stations", "3", "--json"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let doc: Value = serde_json::from_slice(&out).expect("JSON");
+    assert_eq!(doc["trials"], 2);
+    for route in ["static", "axxb"] {
+        let s = &doc[route];
+        assert_eq!(s["solved"], 2, "{route}: {s}");
+        for key in ["empirical_sigma_rotation_deg", "empirical_sigma_translation_mm"] {
+            let v = s[key].as_array().expect(key);
+            assert!(
+                v.len() == 3 && v.iter().all(|x| x.as_f64().is_some_and(|x| x > 0.0)),
+                "{route} {key}: {s}"
+            );
+        }
+        assert!(s["translation_mm"]["median"].as_f64().expect("median") > 0.0);
+    }
+    assert_eq!(doc["settings"].as_array().expect("settings").len(), 3);
+    // Neither a folder nor trials: a usage error naming the missing flag.
+    let e = handeye().arg("simulate").assert().code(2).get_output().stderr.clone();
+    assert!(String::from_utf8_lossy(&e).contains("--out"));
+    let e = handeye()
+        .args(["simulate", "--trials", "0"])
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    assert!(String::from_utf8_lossy(&e).contains("trial"));
+}

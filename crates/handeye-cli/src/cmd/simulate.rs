@@ -4,10 +4,16 @@
 use std::path::PathBuf;
 
 use handeye::Error;
+use std::io::IsTerminal;
+
+use handeye::sim::monte_carlo::{
+    MonteCarloOptions, MonteCarloReport, RENDERED_CORNER_SIGMA_PX, SettingSummary, monte_carlo,
+};
 use handeye::sim::{
     CellSpec, DEFAULT_SEED, GROUND_TRUTH_FILE, PROJECT_FILE, Preset, TruthReport, Views, build, compare_with_truth,
     simulate, write_project_with,
 };
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::cmd::run::{execute, summary_text, timings_text};
@@ -15,9 +21,25 @@ use crate::output;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The folder to write (created; must be new or empty).
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    /// The folder to write (created; must be new or empty). Not with --trials.
+    #[arg(
+        long,
+        value_name = "DIR",
+        required_unless_present = "trials",
+        conflicts_with = "trials"
+    )]
+    out: Option<PathBuf>,
+    /// Run a Monte Carlo study of this many seeded cells (seeds S, S+1, …) through the whole
+    /// pipeline instead of writing one folder: errors against the truth per setting.
+    #[arg(long, value_name = "N")]
+    trials: Option<usize>,
+    /// With --trials: the station counts of the AX=XB settings.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [3usize, 10, 30], requires = "trials")]
+    stations: Vec<usize>,
+    /// With --trials: render and detect every image (seconds per trial) instead of corner files
+    /// with the rendered images' corner noise (milliseconds per trial).
+    #[arg(long, requires = "trials", conflicts_with = "corners")]
+    render: bool,
     /// The seed: the same seed gives the same files.
     #[arg(long, default_value_t = DEFAULT_SEED)]
     seed: u64,
@@ -36,22 +58,24 @@ pub struct Args {
 pub fn run_simulate(args: &Args) -> Result<(), Error> {
     let preset: Preset = args.preset.parse()?;
     let started = std::time::Instant::now();
-    let views = match args.corners {
+    if let Some(trials) = args.trials {
+        return run_trials(args, preset, trials);
+    }
+    let Some(out) = &args.out else {
+        return Err(handeye::InputError::new("no folder given")
+            .item("--out")
+            .help("give --out DIR, or --trials N")
+            .into());
+    };
+    let views = match corner_sigma(args.corners)? {
         None => Views::Rendered,
-        Some(sigma_px) if sigma_px.is_finite() && sigma_px >= 0.0 => Views::Corners { sigma_px },
-        Some(other) => {
-            return Err(
-                handeye::InputError::new(format!("the corner noise must be a finite σ ≥ 0 px, got {other}"))
-                    .item("--corners")
-                    .into(),
-            );
-        }
+        Some(sigma_px) => Views::Corners { sigma_px },
     };
     let cell = build(&CellSpec::preset(preset)?, args.seed)?;
-    let w = write_project_with(&cell, &args.out, views)?;
+    let w = write_project_with(&cell, out, views)?;
     let seconds = started.elapsed().as_secs_f64();
     if args.json {
-        let doc = json!({"directory": args.out.display().to_string(), "project": w.project.display().to_string(),
+        let doc = json!({"directory": out.display().to_string(), "project": w.project.display().to_string(),
             "ground_truth": w.ground_truth.display().to_string(), "files": w.files, "seconds": seconds,
             "render_seconds": w.render_seconds});
         print!("{}", output::json_text(&doc));
@@ -60,7 +84,7 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
             "simulated `{}` cell (seed {}) in {}: {} files, {:.2} s ({:.2} s rendering)",
             preset.name(),
             args.seed,
-            args.out.display(),
+            out.display(),
             w.files.len(),
             seconds,
             w.render_seconds
@@ -70,6 +94,145 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
         println!("next: handeye run {}", w.project.display());
     }
     Ok(())
+}
+
+/// σ per coordinate of a corner file's noise, checked.
+fn corner_sigma(value: Option<f64>) -> Result<Option<f64>, Error> {
+    match value {
+        Some(s) if !(s.is_finite() && s >= 0.0) => Err(handeye::InputError::new(format!(
+            "the corner noise must be a finite σ ≥ 0 px, got {s}"
+        ))
+        .item("--corners")
+        .into()),
+        other => Ok(other),
+    }
+}
+
+fn run_trials(args: &Args, preset: Preset, trials: usize) -> Result<(), Error> {
+    let views = if args.render {
+        Views::Rendered
+    } else {
+        Views::Corners {
+            sigma_px: corner_sigma(args.corners)?.unwrap_or(RENDERED_CORNER_SIGMA_PX),
+        }
+    };
+    let options = MonteCarloOptions {
+        preset,
+        trials,
+        seed: args.seed,
+        views,
+        stations: args.stations.clone(),
+        scratch: None,
+    };
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(trials as u64);
+        b.set_style(
+            ProgressStyle::with_template("{bar:30} {pos}/{len} trials {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let started = std::time::Instant::now();
+    let report = monte_carlo(&options, &|_| bar.inc(1))?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    if args.json {
+        let mut doc = monte_carlo_json(&report);
+        doc["seconds"] = json!(seconds);
+        print!("{}", output::json_text(&doc));
+    } else {
+        print!("{}", monte_carlo_text(&report, seconds));
+    }
+    Ok(())
+}
+
+fn views_text(views: Views) -> String {
+    match views {
+        Views::Rendered => "rendered images, detected".into(),
+        Views::Corners { sigma_px } => format!("corner files, exact corners + {sigma_px} px noise per coordinate"),
+    }
+}
+
+fn setting_json(s: &SettingSummary) -> serde_json::Value {
+    json!({
+        "name": s.name, "route": s.route, "configurations": s.configurations,
+        "solved": s.solved, "refused": s.refused, "refusal": s.refusal,
+        "rotation_deg": {"median": s.rotation_deg.median, "p95": s.rotation_deg.p95},
+        "translation_mm": {"median": s.translation_mm.median, "p95": s.translation_mm.p95},
+        "empirical_sigma_rotation_deg": s.empirical_sigma_rotation_deg,
+        "empirical_sigma_translation_mm": s.empirical_sigma_translation_mm,
+        "predicted_sigma_rotation_deg": s.predicted_sigma_rotation_deg,
+        "predicted_sigma_translation_mm": s.predicted_sigma_translation_mm,
+    })
+}
+
+fn monte_carlo_json(r: &MonteCarloReport) -> serde_json::Value {
+    let find = |name: &str| r.settings.iter().find(|s| s.name == name).map(setting_json);
+    json!({
+        "preset": r.options.preset.name(),
+        "trials": r.options.trials,
+        "seed": r.options.seed,
+        "views": views_text(r.options.views),
+        "settings": r.settings.iter().map(setting_json).collect::<Vec<_>>(),
+        // The paper's two routes with its three configurations.
+        "static": find("static, mean of 3"),
+        "axxb": find("AX=XB, 3 stations"),
+        "failed": r.failed.iter().map(|f| json!({"seed": f.seed, "configurations": f.configurations, "reason": f.reason})).collect::<Vec<_>>(),
+    })
+}
+
+fn monte_carlo_text(r: &MonteCarloReport, seconds: f64) -> String {
+    let mut s = format!(
+        "Monte Carlo, `{}` cell: {} trials (seeds {}–{}), {}; {:.1} s\n\
+         errors of flange_from_camera against the truth\n\
+         {:<26} {:>9} {:>19} {:>19}   {:<28} {}\n",
+        r.options.preset.name(),
+        r.options.trials,
+        r.options.seed,
+        r.options.seed + r.options.trials as u64 - 1,
+        views_text(r.options.views),
+        seconds,
+        "setting",
+        "solved",
+        "rotation ° med/p95",
+        "translation mm",
+        "RMS per axis (°; mm)",
+        "predicted σ (°; mm)"
+    );
+    let v3 = |v: [f64; 3], p: usize| format!("{:.p$}/{:.p$}/{:.p$}", v[0], v[1], v[2]);
+    for x in &r.settings {
+        let predicted = match (x.predicted_sigma_rotation_deg, x.predicted_sigma_translation_mm) {
+            (Some(a), Some(b)) => format!("{}; {}", v3(a, 3), v3(b, 2)),
+            _ => "—".into(),
+        };
+        s += &format!(
+            "{:<26} {:>9} {:>9.3} {:>9.3} {:>9.3} {:>9.3}   {:<28} {}\n",
+            x.name,
+            format!("{}/{}", x.solved, x.solved + x.refused),
+            x.rotation_deg.median,
+            x.rotation_deg.p95,
+            x.translation_mm.median,
+            x.translation_mm.p95,
+            format!(
+                "{}; {}",
+                v3(x.empirical_sigma_rotation_deg, 3),
+                v3(x.empirical_sigma_translation_mm, 2)
+            ),
+            predicted
+        );
+        if let Some(why) = &x.refusal {
+            s += &format!("  {} refused, e.g.: {why}\n", x.refused);
+        }
+    }
+    for f in &r.failed {
+        s += &format!(
+            "trial with seed {} ({} configurations) failed: {}\n",
+            f.seed, f.configurations, f.reason
+        );
+    }
+    s
 }
 
 #[derive(clap::Args)]

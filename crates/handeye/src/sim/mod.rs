@@ -7,6 +7,8 @@
 //! * [`render`](mod@render): a ray-casting renderer through the lens distortion, with
 //!   supersampled anti-aliasing, defocus blur, vignetting and sensor noise.
 //! * [`write`]: the project folder and `ground_truth.json`.
+//! * [`monte_carlo`](mod@monte_carlo): many seeded cells through the whole pipeline, errors against
+//!   the truth per setting (static, AX=XB with 3, 10, 30 stations).
 //!
 //! A seed gives the same files on every machine (ChaCha8, one stream per image).
 //!
@@ -18,6 +20,7 @@
 //! ```
 
 pub mod cell;
+pub mod monte_carlo;
 pub mod noise;
 pub mod render;
 pub mod truth;
@@ -26,6 +29,7 @@ pub mod write;
 use std::path::Path;
 
 pub use cell::{Cell, CellSpec, Configuration, Preset, View, build, inverse_kinematics};
+pub use monte_carlo::{MonteCarloOptions, MonteCarloReport, SettingSummary, monte_carlo};
 pub use noise::{Gaussian, ImageNoise, NoiseModel};
 pub use truth::{TruthError, TruthReport, compare_with_truth};
 pub use write::{

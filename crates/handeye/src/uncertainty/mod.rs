@@ -69,8 +69,7 @@ impl<A: Frame, B: Frame> Uncertain<A, B> {
 
     /// Per-axis standard deviations in the parent frame: rotation (rad) and translation (mm).
     pub fn sigmas(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let (rot, trans) = self.rotation_translation_covariance();
-        (rot.diagonal().map(f64::sqrt), trans.diagonal().map(f64::sqrt))
+        frame_sigmas(&self.covariance, self.transform.se3())
     }
 
     /// Covariances of the rotation vector error `ω` (rad²) and of the translation `t` (mm²),
@@ -96,6 +95,21 @@ impl<A: Frame, B: Frame, C: Frame> std::ops::Mul<Uncertain<B, C>> for Uncertain<
             covariance: self.covariance + ad * rhs.covariance * ad.transpose(),
         }
     }
+}
+
+/// Per-axis standard deviations of a transform `T` with covariance `Σ` on the left perturbation
+/// `exp(δ)·T`, `δ = (ω, v)`: of the rotation error `ω` (rad) and of the translation error
+/// `δt ≈ v − [t]×·ω` (mm), both in the parent frame.
+pub fn frame_sigmas(covariance: &Matrix6<f64>, transform: &Se3) -> (Vector3<f64>, Vector3<f64>) {
+    let mut j = Matrix3x6::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(-so3::hat(&transform.translation)));
+    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
+    let sd = |v: f64| v.max(0.0).sqrt();
+    (
+        covariance.fixed_view::<3, 3>(0, 0).diagonal().map(sd),
+        (j * covariance * j.transpose()).diagonal().map(sd),
+    )
 }
 
 /// The left-tangent error `log(T · T̂⁻¹)` of a sample `T` around an estimate `T̂`.
