@@ -421,8 +421,9 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         let dir = Vector3::new(theta.sin() * azimuth.cos(), theta.sin() * azimuth.sin(), -theta.cos());
         let target = board_centre + Vector3::new(g.uniform(-jitter, jitter), g.uniform(-jitter, jitter), 0.0);
         // The roll stays at least 5° away from the board's rows along the image rows: the
-        // corner refinement is biased on edges within a degree or two of the pixel axes (0.045 px
-        // RMS against 0.02 px at other rolls; see the README), which a user avoids the same way.
+        // gradient-based corner refinement this simulator was first tuned with was biased on
+        // edges within a degree or two of the pixel axes (0.045 px RMS against 0.02 px at other
+        // rolls). The point-symmetry refinement that replaced it has not been re-measured there.
         let roll = (g.uniform(5.0, roll_max) * if g.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 }).to_radians();
         look_at(&(target + dir * d), &target, roll).map(|b| b.inverse())
     };

@@ -32,8 +32,8 @@ use crate::sim::write::{PROJECT_FILE, Views, write_project_with};
 use crate::uncertainty::frame_sigmas;
 
 /// The corner noise of the fast mode, px per coordinate: the RMS 2-D error of the detected
-/// corners in the rendered images of the paper preset, 0.025 px (`tests/pipeline.rs`), over √2.
-pub const RENDERED_CORNER_SIGMA_PX: f64 = 0.018;
+/// corners in the rendered images of the paper preset, 0.011 px (`tests/pipeline.rs`), over √2.
+pub const RENDERED_CORNER_SIGMA_PX: f64 = 0.008;
 
 /// Options of [`monte_carlo`].
 #[derive(Debug, Clone, PartialEq)]
