@@ -255,6 +255,27 @@ pub fn summary_text(r: &RunResult) -> String {
         "  spread of the configurations       rms {:.4}° / {:.4} mm\n",
         m.rms_rotation_deg, m.rms_translation
     );
+    let st = &r.static_result;
+    s += &format!(
+        "  uncertainty (first order)          {}\n",
+        sigma_text(st.covariance.as_ref(), &m.mean)
+    );
+    if !st.budget.contributions.is_empty() {
+        s += "  largest error sources (1σ of the mean, translation per axis):\n";
+        for (name, c) in st.budget.contributions.iter().take(4) {
+            let (rot, t) = output::frame_sigmas(c, &m.mean);
+            s += &format!(
+                "    {name:<44} [{:.3}, {:.3}, {:.3}] mm, rotation up to {:.4}°\n",
+                t.x,
+                t.y,
+                t.z,
+                rot.max().to_degrees()
+            );
+        }
+    }
+    for o in &st.budget.omitted {
+        s += &format!("  not in the uncertainty (taken as exact): {o}\n");
+    }
     match &r.labelling {
         Labelling::Unambiguous => {}
         Labelling::Unchecked => s += "  labelling: symmetric board, one configuration: corner (0, 0) not checked\n",

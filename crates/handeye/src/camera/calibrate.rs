@@ -107,6 +107,9 @@ pub struct Calibration {
     /// Standard deviations of `fx, fy, cx, cy` and the model's coefficients ([`PARAMETER_NAMES`]
     /// order, 0 for fixed ones); `None` if the normal matrix is rank-deficient.
     pub std_dev: Option<Vec<(String, f64)>>,
+    /// Covariance of the same parameters, in the same order (zero for fixed ones); `None` with
+    /// [`Self::std_dev`].
+    pub covariance: Option<nalgebra::DMatrix<f64>>,
     /// Why the covariance is missing, if it is.
     pub std_dev_error: Option<String>,
     /// The closed form's camera, before refinement.
@@ -231,6 +234,7 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
         rms_px: (sum_sq / total as f64).sqrt(),
         views: view_results,
         std_dev,
+        covariance: cov.as_ref().map(|c| c.global.clone()),
         std_dev_error: cov_err,
         initial_camera: init.camera,
         iterations: solution.iterations,

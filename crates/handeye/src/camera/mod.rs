@@ -14,5 +14,5 @@ pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, pars
 #[cfg(feature = "images")]
 pub use calibrate::{ImageCalibration, calibrate_detections};
 pub use model::{CameraModel, DistortionModel};
-pub use pose::{BoardPose, board_pose};
+pub use pose::{BoardPose, board_pose, pose_sensitivity};
 pub use zhang::{PlanarView, ZhangEstimate, zhang};

@@ -117,6 +117,50 @@ fn rms(residuals: &[Vector2<f64>]) -> f64 {
     (residuals.iter().map(|r| r.norm_squared()).sum::<f64>() / residuals.len().max(1) as f64).sqrt()
 }
 
+/// Sensitivity of a board pose to the intrinsics: the `6 × n` matrix `S` with
+/// `δ(camera_from_board) ≈ S·δk` on the left tangent `(ω, v)` (rad, mm), for the parameters
+/// `k = (fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6)[..n]` (the calibration's order). By central
+/// differences of the refined pose with `steps[i]` (a zero step gives a zero column: a fixed
+/// parameter). `pose` is the pose refined with `camera`; `None` if a refinement fails.
+pub fn pose_sensitivity(
+    camera: &CameraModel,
+    object: &[Point3<f64>],
+    image: &[Point2<f64>],
+    pose: &Se3,
+    steps: &[f64],
+) -> Option<DMatrix<f64>> {
+    let perturbed = |i: usize, h: f64| -> CameraModel {
+        let mut c = *camera;
+        match i {
+            0 => c.fx += h,
+            1 => c.fy += h,
+            2 => c.cx += h,
+            3 => c.cy += h,
+            k => c.distortion[k - 4] += h,
+        }
+        c
+    };
+    let mut s = DMatrix::zeros(6, steps.len());
+    for (i, &h) in steps.iter().enumerate() {
+        if h == 0.0 || i >= 4 + camera.distortion.len() {
+            continue;
+        }
+        let solve = |h: f64| -> Option<Se3> {
+            let c = perturbed(i, h);
+            let problem = PoseProblem {
+                camera: &c,
+                object,
+                image,
+            };
+            refine(&problem, *pose).ok().map(|r| r.0)
+        };
+        let (plus, minus) = (solve(h)?, solve(-h)?);
+        let d = ((plus * pose.inverse()).log() - (minus * pose.inverse()).log()) / (2.0 * h);
+        s.column_mut(i).copy_from(&d);
+    }
+    Some(s)
+}
+
 /// `camera_from_board` of one view of a planar board (z = 0 points) with known intrinsics.
 pub fn board_pose(camera: &CameraModel, object: &[Point3<f64>], image: &[Point2<f64>]) -> Result<BoardPose> {
     camera.validate()?;
@@ -198,6 +242,36 @@ pub fn board_pose(camera: &CameraModel, object: &[Point3<f64>], image: &[Point2<
 mod tests {
     use super::*;
     use crate::camera::zhang::tests::synthetic_views;
+
+    #[test]
+    fn a_longer_focal_length_moves_a_fronto_parallel_board_away() {
+        // Exact: scaling fx and fy by (1 + ε) and the depth of a fronto-parallel board by (1 + ε)
+        // projects every corner to the same pixel, so ∂t_z/∂fx + ∂t_z/∂fy = Z/f and nothing else
+        // moves; cx moves the board sideways by Z/f per pixel.
+        let f = 800.0;
+        let camera = CameraModel::pinhole(f, f, 320.0, 240.0);
+        let z = 700.0;
+        let pose = Se3::new(Rotation3::identity(), Vector3::new(-60.0, -40.0, z));
+        let object: Vec<Point3<f64>> = (0..35)
+            .map(|k| Point3::new((k % 7) as f64 * 20.0, (k / 7) as f64 * 20.0, 0.0))
+            .collect();
+        let image: Vec<Point2<f64>> = object
+            .iter()
+            .map(|p| camera.project(&pose.transform_point(p)).unwrap())
+            .collect();
+        let s = pose_sensitivity(&camera, &object, &image, &pose, &[0.5, 0.5, 0.5, 0.5, 1e-4]).unwrap();
+        let scale = s.column(0) + s.column(1);
+        let expected = Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, z / f);
+        assert!((&scale - expected).norm() < 1e-6, "{scale}");
+        let shift = s.column(2);
+        assert!(
+            (shift[3] + z / f).abs() < 1e-6 && shift.rows(0, 3).norm() < 1e-9,
+            "{shift}"
+        );
+        // A zero step is a fixed parameter: a zero column.
+        let fixed = pose_sensitivity(&camera, &object, &image, &pose, &[0.0; 5]).unwrap();
+        assert_eq!(fixed.norm(), 0.0);
+    }
 
     #[test]
     fn recovers_poses_and_their_uncertainty() {

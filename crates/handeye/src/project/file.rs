@@ -160,6 +160,10 @@ pub struct Project {
     pub board_in_world: BoardSource,
     /// The flange.
     pub flange: FlangeSource,
+    /// σ of the given `world_from_board` about and along the board's own axes (right
+    /// perturbation `world_from_board·exp(ρ)`): rotation (rad) and translation (mm); `None`:
+    /// taken as exact.
+    pub board_placement_sigma: Option<([f64; 3], [f64; 3])>,
     /// σ of a probed point per coordinate (mm); `None` estimates it from the fits.
     pub probe_sigma: Option<f64>,
     /// σ of a marker per coordinate (mm); `None` estimates it.
@@ -436,7 +440,46 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
 
     // [board_in_world]
     let bw = section("board_in_world")?;
-    cx.keys(bw, "board_in_world", &["world_from_board", "probed"])?;
+    cx.keys(
+        bw,
+        "board_in_world",
+        &[
+            "world_from_board",
+            "probed",
+            "placement_sigma_deg",
+            "placement_sigma_mm",
+        ],
+    )?;
+    let triple = |key: &str, scale: f64| -> Result<Option<[f64; 3]>, InputError> {
+        let at = format!("board_in_world.{key}");
+        let v = match bw.get(key) {
+            None => return Ok(None),
+            Some(Value::Array(a)) if a.len() == 3 => {
+                let v: Option<Vec<f64>> = a.iter().map(Value::as_f64).collect();
+                v.map(|v| [v[0], v[1], v[2]])
+            }
+            Some(x) => x.as_f64().map(|x| [x; 3]),
+        };
+        match v {
+            Some(v) if v.iter().all(|x| x.is_finite() && *x >= 0.0) => Ok(Some(v.map(|x| x * scale))),
+            _ => Err(cx
+                .err(&at, "expected a σ ≥ 0, or three (about / along the board's x, y, z)")
+                .help("e.g. placement_sigma_mm = [0.03, 0.03, 0.0]")),
+        }
+    };
+    let placement = (
+        triple("placement_sigma_deg", 1f64.to_radians())?,
+        triple("placement_sigma_mm", units.in_mm())?,
+    );
+    let board_placement_sigma = match placement {
+        (None, None) => None,
+        (r, t) => Some((r.unwrap_or([0.0; 3]), t.unwrap_or([0.0; 3]))),
+    };
+    if board_placement_sigma.is_some() && bw.contains_key("probed") {
+        return Err(cx
+            .err("board_in_world", "a placement σ is given with probed board points")
+            .help("the placement σ is that of a given world_from_board; probed points have their own"));
+    }
     let board_in_world = match (
         cx.file(bw, "world_from_board", "board_in_world")?,
         cx.file(bw, "probed", "board_in_world")?,
@@ -680,6 +723,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         world,
         board_in_world,
         flange,
+        board_placement_sigma,
         probe_sigma,
         marker_sigma,
         mean,

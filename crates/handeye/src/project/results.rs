@@ -13,7 +13,7 @@ use nalgebra::Matrix6;
 use serde_json::{Map, Value, json};
 
 use crate::error::Result;
-use crate::geometry::{Mean, Se3, so3};
+use crate::geometry::{Mean, Se3};
 use crate::io::{LengthUnit, camera_json, transform_to_json};
 use crate::project::run::{Estimate, Labelling, RunResult, Verification};
 
@@ -29,14 +29,9 @@ pub fn covariance_json(covariance: Option<&Matrix6<f64>>, se3: &Se3) -> Value {
         return Value::Null;
     }
     let rows: Vec<Vec<f64>> = (0..6).map(|i| (0..6).map(|j| c[(i, j)]).collect()).collect();
-    let mut jm = nalgebra::Matrix3x6::zeros();
-    jm.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(-so3::hat(&se3.translation)));
-    jm.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&nalgebra::Matrix3::identity());
-    let tc = jm * c * jm.transpose();
-    let rot: Vec<f64> = (0..3).map(|i| c[(i, i)].max(0.0).sqrt().to_degrees()).collect();
-    let trans: Vec<f64> = (0..3).map(|i| tc[(i, i)].max(0.0).sqrt()).collect();
+    let (rot, trans) = crate::uncertainty::frame_sigmas(c, se3);
+    let rot: Vec<f64> = rot.iter().map(|r| r.to_degrees()).collect();
+    let trans: Vec<f64> = trans.iter().copied().collect();
     json!({
         "convention": "left perturbation T = exp(δ)·T̂, δ = (ω [rad], v [mm]), in the parent frame",
         "values": rows,
@@ -53,7 +48,7 @@ pub fn estimate_json<A: crate::geometry::Frame, B: crate::geometry::Frame>(e: &E
     }))
 }
 
-fn mean_json(m: &Mean, names: &[String]) -> Result<Value> {
+fn mean_json(m: &Mean, names: &[String], covariance: Option<&Matrix6<f64>>) -> Result<Value> {
     let inputs: Vec<Value> = m
         .deviations
         .iter()
@@ -62,7 +57,7 @@ fn mean_json(m: &Mean, names: &[String]) -> Result<Value> {
         .collect();
     Ok(json!({
         "method": m.method.name(),
-        "flange_from_camera": {"transform": t("flange", "camera", &m.mean)?, "covariance": Value::Null},
+        "flange_from_camera": {"transform": t("flange", "camera", &m.mean)?, "covariance": covariance_json(covariance, &m.mean)},
         "spread": {"rms_rotation_deg": m.rms_rotation_deg, "rms_translation": m.rms_translation, "configurations": inputs},
     }))
 }
@@ -163,11 +158,21 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
     }
     let names: Vec<String> = r.configurations.iter().map(|c| c.name.clone()).collect();
     let s = &r.static_result;
-    let mut static_doc = mean_json(&s.mean, &names)?;
+    let mut static_doc = mean_json(&s.mean, &names, s.covariance.as_ref())?;
+    static_doc["uncertainty_budget"] = json!({
+        "comment": "each error source's share of the mean's covariance (first order; sources shared by the configurations counted once)",
+        "contributions": s.budget.contributions.iter().map(|(name, c)| {
+            let (r, t) = crate::uncertainty::frame_sigmas(c, &s.mean.mean);
+            json!({"source": name, "std_rotation_deg": r.iter().map(|x| x.to_degrees()).collect::<Vec<_>>(),
+                   "std_translation": t.iter().copied().collect::<Vec<_>>()})
+        }).collect::<Vec<_>>(),
+        "omitted": s.budget.omitted,
+    });
     static_doc["configurations"] = json!(
         r.configurations
             .iter()
-            .map(|c| Ok(json!({"name": c.name, "flange_from_camera": t("flange", "camera", c.flange_from_camera.transform.se3())?})))
+            .map(|c| Ok(json!({"name": c.name, "flange_from_camera": t("flange", "camera", c.flange_from_camera.transform.se3())?,
+                "covariance": covariance_json(c.flange_from_camera.covariance.as_ref(), c.flange_from_camera.transform.se3())})))
             .collect::<Result<Vec<Value>>>()?
     );
     let beside = |m: &Mean| -> Result<Value> {

@@ -23,9 +23,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use nalgebra::{Matrix6, Point2, Vector3};
+use nalgebra::{DMatrix, Matrix6, Point2, Vector3};
 
-use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections};
+use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections, pose_sensitivity};
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{
     Board, Camera, Comparison, Flange, Mean, MeanMethod, Se3, Tracker, Transform, World, compare, mean, so3,
@@ -44,6 +44,7 @@ use crate::target::{
     BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
 };
 use crate::uncertainty::Uncertain;
+use crate::uncertainty::budget::{Linear, Sources};
 
 /// Options of [`run`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -100,6 +101,8 @@ pub struct CameraResult {
     pub rms_px: Option<f64>,
     /// Standard deviations of the intrinsics, by name.
     pub std_dev: Option<Vec<(String, f64)>>,
+    /// Covariance of the intrinsics in [`Self::std_dev`]'s order (calibrated from images).
+    pub covariance: Option<nalgebra::DMatrix<f64>>,
     /// Per intrinsics image.
     pub views: Vec<IntrinsicsView>,
 }
@@ -176,8 +179,14 @@ pub struct ConfigurationResult {
     pub flange_source: String,
     /// Marker registration RMS and largest residual (mm).
     pub marker_residuals: Option<(f64, f64)>,
+    /// Covariance of the marker registration alone (tracker frame, left; without the flange
+    /// frame's shared error).
+    pub registration_covariance: Option<Matrix6<f64>>,
+    /// Sensitivity of the board pose to the intrinsics (`6 × n`, the calibration's parameter
+    /// order), when the intrinsics have a covariance.
+    pub intrinsics_sensitivity: Option<nalgebra::DMatrix<f64>>,
     /// Eq. 4: `flange_from_camera` of this configuration, covariance by first-order propagation
-    /// (the camera intrinsics taken as exact).
+    /// of every error source ([`StaticResult::budget`]).
     pub flange_from_camera: Estimate<Flange, Camera>,
     /// `base_from_flange`, when the robot's pose is given.
     pub base_from_flange: Option<Se3>,
@@ -224,6 +233,20 @@ pub struct StaticResult {
     pub rodrigues: Mean,
     /// The geodesic (Karcher) mean, beside it.
     pub geodesic: Mean,
+    /// Covariance of [`Self::mean`] (left perturbation, flange frame, rad² and mm²), with the
+    /// errors shared by the configurations counted once: see [`StaticBudget`].
+    pub covariance: Option<Matrix6<f64>>,
+    /// Where the mean's uncertainty comes from.
+    pub budget: StaticBudget,
+}
+
+/// The error budget of the static result: each source's share of the mean's covariance.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StaticBudget {
+    /// `(source, its contribution to the mean's covariance)`, largest first.
+    pub contributions: Vec<(String, Matrix6<f64>)>,
+    /// Inputs without an uncertainty, taken as exact (said in the report).
+    pub omitted: Vec<String>,
 }
 
 /// The AX=XB verification.
@@ -644,6 +667,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 source: "file".into(),
                 rms_px: c.rms_px,
                 std_dev: None,
+                covariance: None,
                 views: Vec::new(),
             }
         }
@@ -708,6 +732,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 source: "images".into(),
                 rms_px: Some(cal.calibration.rms_px),
                 std_dev: cal.calibration.std_dev.clone(),
+                covariance: cal.calibration.covariance.clone(),
                 views,
             }
         }
@@ -770,13 +795,14 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             }
             let pose =
                 board_pose(&camera.camera, &object, &d.points()).map_err(|e| in_field(e, project, image, &what))?;
-            let (tracker_from_flange, flange_source, marker_residuals) = match &spec.flange {
+            let (tracker_from_flange, flange_source, marker_residuals, registration_covariance) = match &spec.flange {
                 FlangePose::Given(f) => (
                     Estimate {
                         transform: Transform::from_se3(read_transform_ref(project, f, "tracker", "flange", &what)?),
                         covariance: None,
                     },
                     "given".to_string(),
+                    None,
                     None,
                 ),
                 FlangePose::Markers(f) => {
@@ -797,6 +823,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                         },
                         "markers".to_string(),
                         Some((r.rms, r.max_residual)),
+                        Some(r.transform.covariance),
                     )
                 }
             };
@@ -806,16 +833,6 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 &board_in_world.tracker_from_board.transform,
                 &camera_from_board,
             );
-            let covariance = match (
-                tracker_from_flange.uncertain(),
-                board_in_world.tracker_from_board.uncertain(),
-                pose.covariance,
-            ) {
-                (Some(tf), Some(tb), Some(cb)) => {
-                    Some((tf.inverse() * tb * Uncertain::new(camera_from_board, cb).inverse()).covariance)
-                }
-                _ => None,
-            };
             let (base_from_flange, robot_source) = match (&spec.robot, &robot_model) {
                 (Some(RobotPose::Joints(q, source)), Some(model)) => (
                     Some(
@@ -846,13 +863,19 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                     sharpness_px: d.sharpness_px,
                     origin_px: d.corners.first().map_or(Point2::origin(), |c| c.position),
                 },
+                intrinsics_sensitivity: camera.std_dev.as_ref().and_then(|sd| {
+                    let steps: Vec<f64> = sd.iter().map(|(_, s)| 0.1 * s).collect();
+                    pose_sensitivity(&camera.camera, &object, &d.points(), &pose.camera_from_board, &steps)
+                }),
                 board_pose: pose,
                 tracker_from_flange,
                 flange_source,
                 marker_residuals,
+                registration_covariance,
+                // Set with every error source by `static_uncertainty`.
                 flange_from_camera: Estimate {
                     transform: fc,
-                    covariance,
+                    covariance: None,
                 },
                 base_from_flange,
                 robot_source,
@@ -891,11 +914,15 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         .iter()
         .map(|c| *c.flange_from_camera.transform.se3())
         .collect();
+    let (covariance, budget) =
+        static_uncertainty(project, &camera, &world, &board_in_world, &flange, &mut configurations);
     let static_result = StaticResult {
         method: project.mean,
         mean: mean(&estimates, project.mean)?,
         rodrigues: mean(&estimates, MeanMethod::Rodrigues)?,
         geodesic: mean(&estimates, MeanMethod::Geodesic)?,
+        covariance,
+        budget,
     };
     warnings.extend(static_result.mean.warnings.iter().cloned());
     clock.lap("mean");
@@ -920,6 +947,133 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         warnings,
         timings: clock.timings,
     })
+}
+
+fn dm(m: &Matrix6<f64>) -> DMatrix<f64> {
+    DMatrix::from_column_slice(6, 6, m.as_slice())
+}
+
+/// First-order uncertainty of eq. 4 per configuration and of the mean over configurations,
+/// from every error source at once (see [`crate::uncertainty::budget`]).
+///
+/// With `A = tracker_from_flange`, `B = tracker_from_board`, `C = camera_from_board` and
+/// `T = A⁻¹·B·C⁻¹`, left errors `a, b, c` give `ε_T = −Ad_{A⁻¹}·a + Ad_{A⁻¹}·b − Ad_T·c`. The
+/// sources: `b` = the world frame's fit error, plus `Ad_B·ρ` for the board's placement σ on the
+/// block (or the probed board's registration error); `a` = the configuration's marker
+/// registration `r_i` plus `Ad_A·(e_f + e_m)`, the flange frame's probing error `e_f` and the
+/// error `e_m` of the reference markers that put the markers into the flange frame (both in the
+/// flange frame, shared; `e_m`'s covariance is the configurations' mean registration covariance
+/// in the flange frame: the same cluster measured with the same σ); `c` = the board pose's own
+/// error `p_i` plus `S_i·δk`, the intrinsics' error through the pose's sensitivity. Shared
+/// sources (`b`, `e_f`, `e_m`, `δk`) do not average out in the mean `(1/N)·Σ ε_i`. Sets each
+/// configuration's covariance; returns the mean's and its budget.
+fn static_uncertainty(
+    project: &Project,
+    camera: &CameraResult,
+    world: &WorldResult,
+    board_in_world: &BoardResult,
+    flange: &FlangeResult,
+    configurations: &mut [ConfigurationResult],
+) -> (Option<Matrix6<f64>>, StaticBudget) {
+    let mut sources = Sources::new();
+    let mut omitted = Vec::new();
+    let tb = *board_in_world.tracker_from_board.transform.se3();
+    // b: tracker_from_board.
+    let b = match (
+        &board_in_world.world_from_board,
+        board_in_world.tracker_from_board.covariance,
+    ) {
+        (Some(_), _) => {
+            let mut b = Linear::zero();
+            match world.tracker_from_world.covariance {
+                Some(c) => b = b.plus(&Linear::identity(sources.add("world frame (block faces)", dm(&c)))),
+                None => omitted.push("tracker_from_world (given without an uncertainty)".to_string()),
+            }
+            match project.board_placement_sigma {
+                Some((r, t)) => {
+                    let sd = [r[0], r[1], r[2], t[0], t[1], t[2]];
+                    let cov = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(6, sd.iter().map(|x| x * x)));
+                    let k = sources.add("board placement on the block", cov);
+                    b = b.plus(&Linear::of(k, dm(&tb.adjoint())));
+                }
+                None => omitted.push("world_from_board (given without a placement σ)".to_string()),
+            }
+            b
+        }
+        (None, Some(c)) => Linear::identity(sources.add("board (probed corners)", dm(&c))),
+        (None, None) => {
+            omitted.push("tracker_from_board (no uncertainty)".to_string());
+            Linear::zero()
+        }
+    };
+    // Shared flange errors, in the flange frame.
+    let flange_frame = flange
+        .frame_covariance
+        .map(|c| sources.add("flange frame (probed face, cylinder, pin)", dm(&c)));
+    if flange.source == "probed" && flange_frame.is_none() {
+        omitted.push("the flange frame (no covariance from its fits)".to_string());
+    }
+    let in_flange: Vec<Matrix6<f64>> = configurations
+        .iter()
+        .filter_map(|c| {
+            let r = c.registration_covariance?;
+            let ad = c.tracker_from_flange.transform.se3().inverse().adjoint();
+            Some(ad * r * ad.transpose())
+        })
+        .collect();
+    let reference_markers = (flange.source == "probed" && !in_flange.is_empty()).then(|| {
+        let pooled: Matrix6<f64> = in_flange.iter().sum::<Matrix6<f64>>() / in_flange.len() as f64;
+        sources.add("flange markers of the reference configuration", dm(&pooled))
+    });
+    let intrinsics = camera
+        .covariance
+        .as_ref()
+        .map(|c| sources.add("camera intrinsics", c.clone()));
+    if intrinsics.is_none() {
+        omitted.push(format!("the camera intrinsics ({}, no covariance)", camera.source));
+    }
+
+    let mut errors = Vec::with_capacity(configurations.len());
+    for c in configurations.iter_mut() {
+        let a = *c.tracker_from_flange.transform.se3();
+        let t = *c.flange_from_camera.transform.se3();
+        let ad_a_inv = a.inverse().adjoint();
+        let mut e = b.map(&ad_a_inv);
+        match c.registration_covariance {
+            Some(r) => {
+                let k = sources.add(format!("{}: flange markers", c.name), dm(&r));
+                e = e.plus(&Linear::of(k, dm(&(-ad_a_inv))));
+                for k in [flange_frame, reference_markers].into_iter().flatten() {
+                    e = e.plus(&Linear::of(k, -DMatrix::identity(6, 6)));
+                }
+            }
+            None => omitted.push(format!(
+                "{}: tracker_from_flange (given without an uncertainty)",
+                c.name
+            )),
+        }
+        let ad_t = t.adjoint();
+        match c.board_pose.covariance {
+            Some(p) => {
+                let k = sources.add(format!("{}: board pose (corners)", c.name), dm(&p));
+                e = e.plus(&Linear::of(k, dm(&(-ad_t))));
+            }
+            None => omitted.push(format!("{}: the board pose (no covariance)", c.name)),
+        }
+        if let (Some(k), Some(sens)) = (intrinsics, &c.intrinsics_sensitivity) {
+            e = e.plus(&Linear::of(k, -dm(&ad_t) * sens));
+        }
+        c.flange_from_camera.covariance = Some(e.covariance(&sources));
+        errors.push(e);
+    }
+    let m = Linear::mean(&errors);
+    let mut contributions: Vec<(String, Matrix6<f64>)> = m
+        .contributions(&sources)
+        .into_iter()
+        .map(|(k, c)| (sources.name(k).to_string(), c))
+        .collect();
+    contributions.sort_by(|x, y| y.1.trace().total_cmp(&x.1.trace()));
+    (Some(m.covariance(&sources)), StaticBudget { contributions, omitted })
 }
 
 /// Rotation (deg) between two estimates.

@@ -208,7 +208,11 @@ fn one_cell(options: &MonteCarloOptions, scratch: &Path, seed: u64, n: usize) ->
         format!("static, mean of {n}"),
         "static",
         n,
-        Ok(TrialError::new(&r.static_result.mean.mean, &truth, None)),
+        Ok(TrialError::new(
+            &r.static_result.mean.mean,
+            &truth,
+            r.static_result.covariance.as_ref(),
+        )),
     ));
     let axxb = match &r.verification {
         Verification::Solved { solution, .. } => Ok(TrialError::new(&solution.x, &truth, solution.covariance.as_ref())),

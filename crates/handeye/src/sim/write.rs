@@ -169,6 +169,8 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
          \n\
          [board_in_world]               # the board on the block, measured directly (paper eq. 7)\n\
          world_from_board = \"world_from_board.json\"\n\
+         placement_sigma_deg = [0.0, 0.0, {placement_deg}]   # σ of that pose about the board's x, y, z\n\
+         placement_sigma_mm = [{placement_mm}, {placement_mm}, 0.0]   # and along them (the board lies flat on the face)\n\
          # probed = \"probe/board_points.csv\"   # or: probed corners (ids i_j) give tracker_from_board\n\
          \n\
          [flange]                       # probed once, in configuration c1, with its markers\n\
@@ -197,6 +199,8 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
         point_sigma = noise.probed_point_sigma_mm(),
         marker_sigma = noise.marker_point_sigma_mm(),
         robot = cell.robot_nominal.name,
+        placement_deg = noise.board_placement_sigma_deg,
+        placement_mm = noise.board_placement_sigma_mm,
     );
     if let Views::Corners { sigma_px } = views {
         s += &format!(

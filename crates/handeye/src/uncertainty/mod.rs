@@ -12,6 +12,8 @@
 //! Per-axis standard deviations are reported in the parent frame: the rotation's from `Σ_ωω`,
 //! the translation's from `Δt = ω × t + v`, i.e. `Σ_t = [−[t]× I]·Σ·[−[t]× I]ᵀ`.
 
+pub mod budget;
+
 use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3};
 
 use crate::geometry::{Frame, Se3, Transform, so3};
