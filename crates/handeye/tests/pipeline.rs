@@ -272,11 +272,15 @@ fn project_errors_name_the_configuration_and_the_file() {
 fn probed_board_points_replace_world_from_board() {
     let base = tempfile::tempdir().expect("tmp");
     let project = fast_copy(seed1(), base.path());
-    edit(
-        &project,
-        "world_from_board = \"world_from_board.json\"\n# probed = ",
-        "# world_from_board = \"world_from_board.json\"\nprobed = ",
-    );
+    // The given pose and its placement σ out, the probed corners in.
+    for (from, to) in [
+        ("\nworld_from_board = ", "\n# world_from_board = "),
+        ("\nplacement_sigma_deg", "\n# placement_sigma_deg"),
+        ("\nplacement_sigma_mm", "\n# placement_sigma_mm"),
+        ("\n# probed = ", "\nprobed = "),
+    ] {
+        edit(&project, from, to);
+    }
     let p = read_project(&project).expect("project");
     let r = run(&p, &RunOptions::default()).expect("run");
     assert_eq!(r.board_in_world.source, "probed");
