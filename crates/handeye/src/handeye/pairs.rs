@@ -19,6 +19,7 @@ use std::str::FromStr;
 use crate::error::{Error, InputError};
 use crate::geometry::{MeanMethod, Se3, mean, so3};
 use crate::io::LengthUnit;
+use crate::robot::RobotPoseErrors;
 use nalgebra::Matrix6;
 
 /// Where the camera is.
@@ -133,6 +134,10 @@ pub struct PoseSet {
     pub unit: LengthUnit,
     /// The stations, keyed by id.
     pub pairs: Vec<PosePair>,
+    /// The robot's flange pose errors, correlated across stations, when a kinematic model and
+    /// its accuracy are known (one entry per pair, in the order of [`PoseSet::pairs`]): the
+    /// `nonlinear` solution's covariance then includes them ([`crate::handeye::refine`]).
+    pub robot_errors: Option<RobotPoseErrors>,
 }
 
 /// The relative motion between stations `i` and `j`: `A·X = X·B`.
@@ -191,7 +196,26 @@ impl PoseSet {
                 }
             }
         }
-        Ok(Self { setup, unit, pairs })
+        Ok(Self {
+            setup,
+            unit,
+            pairs,
+            robot_errors: None,
+        })
+    }
+
+    /// The same set with the robot's pose errors (one entry per pair, in order); refused when
+    /// the count differs.
+    pub fn with_robot_errors(mut self, errors: RobotPoseErrors) -> Result<Self, InputError> {
+        if errors.stations.len() != self.pairs.len() {
+            return Err(InputError::new(format!(
+                "{} robot pose errors for {} pairs",
+                errors.stations.len(),
+                self.pairs.len()
+            )));
+        }
+        self.robot_errors = Some(errors);
+        Ok(self)
     }
 
     /// The robot side `Â_i` of `Â_i·X·C_i = Y`: `base_from_flange_i` (eye-in-hand) or
@@ -214,6 +238,10 @@ impl PoseSet {
             setup: self.setup,
             unit: self.unit,
             pairs: indices.iter().map(|&i| self.pairs[i].clone()).collect(),
+            robot_errors: self.robot_errors.as_ref().map(|e| RobotPoseErrors {
+                parameter_covariance: e.parameter_covariance.clone(),
+                stations: indices.iter().map(|&i| e.stations[i].clone()).collect(),
+            }),
         }
     }
 

@@ -49,6 +49,7 @@ use crate::handeye::axxb::{AxxbMethod, AxxbOptions, HandEyeSolution, closed_form
 use crate::handeye::axyb::{AxybMethod, AxybSolution, solve_axyb_unchecked};
 use crate::handeye::checks::median;
 use crate::handeye::pairs::{Consistency, PoseSet, Setup};
+use crate::robot::RobotPoseErrors;
 use crate::solve::{self, Options, Problem, ResidualScale};
 
 /// The estimated noise of the stations (1σ per axis), the result of the variance estimation.
@@ -457,10 +458,15 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     if !(x.to_matrix().iter().chain(y.to_matrix().iter()).all(|v| v.is_finite())) {
         return Err(Error::degenerate(what, "the nonlinear refinement diverged"));
     }
-    let covariance_x = s
+    let mut covariance_x = s
         .covariance(ResidualScale::Known(1.0))
         .ok()
         .map(|c| Matrix6::from_fn(|i, j| c.matrix[(i, j)]));
+    if let Some(errors) = &set.robot_errors
+        && let Some((xc, yc, c)) = correlated_solve(set, errors, x, y, with_cov, &floors)
+    {
+        (x, y, covariance_x) = (xc, yc, Some(c));
+    }
     let noise = StationNoise {
         target_rotation: theta[0].sqrt(),
         flange_rotation: theta[1].sqrt(),
@@ -475,6 +481,227 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         covariance_x,
         noise,
     })
+}
+
+/// `∂e_i/∂ε` of the station residual for a left perturbation `exp(ε)·Ĉ_i` of its prediction:
+/// `−diag(J_r⁻¹(log R_Δ), R_Δ)` (see [`Stations::jacobian`]).
+fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Matrix6<f64> {
+    let predicted = x.inverse() * problem.robot_inv[k] * *y;
+    let delta = problem.set.pairs[k].camera_from_target * predicted.inverse();
+    let phi = so3::log(&delta.rotation);
+    let mut d = Matrix6::zeros();
+    d.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(-so3::right_jacobian_inverse(&phi)));
+    d.fixed_view_mut::<3, 3>(3, 3).copy_from(&(-delta.rotation.matrix()));
+    d
+}
+
+/// The covariance of X when the robot's pose errors are known and correlated across stations
+/// (a kinematic model with stated accuracy, [`PoseSet::robot_errors`]).
+///
+/// The station residuals are `e = J·δ + T·a + b`: `J` the Jacobian in `δ = (δx, δy)`, `a` the
+/// stacked flange pose errors with the known covariance `Cov(a_i, a_j)` (the DH error shared by
+/// all stations makes them correlated, and a correlated error does not average out over
+/// stations, nor does the residual scatter reveal the part of it that X and Y absorb), `T` their
+/// effect on the residuals, and `b` the other, independent station errors with the component
+/// shapes of the noise model. The total covariance is `S = T·Cov(a)·Tᵀ + Σ_k θ_k·G_k`, and
+/// the variances `θ_k` are estimated from the residuals by REML with the robot part as a known
+/// offset (Fisher scoring of `½(rᵀΠG_jΠr − tr(ΠG_j))`, `Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹`).
+/// The estimate itself was computed with the block-diagonal weights `W` of the noise model,
+/// so its covariance is the sandwich `H⁻¹·JᵀWSWJ·H⁻¹`, `H = JᵀWJ`, of which the X block is
+/// returned.
+fn total_covariance(
+    set: &PoseSet,
+    errors: &RobotPoseErrors,
+    x: &Se3,
+    y: &Se3,
+    problem: &Stations<'_>,
+    g: &[Vec<Matrix6<f64>>],
+    floors: &[f64],
+) -> Option<DMatrix<f64>> {
+    let n = set.pairs.len();
+    let m = 6 * n;
+    if errors.stations.len() != n || n == 0 {
+        return None;
+    }
+    let x_inv = x.inverse();
+    let ad_x_inv = x_inv.adjoint();
+    let mut j = DMatrix::<f64>::zeros(m, 12);
+    let mut t = Vec::with_capacity(n);
+    for k in 0..n {
+        let d = residual_derivative(problem, x, y, k);
+        j.view_mut((6 * k, 0), (6, 6)).copy_from(&(d * -ad_x_inv));
+        let ad_xa = (x_inv * problem.robot_inv[k]).adjoint();
+        j.view_mut((6 * k, 6), (6, 6)).copy_from(&(d * ad_xa));
+        // A flange pose error `a` (left, base frame) moves the true camera observation by
+        // `exp(ε)`: `ε = −Ad_{X⁻¹Â⁻¹}·a` (eye-in-hand, Â = base_from_flange) or `Ad_{X⁻¹}·a`
+        // (eye-to-hand, Â = flange_from_base); the residual moves by `−D·ε`.
+        t.push(match set.setup {
+            Setup::EyeInHand => d * ad_xa,
+            Setup::EyeToHand => -(d * ad_x_inv),
+        });
+    }
+    let mut s0 = DMatrix::<f64>::zeros(m, m);
+    for a in 0..n {
+        for b in 0..n {
+            let c = t[a] * errors.covariance(a, b) * t[b].transpose();
+            s0.view_mut((6 * a, 6 * b), (6, 6)).copy_from(&c);
+        }
+    }
+    let r = {
+        let e = problem.raw(x, y);
+        DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()))
+    };
+    // The flange-rotation component (index 1) is the robot's, which the model now holds: the
+    // other components are the camera side's, independent per station.
+    let keep: Vec<usize> = (0..g.first().map_or(0, Vec::len)).filter(|&c| c != 1).collect();
+    let floors: Vec<f64> = keep.iter().map(|&c| floors[c]).collect();
+    let floors = floors.as_slice();
+    let kc = keep.len();
+    let shape = |c: usize| {
+        let mut gm = DMatrix::<f64>::zeros(m, m);
+        for k in 0..n {
+            gm.view_mut((6 * k, 6 * k), (6, 6)).copy_from(&g[k][c]);
+        }
+        gm
+    };
+    let gs: Vec<DMatrix<f64>> = keep.iter().map(|&c| shape(c)).collect();
+    let total = |theta: &[f64]| {
+        let mut sm = s0.clone();
+        for (gk, th) in gs.iter().zip(theta) {
+            sm += gk * *th;
+        }
+        sm
+    };
+    // Start at 1e3 × the floors (σ at 3 % of the starting RMS of its kind).
+    let mut theta: Vec<f64> = floors.iter().map(|f| f * 1e3).collect();
+    for _ in 0..50 {
+        let sm = total(&theta);
+        let s_inv = sm.clone().cholesky()?.inverse();
+        let sj = &s_inv * &j;
+        let h = j.transpose() * &sj;
+        let pi = &s_inv - &sj * h.cholesky()?.inverse() * sj.transpose();
+        let pir = &pi * &r;
+        let pg: Vec<DMatrix<f64>> = gs.iter().map(|gk| &pi * gk).collect();
+        let pis0 = &pi * &s0;
+        let mut f = DMatrix::<f64>::zeros(kc, kc);
+        let mut q = DVector::<f64>::zeros(kc);
+        for a in 0..kc {
+            q[a] = pir.dot(&(&gs[a] * &pir)) - pg[a].component_mul(&pis0.transpose()).sum();
+            for b in 0..kc {
+                f[(a, b)] = pg[a].component_mul(&pg[b].transpose()).sum();
+            }
+        }
+        // F·θ = q on the active set, components below their floor held there.
+        let mut active: Vec<usize> = (0..kc).collect();
+        let next = loop {
+            if active.is_empty() {
+                break floors.to_vec();
+            }
+            let na = active.len();
+            let inactive: Vec<usize> = (0..kc).filter(|c| !active.contains(c)).collect();
+            let fa = DMatrix::from_fn(na, na, |a, b| f[(active[a], active[b])]);
+            let qa = DVector::from_fn(na, |a, _| {
+                q[active[a]] - inactive.iter().map(|&b| f[(active[a], b)] * floors[b]).sum::<f64>()
+            });
+            let sol = fa.cholesky()?.solve(&qa);
+            let low: Vec<usize> = (0..na)
+                .filter(|&a| sol[a].is_nan() || sol[a] <= floors[active[a]])
+                .map(|a| active[a])
+                .collect();
+            if low.is_empty() {
+                let mut next = floors.to_vec();
+                for (a, &c) in active.iter().enumerate() {
+                    next[c] = sol[a];
+                }
+                break next;
+            }
+            active.retain(|c| !low.contains(c));
+        };
+        let change = next
+            .iter()
+            .zip(&theta)
+            .map(|(a, b)| (a - b).abs() / a.max(*b).max(1e-300))
+            .fold(0.0, f64::max);
+        theta = next;
+        if change < 1e-6 {
+            break;
+        }
+    }
+    let sm = total(&theta);
+    sm.iter().all(|v| v.is_finite()).then_some(sm)
+}
+
+/// The station residuals whitened by a full (correlated) covariance `S = L·Lᵀ`: `L⁻¹·e`.
+struct Correlated<'a> {
+    raw: Stations<'a>,
+    whitening: DMatrix<f64>,
+}
+
+impl Problem for Correlated<'_> {
+    type Params = (Se3, Se3);
+
+    fn num_params(&self) -> usize {
+        12
+    }
+    fn num_residuals(&self) -> usize {
+        self.raw.num_residuals()
+    }
+    fn residual_blocks(&self) -> Vec<usize> {
+        vec![self.raw.num_residuals()]
+    }
+    fn residuals(&self, p: &(Se3, Se3), r: &mut DVector<f64>) {
+        let mut e = DVector::zeros(self.raw.num_residuals());
+        self.raw.residuals(p, &mut e);
+        r.copy_from(&(&self.whitening * e));
+    }
+    fn jacobian(&self, p: &(Se3, Se3), j: &mut DMatrix<f64>) {
+        let mut jr = DMatrix::zeros(self.raw.num_residuals(), 12);
+        self.raw.jacobian(p, &mut jr);
+        j.copy_from(&(&self.whitening * jr));
+    }
+    fn retract(&self, p: &(Se3, Se3), delta: &DVector<f64>) -> (Se3, Se3) {
+        self.raw.retract(p, delta)
+    }
+    fn parameter_name(&self, index: usize) -> String {
+        self.raw.parameter_name(index)
+    }
+}
+
+/// With the robot's pose errors known ([`PoseSet::robot_errors`]): generalized least squares
+/// with the full station covariance `S` of [`total_covariance`], re-estimated from the
+/// residuals until it settles, from the block-diagonal solution `(x, y)`. Returns X, Y and the
+/// covariance `(JᵀS⁻¹J)⁻¹` of X (Y marginalized).
+fn correlated_solve(
+    set: &PoseSet,
+    errors: &RobotPoseErrors,
+    mut x: Se3,
+    mut y: Se3,
+    with_cov: bool,
+    floors: &[f64],
+) -> Option<(Se3, Se3, Matrix6<f64>)> {
+    let n = set.pairs.len();
+    let identity = vec![Matrix6::identity(); n];
+    let mut covariance = None;
+    for _round in 0..6 {
+        let raw = Stations::new(set, identity.clone());
+        let g = shapes(set, &x, with_cov);
+        let sm = total_covariance(set, errors, &x, &y, &raw, &g, floors)?;
+        let l = sm.cholesky()?.l();
+        let whitening = l.try_inverse()?;
+        let problem = Correlated { raw, whitening };
+        let s = solve::minimize(&problem, (x, y), &Options::default()).ok()?;
+        let moved = (s.params.0 * x.inverse()).log().norm();
+        (x, y) = s.params;
+        covariance = s
+            .covariance(ResidualScale::Known(1.0))
+            .ok()
+            .map(|c| Matrix6::from_fn(|i, j| c.matrix[(i, j)]));
+        if moved < 1e-9 {
+            break;
+        }
+    }
+    Some((x, y, covariance?))
 }
 
 /// Standard deviations of a 6×6 left-perturbation covariance: `(rotation rad, translation)` per

@@ -11,6 +11,7 @@ use crate::camera::{CalibrationOptions, DistortionModel, parse_fixed};
 use crate::error::InputError;
 use crate::geometry::MeanMethod;
 use crate::io::LengthUnit;
+use crate::robot::KinematicAccuracy;
 use crate::target::BoardSpec;
 
 /// A file named in the project, resolved.
@@ -134,6 +135,11 @@ pub struct ConfigurationSpec {
 pub struct RobotSpec {
     /// A built-in model name or a model file (relative to the project).
     pub model: String,
+    /// How far the real robot is from the model (`dh_length_sigma_mm`, `dh_angle_sigma_deg`,
+    /// `joint_sigma_deg`; each defaults to [`KinematicAccuracy::default`]): the AX=XB
+    /// result's covariance includes the flange pose errors it causes, correlated across
+    /// configurations.
+    pub accuracy: KinematicAccuracy,
 }
 
 /// The `robot.joints` table: joint values (rad) by configuration name, and the file.
@@ -527,7 +533,31 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     let mut joint_degrees = true;
     if let Some(v) = root.get("robot") {
         let r = cx.table(v, "robot")?;
-        cx.keys(r, "robot", &["model", "joints", "joint_units"])?;
+        cx.keys(
+            r,
+            "robot",
+            &[
+                "model",
+                "joints",
+                "joint_units",
+                "dh_length_sigma_mm",
+                "dh_angle_sigma_deg",
+                "joint_sigma_deg",
+            ],
+        )?;
+        let mut accuracy = KinematicAccuracy::default();
+        for (key, slot, scale) in [
+            ("dh_length_sigma_mm", &mut accuracy.length_sigma_mm, 1.0),
+            ("dh_angle_sigma_deg", &mut accuracy.angle_sigma, 1f64.to_radians()),
+            ("joint_sigma_deg", &mut accuracy.joint_sigma, 1f64.to_radians()),
+        ] {
+            if let Some(v) = cx.number(r, key, "robot")? {
+                if v < 0.0 {
+                    return Err(cx.err(&format!("robot.{key}"), format!("σ must not be negative, got {v}")));
+                }
+                *slot = v * scale;
+            }
+        }
         joint_degrees = match cx.string(r, "joint_units", "robot")? {
             None | Some("deg") => true,
             Some("rad") => false,
@@ -547,6 +577,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         }
         robot = Some(RobotSpec {
             model: model.to_string(),
+            accuracy,
         });
     }
 

@@ -39,6 +39,7 @@ use crate::measure::{
 use crate::project::file::{
     BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
 };
+use crate::robot::KinematicModel;
 use crate::target::corner_file::normalize;
 use crate::target::{
     BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
@@ -901,7 +902,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     clock.lap("mean");
 
     // 9. AX=XB.
-    let verification = verify(&configurations, &static_result.mean.mean);
+    let verification = verify(project, robot_model.as_ref(), &configurations, &static_result.mean.mean);
     clock.lap("axxb");
 
     Ok(RunResult {
@@ -1035,7 +1036,12 @@ fn check_labelling(
     })
 }
 
-fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verification {
+fn verify(
+    project: &Project,
+    robot_model: Option<&KinematicModel>,
+    configurations: &[ConfigurationResult],
+    static_mean: &Se3,
+) -> Verification {
     let with_robot: Vec<&ConfigurationResult> =
         configurations.iter().filter(|c| c.base_from_flange.is_some()).collect();
     if with_robot.is_empty() {
@@ -1061,10 +1067,30 @@ fn verify(configurations: &[ConfigurationResult], static_mean: &Se3) -> Verifica
             })
         })
         .collect();
-    let set = match PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs) {
+    let mut set = match PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs) {
         Ok(s) => s,
         Err(e) => return Verification::Refused(e.to_string()),
     };
+    // Robot poses from joint angles through a model: the model's stated accuracy gives the
+    // flange pose errors, correlated across configurations, for the covariance.
+    if let (Some(model), Some(spec)) = (robot_model, &project.robot) {
+        let joints: Option<Vec<Vec<f64>>> = with_robot
+            .iter()
+            .map(|c| {
+                let s = project.configurations.iter().find(|s| s.name == c.name)?;
+                match &s.robot {
+                    Some(RobotPose::Joints(q, _)) => Some(q.clone()),
+                    _ => None,
+                }
+            })
+            .collect();
+        if let Some(errors) = joints.and_then(|q| model.pose_errors(&q, &spec.accuracy).ok()) {
+            set = match set.with_robot_errors(errors) {
+                Ok(s) => s,
+                Err(e) => return Verification::Refused(e.to_string()),
+            };
+        }
+    }
     // The paper verifies with its three configurations: 3 stations give 2 independent motions,
     // which the checks accept when their axes are spread enough to determine X (the
     // observability check); otherwise the refusal says which part of X is not determined.

@@ -18,7 +18,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector3};
 
 use crate::error::InputError;
 use crate::geometry::{Base, Flange, Se3, Transform, so3};
@@ -181,6 +181,127 @@ impl KinematicModel {
             t = t * link;
         }
         Ok(Transform::from_se3(t * self.tool))
+    }
+}
+
+/// How far a real robot is from its kinematic model: the σ of its DH parameters (the same error
+/// in every pose, so the flange pose errors of different poses are correlated) and of its joint
+/// encoders (independent per pose). Feeds the uncertainty of AX=XB ([`KinematicModel::pose_errors`]).
+///
+/// The default, 0.2 mm for the DH lengths `a`, `d`, 0.02° for the angles `α` and the joint
+/// offsets and 0.002° for the encoders, is an assumption typical of an arm without an
+/// individual kinematic calibration (it is the simulator's `paper` preset); set it from the
+/// robot's datasheet or calibration report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinematicAccuracy {
+    /// σ of each DH length `a`, `d`, mm.
+    pub length_sigma_mm: f64,
+    /// σ of each DH angle `α` and joint offset, rad.
+    pub angle_sigma: f64,
+    /// σ of each joint reading, rad.
+    pub joint_sigma: f64,
+}
+
+impl Default for KinematicAccuracy {
+    fn default() -> Self {
+        Self {
+            length_sigma_mm: 0.2,
+            angle_sigma: 0.02f64.to_radians(),
+            joint_sigma: 0.002f64.to_radians(),
+        }
+    }
+}
+
+impl KinematicModel {
+    /// The DH parameters `(a, d, α, offset)` of every joint, in that order.
+    fn dh_parameters(&self) -> Vec<f64> {
+        self.joints.iter().flat_map(|j| [j.a, j.d, j.alpha, j.offset]).collect()
+    }
+
+    fn with_dh_parameters(&self, p: &[f64]) -> KinematicModel {
+        let mut m = self.clone();
+        for (j, c) in m.joints.iter_mut().zip(p.chunks(4)) {
+            (j.a, j.d, j.alpha, j.offset) = (c[0], c[1], c[2], c[3]);
+        }
+        m
+    }
+
+    /// The first-order flange pose errors of the poses `q_i` for a robot whose DH parameters and
+    /// encoders err by `accuracy`: the left error `a_i = log(base_from_flange_true ·
+    /// base_from_flange_model⁻¹)` (base frame, rad and mm) is `a_i = K_i·p + n_i` with `p` the
+    /// model's parameter errors (shared by all poses, covariance `P`) and `n_i` the encoder
+    /// error's effect (covariance `N_i`). `K_i` and the joint Jacobian are central differences.
+    pub fn pose_errors(&self, poses: &[Vec<f64>], accuracy: &KinematicAccuracy) -> Result<RobotPoseErrors, InputError> {
+        let p0 = self.dh_parameters();
+        let sd: Vec<f64> = (0..p0.len())
+            .map(|k| {
+                if k % 4 < 2 {
+                    accuracy.length_sigma_mm
+                } else {
+                    accuracy.angle_sigma
+                }
+            })
+            .collect();
+        let parameter_covariance = DMatrix::from_diagonal(&DVector::from_iterator(sd.len(), sd.iter().map(|s| s * s)));
+        let mut stations = Vec::with_capacity(poses.len());
+        for q in poses {
+            let base = *self.forward(q)?.se3();
+            let base_inv = base.inverse();
+            let left = |t: &Se3| (*t * base_inv).log();
+            let mut k = DMatrix::zeros(6, p0.len());
+            for c in 0..p0.len() {
+                let h = if c % 4 < 2 { 1e-4 } else { 1e-7 };
+                let mut plus = p0.clone();
+                plus[c] += h;
+                let mut minus = p0.clone();
+                minus[c] -= h;
+                let d = (left(self.with_dh_parameters(&plus).forward(q)?.se3())
+                    - left(self.with_dh_parameters(&minus).forward(q)?.se3()))
+                    / (2.0 * h);
+                k.column_mut(c).copy_from(&d);
+            }
+            let mut jq = Matrix6xX::zeros(q.len());
+            for c in 0..q.len() {
+                let h = 1e-7;
+                let mut plus = q.clone();
+                plus[c] += h;
+                let mut minus = q.clone();
+                minus[c] -= h;
+                let d = (left(self.forward(&plus)?.se3()) - left(self.forward(&minus)?.se3())) / (2.0 * h);
+                jq.column_mut(c).copy_from(&d);
+            }
+            let own = &jq * jq.transpose() * accuracy.joint_sigma.powi(2);
+            stations.push((k, Matrix6::from_fn(|r, c| own[(r, c)])));
+        }
+        Ok(RobotPoseErrors {
+            parameter_covariance,
+            stations,
+        })
+    }
+}
+
+/// First-order errors of a set of flange poses (see [`KinematicModel::pose_errors`]): the left
+/// error of pose `i` (base frame) is `a_i = K_i·p + n_i`, `Cov(p) = P`, `Cov(n_i) = N_i`, so
+/// that `Cov(a_i, a_j) = K_i·P·K_jᵀ + δ_ij·N_i`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotPoseErrors {
+    /// `P`.
+    pub parameter_covariance: DMatrix<f64>,
+    /// `(K_i, N_i)` per pose, in the order of the poses.
+    pub stations: Vec<(DMatrix<f64>, Matrix6<f64>)>,
+}
+
+impl RobotPoseErrors {
+    /// `Cov(a_i, a_j)`.
+    pub fn covariance(&self, i: usize, j: usize) -> Matrix6<f64> {
+        let (ki, ni) = &self.stations[i];
+        let kj = &self.stations[j].0;
+        let c = ki * &self.parameter_covariance * kj.transpose();
+        let mut m = Matrix6::from_fn(|r, s| c[(r, s)]);
+        if i == j {
+            m += ni;
+        }
+        m
     }
 }
 

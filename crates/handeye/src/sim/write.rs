@@ -187,7 +187,10 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
          [robot]                        # for the AX=XB verification only (paper eq. 15, Table II)\n\
          model = \"{robot}\"\n\
          joints = \"robot/joints.csv\"    # one line per configuration: name, then the joint angles\n\
-         joint_units = \"deg\"\n",
+         joint_units = \"deg\"\n\
+         dh_length_sigma_mm = {dh_length}    # how far the real robot is from the model (the simulated one's errors)\n\
+         dh_angle_sigma_deg = {dh_angle}\n\
+         joint_sigma_deg = {joint}\n",
         preset = cell.spec.preset.name(),
         seed = cell.seed,
         cols = board.cols,
@@ -197,6 +200,9 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
         point_sigma = noise.probed_point_sigma_mm(),
         marker_sigma = noise.marker_point_sigma_mm(),
         robot = cell.robot_nominal.name,
+        dh_length = noise.dh_length_sigma_mm,
+        dh_angle = noise.dh_angle_sigma_deg,
+        joint = noise.joint_sigma_deg,
     );
     if let Views::Corners { sigma_px } = views {
         s += &format!(
