@@ -560,8 +560,8 @@ fn total_covariance(
     let kc = keep.len();
     let shape = |c: usize| {
         let mut gm = DMatrix::<f64>::zeros(m, m);
-        for k in 0..n {
-            gm.view_mut((6 * k, 6 * k), (6, 6)).copy_from(&g[k][c]);
+        for (k, gk) in g.iter().enumerate() {
+            gm.view_mut((6 * k, 6 * k), (6, 6)).copy_from(&gk[c]);
         }
         gm
     };
