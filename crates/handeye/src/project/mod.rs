@@ -24,5 +24,6 @@ pub use file::{
 pub use results::results_json;
 #[cfg(feature = "images")]
 pub use run::{
-    ConfigurationResult, Estimate, Labelling, RunOptions, RunResult, Skipped, StaticResult, Timing, Verification, run,
+    ConfigurationResult, Estimate, FitResiduals, Labelling, RunOptions, RunResult, Skipped, StaticResult, Timing,
+    Verification, run,
 };

@@ -15,7 +15,26 @@ use serde_json::{Map, Value, json};
 use crate::error::Result;
 use crate::geometry::{Mean, Se3, so3};
 use crate::io::{LengthUnit, camera_json, transform_to_json};
-use crate::project::run::{Estimate, Labelling, RunResult, Verification};
+use crate::project::run::{Estimate, FitResiduals, Labelling, RunResult, Verification};
+
+/// Points as `[[x, y], …]`.
+fn xy_list<'a>(points: impl Iterator<Item = (f64, f64)> + 'a) -> Value {
+    Value::Array(points.map(|(x, y)| json!([x, y])).collect())
+}
+
+/// Where a view's corners came from: `image` (detected) or `corner_file`.
+fn corners_from(from_corner_file: bool) -> &'static str {
+    if from_corner_file { "corner_file" } else { "image" }
+}
+
+/// The residuals of the fitted planes, circle and cylinder (mm).
+fn fits_json(fits: &[FitResiduals]) -> Value {
+    Value::Array(
+        fits.iter()
+            .map(|f| json!({"name": f.name, "shape": f.shape, "residuals": f.residuals, "inliers": f.inliers}))
+            .collect(),
+    )
+}
 
 fn t(parent: &str, child: &str, se3: &Se3) -> Result<Value> {
     transform_to_json(Some(parent), Some(child), se3, LengthUnit::Millimetre)
@@ -83,7 +102,14 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
         "camera": camera_json(&r.camera.camera, r.camera.rms_px)?,
         "rms_px": r.camera.rms_px,
         "std_dev": std_dev,
-        "views": r.camera.views.iter().map(|v| json!({"image": v.image, "rms_px": v.rms_px, "outlier": v.outlier})).collect::<Vec<_>>(),
+        "views": r.camera.views.iter().map(|v| json!({
+            "image": v.image,
+            "rms_px": v.rms_px,
+            "outlier": v.outlier,
+            "corners_from": corners_from(v.from_corner_file),
+            "corners_px": xy_list(v.corners_px.iter().map(|p| (p.x, p.y))),
+            "residuals_px": xy_list(v.residuals_px.iter().map(|e| (e.x, e.y))),
+        })).collect::<Vec<_>>(),
     });
     let world = json!({
         "source": r.world.source,
@@ -95,6 +121,7 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
             "primary_tertiary": a.primary_tertiary,
             "secondary_tertiary": a.secondary_tertiary,
         })),
+        "fits": fits_json(&r.world.fits),
     });
     let board = json!({
         "source": r.board_in_world.source,
@@ -128,6 +155,7 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
         "max_residual": r.flange.residuals.map(|x| x.1),
         "markers_in_flange": markers,
         "frame_covariance_in_flange": covariance_json(r.flange.frame_covariance.as_ref(), &Se3::identity()),
+        "fits": fits_json(&r.flange.fits),
     });
     let mut configurations = Vec::new();
     for c in &r.configurations {
@@ -140,11 +168,15 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
                 "labelling_ambiguous": c.detection.ambiguous,
                 "sharpness_px": c.detection.sharpness_px,
                 "corner_0_0_px": [c.detection.origin_px.x, c.detection.origin_px.y],
+                "image_size": [c.detection.image_size.0, c.detection.image_size.1],
+                "corners_from": corners_from(c.detection.from_corner_file),
+                "corners_px": xy_list(c.detection.corners_px.iter().map(|p| (p.x, p.y))),
             },
             "camera_from_board": {
                 "transform": t("camera", "board", &p.camera_from_board)?,
                 "covariance": covariance_json(p.covariance.as_ref(), &p.camera_from_board),
                 "rms_px": p.rms_px,
+                "residuals_px": xy_list(p.residuals.iter().map(|e| (e.x, e.y))),
                 "planar_ambiguity": {"ambiguous": p.ambiguous, "second_rms_px": p.alternative.map(|a| a.1)},
             },
             "tracker_from_flange": {

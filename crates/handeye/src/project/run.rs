@@ -23,7 +23,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use nalgebra::{Matrix6, Point2, Vector3};
+use nalgebra::{Matrix6, Point2, Vector2, Vector3};
 
 use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections};
 use crate::error::{Error, InputError, Result};
@@ -87,6 +87,36 @@ pub struct IntrinsicsView {
     pub rms_px: f64,
     /// Flagged as an outlier view.
     pub outlier: bool,
+    /// The detected corners, px, in the calibration's corner order.
+    pub corners_px: Vec<Point2<f64>>,
+    /// Residual `projected − observed` of each corner, px, in the same order.
+    pub residuals_px: Vec<Vector2<f64>>,
+    /// The corners came from the project's corner file, not from the image.
+    pub from_corner_file: bool,
+}
+
+/// The residuals of one fitted shape (a block face, the flange face, circle or cylinder).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitResiduals {
+    /// What was fitted: `primary face`, `flange face`, `flange circle`, …
+    pub name: String,
+    /// `plane`, `circle` or `cylinder`.
+    pub shape: &'static str,
+    /// Signed orthogonal residual of every probed point, mm, in file order.
+    pub residuals: Vec<f64>,
+    /// `false` for a point rejected as an outlier.
+    pub inliers: Vec<bool>,
+}
+
+impl FitResiduals {
+    fn of<S>(name: &str, shape: &'static str, fit: &crate::measure::Fit<S>) -> Self {
+        Self {
+            name: name.to_string(),
+            shape,
+            residuals: fit.residuals.clone(),
+            inliers: fit.inliers.clone(),
+        }
+    }
 }
 
 /// The camera stage.
@@ -115,6 +145,8 @@ pub struct WorldResult {
     pub residuals: Option<(f64, f64)>,
     /// Angles between the faces, when probed.
     pub face_angles: Option<FaceAngles>,
+    /// The three face fits' residuals, when probed.
+    pub fits: Vec<FitResiduals>,
 }
 
 /// The board stage.
@@ -144,6 +176,8 @@ pub struct FlangeResult {
     /// Covariance of the flange frame's error in the flange frame (shared by all
     /// configurations).
     pub frame_covariance: Option<Matrix6<f64>>,
+    /// The face, circle and cylinder fits' residuals, when probed.
+    pub fits: Vec<FitResiduals>,
 }
 
 /// What the detector found in a configuration's image.
@@ -157,6 +191,12 @@ pub struct DetectionSummary {
     pub sharpness_px: Option<f64>,
     /// Where corner (0, 0) is in the image, px.
     pub origin_px: Point2<f64>,
+    /// Every corner, px, in board order (the board pose's residuals follow it).
+    pub corners_px: Vec<Point2<f64>>,
+    /// The image's width and height, px.
+    pub image_size: (u32, u32),
+    /// The corners came from the project's corner file, not from the image.
+    pub from_corner_file: bool,
 }
 
 /// One configuration's result.
@@ -405,7 +445,7 @@ pub fn half_turn(cols: usize, rows: usize, square_mm: f64) -> Se3 {
 
 /// The detections of `paths`, in their order: from the project's corner file where it has the
 /// image (matched by the normalized path), detected in the image otherwise (in parallel).
-fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetection>> {
+fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<(Vec<BoardDetection>, Vec<bool>)> {
     let known: Vec<BoardDetection> = match &project.detections {
         Some(f) => {
             read_corner_file(&f.path, &project.board).map_err(|e| in_field(e.into(), project, f, "the corner file"))?
@@ -428,6 +468,7 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetec
     );
     let mut detected = detected.into_iter();
     let mut out = Vec::with_capacity(paths.len());
+    let mut from_file = Vec::with_capacity(paths.len());
     for (p, k) in paths.iter().zip(&keys) {
         match known.iter().position(|d| &d.path == k) {
             Some(i) => out.push(BoardDetection {
@@ -436,8 +477,9 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetec
             }),
             None => out.push(detected.next().expect("one detection per missing image")),
         }
+        from_file.push(known.iter().any(|d| &d.path == k));
     }
-    Ok(out)
+    Ok((out, from_file))
 }
 
 /// Run the project's pipeline (see the module documentation).
@@ -467,6 +509,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             source: "given".into(),
             residuals: None,
             face_angles: None,
+            fits: Vec::new(),
         },
         WorldSource::Probed {
             primary,
@@ -496,6 +539,12 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 source: "probed".into(),
                 residuals: Some((frame.rms, frame.max_residual)),
                 face_angles: Some(frame.angles),
+                fits: frame
+                    .faces
+                    .iter()
+                    .zip(["primary face", "secondary face", "tertiary face"])
+                    .map(|(f, n)| FitResiduals::of(n, "plane", f))
+                    .collect(),
             }
         }
     };
@@ -555,6 +604,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             residuals: None,
             markers_in_flange: Vec::new(),
             frame_covariance: None,
+            fits: Vec::new(),
         },
         FlangeSource::MarkersInFlange(f) => {
             let m = read_point_ref(project, f, "the markers in the flange frame")?;
@@ -564,6 +614,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 residuals: None,
                 markers_in_flange: m.points,
                 frame_covariance: None,
+                fits: Vec::new(),
             }
         }
         FlangeSource::Probed {
@@ -619,6 +670,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 residuals: Some((frame.rms, frame.max_residual)),
                 markers_in_flange: in_flange,
                 frame_covariance,
+                fits: {
+                    let mut fits = vec![
+                        FitResiduals::of("flange face", "plane", &frame.face),
+                        FitResiduals::of("flange circle", "circle", &frame.circle),
+                    ];
+                    if let Ok(c) = &frame.cylinder {
+                        fits.push(FitResiduals::of("flange cylinder", "cylinder", c));
+                    }
+                    fits
+                },
             }
         }
     };
@@ -631,8 +692,9 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     };
     let mut paths: Vec<PathBuf> = intrinsics_images.iter().map(|f| f.path.clone()).collect();
     paths.extend(project.configurations.iter().map(|c| c.image.path.clone()));
-    let detections = detect_or_read(project, &paths)?;
+    let (detections, from_corner_file) = detect_or_read(project, &paths)?;
     let (intr_det, config_det) = detections.split_at(intrinsics_images.len());
+    let config_from_file = &from_corner_file[intrinsics_images.len()..];
     clock.lap("detect");
 
     // 5. Camera.
@@ -691,10 +753,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 .paths
                 .iter()
                 .zip(&cal.calibration.views)
-                .map(|(p, v)| IntrinsicsView {
-                    image: name_of(p),
-                    rms_px: v.rms_px,
-                    outlier: v.outlier,
+                .map(|(p, v)| {
+                    let i = intr_det.iter().position(|d| &d.path == p);
+                    IntrinsicsView {
+                        image: name_of(p),
+                        rms_px: v.rms_px,
+                        outlier: v.outlier,
+                        corners_px: i.map_or_else(Vec::new, |i| intr_det[i].points()),
+                        residuals_px: v.residuals.clone(),
+                        from_corner_file: i.is_some_and(|i| from_corner_file[i]),
+                    }
                 })
                 .collect::<Vec<_>>();
             for v in views.iter().filter(|v| v.outlier) {
@@ -728,7 +796,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         ..RegisterOptions::default()
     };
     let mut configurations = Vec::new();
-    for (spec, d) in project.configurations.iter().zip(config_det) {
+    for ((spec, d), &from_file) in project.configurations.iter().zip(config_det).zip(config_from_file) {
         let what = format!("configuration `{}`", spec.name);
         let attempt = || -> Result<ConfigurationResult> {
             let image = &spec.image;
@@ -845,6 +913,9 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                     ambiguous: d.ambiguous,
                     sharpness_px: d.sharpness_px,
                     origin_px: d.corners.first().map_or(Point2::origin(), |c| c.position),
+                    corners_px: d.points(),
+                    image_size: (d.width, d.height),
+                    from_corner_file: from_file,
                 },
                 board_pose: pose,
                 tracker_from_flange,
