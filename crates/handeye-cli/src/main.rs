@@ -30,6 +30,8 @@ enum Command {
     Demo(cmd::simulate::DemoArgs),
     /// Run a calibration project (TOML) from raw files to flange_from_camera.
     Run(cmd::run::Args),
+    /// Write the report of a run: results.json to one self-contained HTML page.
+    Report(cmd::report::Args),
     /// Write a simulated cell as a project folder with its ground truth.
     Simulate(cmd::simulate::Args),
     /// The static method (paper eq. 2–4): flange_from_camera from tracker and camera measurements.
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Demo(a) => cmd::simulate::run_demo(a),
         Command::Run(a) => cmd::run::run_command(a),
+        Command::Report(a) => cmd::report::run(a),
         Command::Simulate(a) => cmd::simulate::run_simulate(a),
         Command::Static(a) => cmd::static_chain::run(a, &ctx),
         Command::Average(a) => cmd::average::run(a, &ctx),

@@ -47,6 +47,8 @@ pub mod io;
 pub mod measure;
 pub mod paper;
 pub mod project;
+#[cfg(feature = "report")]
+pub mod report;
 pub mod robot;
 #[cfg(feature = "images")]
 pub mod sim;

@@ -12,6 +12,7 @@ pub mod intrinsics;
 pub mod pairs;
 pub mod paper;
 pub mod register;
+pub mod report;
 pub mod run;
 pub mod simulate;
 pub mod static_chain;

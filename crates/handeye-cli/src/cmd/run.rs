@@ -26,6 +26,9 @@ pub struct Args {
     /// Print the wall time of every stage (to stderr with --json).
     #[arg(long)]
     timings: bool,
+    /// Also write the report (one self-contained HTML page; see `handeye report`).
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
 }
 
 /// What a run produced.
@@ -89,6 +92,9 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
     for w in &o.result.warnings {
         eprintln!("warning: {w}");
     }
+    if let Some(r) = &args.report {
+        crate::cmd::report::write_report(&o.document, o.result.project.parent(), r)?;
+    }
     if args.json {
         print!("{}", output::json_text(&o.document));
         if args.timings {
@@ -102,6 +108,9 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
         o.results_file.display(),
         o.transform_file.display()
     );
+    if let Some(r) = &args.report {
+        println!("report:  {}", r.display());
+    }
     if args.timings {
         print!("\n{}", timings_text(&o.timings));
     }

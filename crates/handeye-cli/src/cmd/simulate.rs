@@ -250,6 +250,9 @@ pub struct DemoArgs {
     /// Print the wall time of every stage.
     #[arg(long)]
     timings: bool,
+    /// Also write the report (one self-contained HTML page; see `handeye report`).
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
 }
 
 fn fresh_folder(seed: u64) -> PathBuf {
@@ -327,6 +330,9 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
     }
     let o = execute(&written.project, None, false)?;
     let truth = compare_with_truth(&o.result, &dir.join(GROUND_TRUTH_FILE))?;
+    if let Some(r) = &args.report {
+        crate::cmd::report::write_report(&o.document, o.result.project.parent(), r)?;
+    }
     let total = started.elapsed().as_secs_f64();
     if args.json {
         let doc = json!({
@@ -351,6 +357,9 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
         o.transform_file.display(),
         dir.join(GROUND_TRUTH_FILE).display()
     );
+    if let Some(r) = &args.report {
+        println!("report:  {}", r.display());
+    }
     if args.timings {
         println!(
             "\nsimulate (render {:.3} s)  {:.3} s",

@@ -1,0 +1,76 @@
+//! `handeye report`: results.json to one self-contained HTML page.
+
+use std::path::{Path, PathBuf};
+
+use handeye::io::write_atomic;
+use handeye::report::{ReportOptions, report_html};
+use handeye::{Error, InputError};
+use serde_json::Value;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The results.json written by `handeye run` (or `handeye demo`).
+    results: PathBuf,
+    /// The HTML file to write.
+    #[arg(short, long, value_name = "FILE")]
+    out: PathBuf,
+    /// The project folder that the image paths in results.json are relative to (default: the
+    /// folder above results.json's when the images are there, as for `handeye run`'s default
+    /// `results` folder, else results.json's own folder).
+    #[arg(long, value_name = "DIR")]
+    images: Option<PathBuf>,
+}
+
+/// Write the report of `doc` to `out`; image paths are relative to `image_root`.
+pub fn write_report(doc: &Value, image_root: Option<&Path>, out: &Path) -> Result<(), Error> {
+    let html = report_html(
+        doc,
+        &ReportOptions {
+            image_root: image_root.map(Path::to_path_buf),
+        },
+    )?;
+    write_atomic(out, html.as_bytes())
+}
+
+/// The folder the images of `doc` (read from `results`) are relative to.
+fn guess_image_root(doc: &Value, results: &Path) -> Option<PathBuf> {
+    let dir = results.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    let dir = if dir.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        dir
+    };
+    let first = doc["configurations"]
+        .as_array()
+        .and_then(|c| c.first())
+        .and_then(|c| c["image"].as_str())?;
+    [dir.join(".."), dir].into_iter().find(|d| d.join(first).is_file())
+}
+
+pub fn run(args: &Args) -> Result<(), Error> {
+    let text = std::fs::read_to_string(&args.results).map_err(|e| {
+        Error::from(
+            InputError::new(format!("cannot read the results file: {e}"))
+                .file(&args.results)
+                .help("pass the results.json written by `handeye run`"),
+        )
+    })?;
+    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+        Error::from(
+            InputError::new(format!("not JSON: {e}"))
+                .file(&args.results)
+                .item(format!("line {}, column {}", e.line(), e.column()))
+                .help("pass the results.json written by `handeye run`"),
+        )
+    })?;
+    let root = match &args.images {
+        Some(d) => Some(d.clone()),
+        None => guess_image_root(&doc, &args.results),
+    };
+    write_report(&doc, root.as_deref(), &args.out).map_err(|e| match e {
+        Error::Input(ie) if ie.file.is_none() => Error::Input(ie.file(&args.results)),
+        other => other,
+    })?;
+    println!("report: {}", args.out.display());
+    Ok(())
+}

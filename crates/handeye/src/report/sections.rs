@@ -1,0 +1,862 @@
+//! The report's sections, in page order.
+
+use std::fmt::Write as _;
+use std::str::FromStr;
+
+use nalgebra::{Matrix3, Point3, Vector3};
+use serde_json::Value;
+
+use super::ReportOptions;
+use super::data::{self, f, se3, sigmas, v3, xy_list};
+use super::html::{esc, num, vec3};
+use super::plot::{self, Chart, Item, Marker};
+use crate::geometry::{Se3, so3};
+
+/// 95 % of a 2-D normal lies inside k = √χ²₂(0.95) standard ellipses.
+const K95_2D: f64 = 2.447_746_830_680_816;
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1280px;margin:1em auto;padding:0 1em;color:#222;line-height:1.4}\
+h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}h3{font-size:1.05em}\
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ddd;padding:.25em .5em;text-align:right;font-variant-numeric:tabular-nums}\
+th{background:#f4f4f4}td.l,th.l{text-align:left}.row{display:flex;flex-wrap:wrap;gap:8px;align-items:flex-start}\
+figure{margin:0}figcaption{font-size:.85em;color:#555;max-width:260px}.note{color:#555;font-style:italic}\
+ul.warn li{margin:.3em 0}.ok{color:#2a7a2a}.bad{color:#b00}nav a{margin-right:1em}code{background:#f4f4f4;padding:0 .2em}";
+
+/// The whole page.
+pub fn page(doc: &Value, options: &ReportOptions) -> String {
+    let title = match doc.get("name").and_then(Value::as_str) {
+        Some(n) => format!("Hand-eye calibration report: {n}"),
+        None => "Hand-eye calibration report".to_string(),
+    };
+    let mut h = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        esc(&title),
+        esc(&title)
+    );
+    h += "<nav><a href=\"#result\">Result</a><a href=\"#warnings\">Warnings</a><a href=\"#comparison\">Static vs AX=XB</a>\
+          <a href=\"#configurations\">Configurations</a><a href=\"#frames\">Frames</a><a href=\"#camera\">Camera</a>\
+          <a href=\"#images\">Images</a><a href=\"#measurements\">Probe fits</a></nav>\n";
+    h += &result(doc);
+    h += &warnings(doc);
+    h += &comparison(doc);
+    h += &configurations(doc);
+    h += &frames(doc);
+    h += &camera(doc);
+    h += &images(doc, options);
+    h += &measurements(doc);
+    let _ = write!(
+        h,
+        "<footer><p class=\"note\">Written by handeye {} from results.json. This file is self-contained: \
+         no scripts, fonts or images from elsewhere. Lengths in mm, angles in degrees unless stated; \
+         rotation vectors (Rodrigues, θ·axis) in radians.</p></footer>\n</body>\n</html>\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    h
+}
+
+fn arr(v: &Value) -> &[Value] {
+    v.as_array().map_or(&[], Vec::as_slice)
+}
+
+fn rotvec_deg_angle(t: &Se3) -> f64 {
+    so3::angle(&t.rotation).to_degrees()
+}
+
+fn sigma_cells(v: Option<([f64; 3], [f64; 3])>) -> String {
+    match v {
+        Some((r, t)) => format!("<td>{}</td><td>{}</td>", vec3(&r, 4), vec3(&t, 3)),
+        None => "<td class=\"note\">not in results.json</td><td class=\"note\">not in results.json</td>".into(),
+    }
+}
+
+fn result(doc: &Value) -> String {
+    let st = &doc["static"];
+    let fc = &st["flange_from_camera"];
+    let mut h = "<section id=\"result\"><h2>Result: flange_from_camera</h2>\n".to_string();
+    let _ = write!(
+        h,
+        "<p>Project <code>{}</code>, board <code>{}</code>, lengths in {}. \
+         <code>flange_from_camera</code> maps camera coordinates to flange coordinates (the camera's pose on the flange), \
+         the {} mean over {} configuration(s) of the static method (paper eq. 4).</p>\n",
+        esc(doc.get("project").and_then(Value::as_str).unwrap_or("?")),
+        esc(doc["board"].as_str().unwrap_or("?")),
+        esc(doc.get("units").and_then(Value::as_str).unwrap_or("mm")),
+        esc(st.get("method").and_then(Value::as_str).unwrap_or("")),
+        arr(&doc["configurations"]).len()
+    );
+    if let Some(t) = se3(fc) {
+        let w = t.rotvec();
+        let _ = write!(
+            h,
+            "<table><tr><th class=\"l\"></th><th>rotation vector (rad)</th><th>angle (°)</th><th>translation (mm)</th>\
+             <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\
+             <tr><td class=\"l\">flange_from_camera</td><td>{}</td><td>{:.4}</td><td>{}</td>{}</tr></table>\n",
+            vec3(&[w.x, w.y, w.z], 6),
+            rotvec_deg_angle(&t),
+            vec3(&[t.translation.x, t.translation.y, t.translation.z], 3),
+            sigma_cells(sigmas(fc))
+        );
+    }
+    if sigmas(fc).is_none() {
+        h += "<p class=\"note\">results.json has no covariance for the mean: its uncertainty is not shown. \
+              The spread of the configurations below is an empirical check.</p>\n";
+    }
+    if let Some(sp) = st.get("spread") {
+        let _ = write!(
+            h,
+            "<p>Spread of the configurations about the mean: RMS {}° in rotation, {} mm in translation.</p>\n",
+            num(sp.get("rms_rotation_deg").and_then(f), 4),
+            num(sp.get("rms_translation").and_then(f), 3)
+        );
+    }
+    h + "</section>\n"
+}
+
+/// Every warning in the document, in words.
+pub fn warning_list(doc: &Value) -> Vec<String> {
+    let mut out: Vec<String> = arr(&doc["warnings"])
+        .iter()
+        .filter_map(|w| w.as_str().map(String::from))
+        .collect();
+    for s in arr(&doc["skipped"]) {
+        out.push(format!(
+            "{} ({}) was left out: {}",
+            if s["configuration"] == "intrinsics" {
+                "An intrinsics image".to_string()
+            } else {
+                format!("Configuration {}", s["configuration"].as_str().unwrap_or("?"))
+            },
+            s["file"].as_str().unwrap_or("?"),
+            s["reason"].as_str().unwrap_or("")
+        ));
+    }
+    let ax = &doc["axxb"];
+    match ax["status"].as_str() {
+        Some("absent") => out.push(format!(
+            "The AX=XB verification did not run: {}.",
+            ax["reason"].as_str().unwrap_or("no reason given")
+        )),
+        Some("refused") => out.push(format!(
+            "The AX=XB verification refused the robot data (no number is given rather than a wrong one): {}.",
+            ax["reason"].as_str().unwrap_or("no reason given")
+        )),
+        _ => {}
+    }
+    for w in arr(&ax["checks"]["warnings"]) {
+        if let Some(w) = w.as_str() {
+            out.push(format!("AX=XB: {w}"));
+        }
+    }
+    if let Some(w) = ax["warning"].as_str() {
+        out.push(w.to_string());
+    }
+    if doc["labelling"]["status"] == "unchecked" {
+        out.push(
+            "The board looks the same after a half turn and there is only one configuration: nothing checks that corner (0, 0) is the corner world_from_board refers to."
+                .into(),
+        );
+    }
+    for c in arr(&doc["configurations"]) {
+        let name = c["name"].as_str().unwrap_or("?");
+        let pa = &c["camera_from_board"]["planar_ambiguity"];
+        if pa["ambiguous"] == true {
+            out.push(format!(
+                "Configuration {name}: the board pose has a second solution almost as good (RMS {} px): the board is seen too face-on for a certain pose.",
+                num(pa["second_rms_px"].as_f64(), 3)
+            ));
+        }
+    }
+    out
+}
+
+fn warnings(doc: &Value) -> String {
+    let list = warning_list(doc);
+    let mut h = "<section id=\"warnings\"><h2>Warnings</h2>\n".to_string();
+    if list.is_empty() {
+        h += "<p class=\"ok\">No warnings: every check passed.</p>\n";
+    } else {
+        let _ = write!(
+            h,
+            "<p>{} warning(s). Each says what was found and what it means.</p>\n<ul class=\"warn\">\n",
+            list.len()
+        );
+        for w in &list {
+            let _ = writeln!(h, "<li>{}</li>", esc(w));
+        }
+        h += "</ul>\n";
+    }
+    h + "</section>\n"
+}
+
+fn comparison(doc: &Value) -> String {
+    let mut h = "<section id=\"comparison\"><h2>Static method against AX=XB (paper Table II)</h2>\n".to_string();
+    let ax = &doc["axxb"];
+    if ax["status"] != "solved" {
+        let _ = write!(
+            h,
+            "<p class=\"note\">No AX=XB result ({}): {}.</p>\n</section>\n",
+            esc(ax["status"].as_str().unwrap_or("?")),
+            esc(ax["reason"].as_str().unwrap_or("no reason given"))
+        );
+        return h;
+    }
+    h += "<p>The traditional route solves AX=XB from the robot's poses (forward kinematics) and the board poses; \
+          the static route needs no robot model. Their difference is the paper's Table II.</p>\n";
+    let st_fc = &doc["static"]["flange_from_camera"];
+    let ax_fc = &ax["flange_from_camera"];
+    let st_sig = sigmas(st_fc);
+    let ax_sig = sigmas(ax_fc).or_else(|| sigmas(ax));
+    h += "<table><tr><th class=\"l\">flange_from_camera</th><th>rotation vector (rad)</th><th>translation (mm)</th>\
+          <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\n";
+    for (label, v, sig) in [
+        ("static (this project)".to_string(), st_fc, st_sig),
+        (
+            format!("AX=XB ({})", ax["method"].as_str().unwrap_or("?")),
+            ax_fc,
+            ax_sig,
+        ),
+    ] {
+        if let Some(t) = se3(v) {
+            let w = t.rotvec();
+            let _ = writeln!(
+                h,
+                "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td>{}</tr>",
+                esc(&label),
+                vec3(&[w.x, w.y, w.z], 6),
+                vec3(&[t.translation.x, t.translation.y, t.translation.z], 3),
+                sigma_cells(sig)
+            );
+        }
+    }
+    h += "</table>\n";
+    let d = &ax["static_minus_traditional"];
+    let diff_sigma = match (st_sig, ax_sig) {
+        (Some((_, a)), Some((_, b))) => Some([0, 1, 2].map(|i| (a[i] * a[i] + b[i] * b[i]).sqrt())),
+        _ => None,
+    };
+    h += "<table><tr><th class=\"l\">static − AX=XB</th><th>rotation (°)</th><th>translation difference (mm)</th>\
+          <th>distance (mm)</th><th>1σ of the difference (mm)</th></tr>\n";
+    let _ = writeln!(
+        h,
+        "<tr><td class=\"l\">this project</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+        num(d["rotation_deg"].as_f64(), 4),
+        v3(&d["translation_diff"]).map_or("–".into(), |v| vec3(&v, 3)),
+        num(d["translation_norm"].as_f64(), 3),
+        diff_sigma.map_or("<span class=\"note\">not in results.json</span>".into(), |s| vec3(
+            &s, 3
+        ))
+    );
+    h += "<tr><td class=\"l\">the paper (Table II)</td><td>1.14</td><td>[−0.48, −1.50, −0.90]</td><td>1.81</td><td class=\"note\">not published</td></tr>\n</table>\n";
+    if diff_sigma.is_some() {
+        h += "<p class=\"note\">σ of the difference treats the two results as independent.</p>\n";
+    }
+    let res = &ax["residuals"];
+    let _ = write!(
+        h,
+        "<p>AX=XB residuals: RMS {}° / {} mm over {} configurations; {} stations, {} motions ({} independent rotating), \
+         rotation axes spread {}°.</p>\n",
+        num(res["rms_rotation_deg"].as_f64(), 4),
+        num(res["rms_translation"].as_f64(), 3),
+        arr(&res["configurations"]).len(),
+        ax["checks"]["stations"],
+        ax["checks"]["motions"],
+        ax["checks"]["independent_rotating_motions"],
+        num(ax["checks"]["axis_spread_deg"].as_f64(), 1)
+    );
+    h + "</section>\n"
+}
+
+/// Each configuration's deviation from the mean: rotation ω = log(R·R̄ᵀ) (deg) and translation
+/// t − t̄ (mm), with their covariances (deg², mm²).
+struct Deviation {
+    name: String,
+    rot: Vector3<f64>,
+    trans: Vector3<f64>,
+    rot_cov: Option<Matrix3<f64>>,
+    trans_cov: Option<Matrix3<f64>>,
+}
+
+fn deviation(name: &str, v: &Value, mean: &Se3) -> Option<Deviation> {
+    let t = se3(v)?;
+    let c = data::covariance(v);
+    Some(Deviation {
+        name: name.to_string(),
+        rot: so3::log(&(t.rotation * mean.rotation.inverse())).map(f64::to_degrees),
+        trans: t.translation - mean.translation,
+        rot_cov: c.as_ref().map(data::rotation_covariance_deg),
+        trans_cov: c.as_ref().map(|c| data::translation_covariance(c, &t.translation)),
+    })
+}
+
+fn sub2(m: &Matrix3<f64>, i: usize, j: usize) -> [[f64; 2]; 2] {
+    [[m[(i, i)], m[(i, j)]], [m[(j, i)], m[(j, j)]]]
+}
+
+fn deviation_charts(devs: &[Deviation], rotation: bool) -> String {
+    let axes = ["x", "y", "z"];
+    let unit = if rotation { "°" } else { "mm" };
+    let mut h = "<div class=\"row\">".to_string();
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        let mut c = Chart::new(
+            format!(
+                "{} {}–{}",
+                if rotation { "rotation" } else { "translation" },
+                axes[i],
+                axes[j]
+            ),
+            format!("{} ({unit})", axes[i]),
+            format!("{} ({unit})", axes[j]),
+            (330, 300),
+        );
+        c.equal_aspect = true;
+        for (k, d) in devs.iter().enumerate() {
+            let (p, cov) = if rotation {
+                (d.rot, d.rot_cov)
+            } else {
+                (d.trans, d.trans_cov)
+            };
+            let color = if d.name == "mean" { plot::GREY } else { plot::palette(k) };
+            c.items.push(Item::Points {
+                pts: vec![(p[i], p[j])],
+                color,
+                radius: 4,
+                marker: if d.name == "mean" { Marker::Cross } else { Marker::Dot },
+                label: Some(d.name.clone()),
+            });
+            if let Some(cov) = cov {
+                c.items.push(Item::Line {
+                    pts: plot::ellipse((p[i], p[j]), sub2(&cov, i, j), K95_2D),
+                    color,
+                    width: 1,
+                    label: None,
+                });
+            }
+        }
+        let _ = write!(h, "<figure>{}</figure>", c.svg());
+    }
+    h + "</div>\n"
+}
+
+fn configurations(doc: &Value) -> String {
+    let mut h = "<section id=\"configurations\"><h2>Each configuration and the mean</h2>\n".to_string();
+    h += "<p>Each configuration gives one estimate of flange_from_camera by the static chain (eq. 4); the result is their mean. \
+          “From the mean” is the rotation angle and distance of each estimate from the mean.</p>\n";
+    let Some(mean) = se3(&doc["static"]["flange_from_camera"]) else {
+        return h + "</section>\n";
+    };
+    let spread = arr(&doc["static"]["spread"]["configurations"]);
+    h += "<table><tr><th class=\"l\">configuration</th><th class=\"l\">image</th><th>corners</th><th>board RMS (px)</th>\
+          <th>markers RMS (mm)</th><th>rotation vector (rad)</th><th>translation (mm)</th><th>from the mean</th>\
+          <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\n";
+    let mut devs = Vec::new();
+    for c in arr(&doc["configurations"]) {
+        let name = c["name"].as_str().unwrap_or("?");
+        let fc = &c["flange_from_camera"];
+        let Some(t) = se3(fc) else { continue };
+        let w = t.rotvec();
+        let from_mean = spread
+            .iter()
+            .find(|s| s["configuration"] == name)
+            .map_or("–".into(), |s| {
+                format!(
+                    "{}° / {} mm",
+                    num(s["rotation_deg"].as_f64(), 4),
+                    num(s["translation"].as_f64(), 3)
+                )
+            });
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}</tr>",
+            esc(name),
+            esc(c["image"].as_str().unwrap_or("")),
+            c["detection"]["corners"],
+            num(c["camera_from_board"]["rms_px"].as_f64(), 4),
+            c["tracker_from_flange"]["rms"]
+                .as_f64()
+                .map_or("given".into(), |v| format!("{v:.4}")),
+            vec3(&[w.x, w.y, w.z], 6),
+            vec3(&[t.translation.x, t.translation.y, t.translation.z], 3),
+            from_mean,
+            sigma_cells(sigmas(fc))
+        );
+        devs.extend(deviation(name, fc, &mean));
+    }
+    h += "</table>\n";
+    devs.extend(deviation("mean", &doc["static"]["flange_from_camera"], &mean));
+    let any_cov = devs.iter().any(|d| d.trans_cov.is_some());
+    let _ = write!(
+        h,
+        "<h3>Estimates about the mean, with uncertainty</h3>\n<p>Each dot is one configuration's estimate relative to the mean \
+         (rotation ω = log(R·R̄ᵀ) in degrees, translation t − t̄ in mm, axes of the flange frame), the cross the mean. {}</p>\n",
+        if any_cov {
+            "Each ellipse is the 95 % region of that estimate's first-order covariance projected onto the plane (2.45 σ); \
+             an estimate without an ellipse has no covariance in results.json."
+        } else {
+            "results.json has no covariances, so no uncertainty ellipses are drawn."
+        }
+    );
+    h += &deviation_charts(&devs, false);
+    h += &deviation_charts(&devs, true);
+    h + "</section>\n"
+}
+
+/// A frame to draw: name, tracker_from_frame.
+struct Frame {
+    name: String,
+    pose: Se3,
+}
+
+fn frames(doc: &Value) -> String {
+    let mut h = "<section id=\"frames\"><h2>Frames in 3-D</h2>\n".to_string();
+    let mut list = vec![Frame {
+        name: "tracker".into(),
+        pose: Se3::identity(),
+    }];
+    if let Some(t) = se3(&doc["world"]["tracker_from_world"]) {
+        list.push(Frame {
+            name: "world (block)".into(),
+            pose: t,
+        });
+    }
+    let board = se3(&doc["board_in_world"]["tracker_from_board"]);
+    if let Some(t) = board {
+        list.push(Frame {
+            name: "board".into(),
+            pose: t,
+        });
+    }
+    let mut sight = Vec::new();
+    for c in arr(&doc["configurations"]) {
+        let name = c["name"].as_str().unwrap_or("?");
+        if let Some(tf) = se3(&c["tracker_from_flange"]) {
+            list.push(Frame {
+                name: format!("flange {name}"),
+                pose: tf,
+            });
+            if let Some(fc) = se3(&c["flange_from_camera"]) {
+                let cam = tf * fc;
+                if let Some(b) = board {
+                    sight.push((cam.translation, b.translation));
+                }
+                list.push(Frame {
+                    name: format!("camera {name}"),
+                    pose: cam,
+                });
+            }
+        }
+    }
+    let outline: Vec<Vector3<f64>> = match (
+        crate::target::BoardSpec::from_str(doc["board"].as_str().unwrap_or("")),
+        board,
+    ) {
+        (Ok(spec), Some(b)) => match spec.square() {
+            Ok(sq) => {
+                let (w, hh) = ((spec.cols as f64 - 1.0) * sq, (spec.rows as f64 - 1.0) * sq);
+                [(0.0, 0.0), (w, 0.0), (w, hh), (0.0, hh), (0.0, 0.0)]
+                    .iter()
+                    .map(|&(x, y)| b.transform_point(&Point3::new(x, y, 0.0)).coords)
+                    .collect()
+            }
+            Err(_) => Vec::new(),
+        },
+        _ => Vec::new(),
+    };
+    // Axis length: a tenth of the scene, at least 20 mm.
+    let extent = list
+        .iter()
+        .flat_map(|a| {
+            list.iter()
+                .map(move |b| (a.pose.translation - b.pose.translation).norm())
+        })
+        .fold(0.0_f64, f64::max);
+    let len = (0.1 * extent).max(20.0);
+    let _ = write!(
+        h,
+        "<p>Every frame in tracker coordinates (mm), seen from three sides: x axes red, y green, z blue, {len:.0} mm long. \
+         The board's outline is its corner grid; grey lines join each camera to the board (its line of sight). \
+         Top looks along the tracker's −z, front along +y, side along −x.</p>\n<div class=\"row\">"
+    );
+    for (title, i, j) in [("top (x–y)", 0, 1), ("front (x–z)", 0, 2), ("side (y–z)", 1, 2)] {
+        let axes = ["x", "y", "z"];
+        let mut c = Chart::new(
+            title,
+            format!("tracker {} (mm)", axes[i]),
+            format!("tracker {} (mm)", axes[j]),
+            (420, 420),
+        );
+        c.equal_aspect = true;
+        for (a, b) in &sight {
+            c.items.push(Item::Line {
+                pts: vec![(a[i], a[j]), (b[i], b[j])],
+                color: plot::RGBColor(190, 190, 190),
+                width: 1,
+                label: None,
+            });
+        }
+        if !outline.is_empty() {
+            c.items.push(Item::Line {
+                pts: outline.iter().map(|p| (p[i], p[j])).collect(),
+                color: plot::PURPLE,
+                width: 2,
+                label: None,
+            });
+        }
+        for fr in &list {
+            let o = fr.pose.translation;
+            for (k, color) in [plot::RED_, plot::GREEN_, plot::BLUE_].into_iter().enumerate() {
+                let tip = o + fr.pose.rotation * Vector3::ith(k, len);
+                c.items.push(Item::Line {
+                    pts: vec![(o[i], o[j]), (tip[i], tip[j])],
+                    color,
+                    width: 2,
+                    label: None,
+                });
+            }
+            c.items.push(Item::Points {
+                pts: vec![(o[i], o[j])],
+                color: plot::RGBColor(0, 0, 0),
+                radius: 2,
+                marker: Marker::Dot,
+                label: None,
+            });
+            c.items.push(Item::Text {
+                at: (o[i], o[j]),
+                text: fr.name.clone(),
+                color: plot::RGBColor(40, 40, 40),
+            });
+        }
+        let _ = write!(h, "<figure>{}</figure>", c.svg());
+    }
+    h + "</div>\n</section>\n"
+}
+
+/// One image's view: name, image size, corners, residuals, whether from a corner file.
+struct View {
+    name: String,
+    corners: Vec<(f64, f64)>,
+    residuals: Vec<(f64, f64)>,
+    rms: Option<f64>,
+    outlier: bool,
+    from_corner_file: bool,
+    configuration: bool,
+}
+
+fn views(doc: &Value) -> Vec<View> {
+    let mut out: Vec<View> = arr(&doc["camera"]["views"])
+        .iter()
+        .map(|v| View {
+            name: v["image"].as_str().unwrap_or("?").to_string(),
+            corners: xy_list(&v["corners_px"]),
+            residuals: xy_list(&v["residuals_px"]),
+            rms: v["rms_px"].as_f64(),
+            outlier: v["outlier"] == true,
+            from_corner_file: v["corners_from"] == "corner_file",
+            configuration: false,
+        })
+        .collect();
+    out.extend(arr(&doc["configurations"]).iter().map(|c| View {
+        name: c["image"].as_str().unwrap_or("?").to_string(),
+        corners: xy_list(&c["detection"]["corners_px"]),
+        residuals: xy_list(&c["camera_from_board"]["residuals_px"]),
+        rms: c["camera_from_board"]["rms_px"].as_f64(),
+        outlier: false,
+        from_corner_file: c["detection"]["corners_from"] == "corner_file",
+        configuration: true,
+    }));
+    out
+}
+
+fn short(name: &str) -> String {
+    name.rsplit('/').next().unwrap_or(name).to_string()
+}
+
+fn camera(doc: &Value) -> String {
+    let cam = &doc["camera"];
+    let mut h = "<section id=\"camera\"><h2>Camera</h2>\n".to_string();
+    let model = &cam["camera"];
+    let k = &model["camera_matrix"];
+    let sd = &cam["std_dev"];
+    let _ = write!(
+        h,
+        "<p>Intrinsics {} ({} × {} px), reprojection RMS {} px. σ from the calibration's covariance where it has one.</p>\n",
+        if cam["source"] == "images" {
+            "calibrated from the images below (Zhang, then Levenberg–Marquardt)"
+        } else {
+            "read from a camera file"
+        },
+        model["image_width"],
+        model["image_height"],
+        num(cam["rms_px"].as_f64(), 4)
+    );
+    h += "<table><tr><th class=\"l\">parameter</th><th>value</th><th>1σ</th></tr>\n";
+    let mut params: Vec<(&str, Option<f64>)> = vec![
+        ("fx", k.pointer("/0/0").and_then(f)),
+        ("fy", k.pointer("/1/1").and_then(f)),
+        ("cx", k.pointer("/0/2").and_then(f)),
+        ("cy", k.pointer("/1/2").and_then(f)),
+    ];
+    let dnames = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+    for (i, d) in arr(&model["dist_coeffs"]).iter().enumerate() {
+        params.push((dnames.get(i).copied().unwrap_or("d"), f(d)));
+    }
+    for (n, v) in params {
+        let unit = if n.starts_with('f') || n.starts_with('c') {
+            " px"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{n}{unit}</td><td>{}</td><td>{}</td></tr>",
+            num(v, 6),
+            num(sd.get(n).and_then(f), 6)
+        );
+    }
+    h += "</table>\n";
+    let vs = views(doc);
+    if vs.is_empty() {
+        return h + "</section>\n";
+    }
+    // RMS bars.
+    let labels: Vec<String> = vs
+        .iter()
+        .map(|v| {
+            if v.configuration {
+                format!("{} (config.)", short(&v.name))
+            } else {
+                short(&v.name)
+            }
+        })
+        .collect();
+    let rms: Vec<f64> = vs.iter().map(|v| v.rms.unwrap_or(f64::NAN)).collect();
+    let flagged: Vec<bool> = vs.iter().map(|v| v.outlier).collect();
+    h += "<h3>Reprojection RMS per view</h3>\n<p>Intrinsics images (their residuals from the calibration) and the \
+          configurations' images (from their board pose). Red: flagged as an outlier view.</p>\n";
+    h += &plot::hbars("RMS reprojection error per view", "RMS (px)", &labels, &rms, &flagged);
+    // Per-view scatter with a common scale.
+    let with_res: Vec<&View> = vs.iter().filter(|v| !v.residuals.is_empty()).collect();
+    h += "\n<h3>Corner residuals per view</h3>\n";
+    if with_res.is_empty() {
+        h += "<p class=\"note\">results.json has no per-corner residuals (written by an older handeye).</p>\n";
+    } else {
+        let m = with_res
+            .iter()
+            .flat_map(|v| v.residuals.iter())
+            .map(|r| r.0.abs().max(r.1.abs()))
+            .fold(0.0_f64, f64::max)
+            * 1.1;
+        let m = if m > 0.0 { m } else { 1.0 };
+        let _ = write!(
+            h,
+            "<p>Residual = projected − detected position of each corner (px), one plot per view, all on the same scale \
+             (±{} px). A pattern rather than a round cloud points at a wrong model or a bad detection.</p>\n<div class=\"row\">",
+            plot::format_tick(m)
+        );
+        for v in &with_res {
+            let mut c = Chart::new(short(&v.name), "x (px)", "y (px)", (220, 220));
+            c.x_range = Some((-m, m));
+            c.y_range = Some((-m, m));
+            c.items.push(Item::Points {
+                pts: v.residuals.clone(),
+                color: if v.outlier { plot::RED_ } else { plot::BLUE_ },
+                radius: 2,
+                marker: Marker::Dot,
+                label: None,
+            });
+            let _ = write!(h, "<figure>{}</figure>", c.svg());
+        }
+        h += "</div>\n";
+    }
+    // Coverage.
+    h += "<h3>Corner coverage of the intrinsics images</h3>\n";
+    let intr: Vec<&View> = vs
+        .iter()
+        .filter(|v| !v.configuration && !v.corners.is_empty())
+        .collect();
+    let (w, ih) = (
+        model["image_width"].as_f64().unwrap_or(0.0),
+        model["image_height"].as_f64().unwrap_or(0.0),
+    );
+    if intr.is_empty() {
+        h += "<p class=\"note\">No intrinsics images with corners in results.json (the camera came from a file, or \
+              results.json was written by an older handeye).</p>\n";
+    } else {
+        h += "<p>Every detected corner of every intrinsics image, in image pixels (origin top-left, y down), one colour per \
+              image. Corners should reach the edges and corners of the image, where distortion is largest.</p>\n";
+        let mut c = Chart::new("corners of all intrinsics images", "x (px)", "y (px)", (640, 500));
+        c.equal_aspect = true;
+        c.flip_y = true;
+        if w > 0.0 && ih > 0.0 {
+            c.x_range = Some((0.0, w));
+            c.y_range = Some((0.0, ih));
+            c.items.push(Item::Line {
+                pts: vec![(0.0, 0.0), (w, 0.0), (w, ih), (0.0, ih), (0.0, 0.0)],
+                color: plot::GREY,
+                width: 1,
+                label: None,
+            });
+        }
+        for (i, v) in intr.iter().enumerate() {
+            c.items.push(Item::Points {
+                pts: v.corners.clone(),
+                color: plot::palette(i),
+                radius: 2,
+                marker: Marker::Dot,
+                label: None,
+            });
+        }
+        let _ = write!(h, "<figure>{}</figure>\n", c.svg());
+    }
+    h + "</section>\n"
+}
+
+fn images(doc: &Value, options: &ReportOptions) -> String {
+    let mut h = "<section id=\"images\"><h2>Images with the detected corners</h2>\n".to_string();
+    let vs = views(doc);
+    h += "<p>Each image scaled down, with its detected corners (green rings); corner (0, 0) is the red dot, and the red \
+          line runs to corner (1, 0), along the board's x axis. Corner (0, 0) must be the same physical corner in every \
+          configuration.</p>\n";
+    let from_file = vs.iter().filter(|v| v.from_corner_file).count();
+    if from_file > 0 {
+        let _ = write!(
+            h,
+            "<p class=\"note\">{from_file} view(s) took their corners from the project's corner file, not from the image: \
+             they are not shown.</p>\n"
+        );
+    }
+    let shown: Vec<&View> = vs.iter().filter(|v| !v.from_corner_file).collect();
+    if shown.is_empty() {
+        return h + "</section>\n";
+    }
+    let Some(root) = &options.image_root else {
+        h += "<p class=\"note\">No image folder was given, so there are no thumbnails.</p>\n";
+        return h + "</section>\n";
+    };
+    h += "<div class=\"row\">";
+    let mut missing = Vec::new();
+    for v in shown {
+        let caption = if v.configuration {
+            format!("{} (configuration)", v.name)
+        } else {
+            v.name.clone()
+        };
+        match thumbnail(&root.join(&v.name), &v.corners, &caption) {
+            Ok(svg) => {
+                let _ = write!(
+                    h,
+                    "<figure>{svg}<figcaption>{} · {} corners · RMS {} px</figcaption></figure>",
+                    esc(&caption),
+                    v.corners.len(),
+                    num(v.rms, 4)
+                );
+            }
+            Err(why) => missing.push(why),
+        }
+    }
+    h += "</div>\n";
+    if !missing.is_empty() {
+        let _ = write!(
+            h,
+            "<p class=\"note\">{} image(s) not shown: {}.</p>\n",
+            missing.len(),
+            esc(&missing.join("; "))
+        );
+    }
+    h + "</section>\n"
+}
+
+#[cfg(feature = "images")]
+fn thumbnail(path: &std::path::Path, corners: &[(f64, f64)], caption: &str) -> Result<String, String> {
+    super::thumbs::thumbnail(path, corners, caption)
+}
+
+#[cfg(not(feature = "images"))]
+fn thumbnail(_: &std::path::Path, _: &[(f64, f64)], _: &str) -> Result<String, String> {
+    Err("handeye was built without the `images` feature".into())
+}
+
+fn measurements(doc: &Value) -> String {
+    let mut h =
+        "<section id=\"measurements\"><h2>Probe measurements: fitted planes, circle and cylinder</h2>\n".to_string();
+    h += "<p>The world frame comes from planes fitted to three faces of the block, the flange frame from a plane fitted to \
+          its face and a circle (and cylinder) to its rim. Residual = signed distance of each probed point from the fitted \
+          shape (mm); crosses are points rejected as outliers.</p>\n";
+    let w = &doc["world"];
+    let fl = &doc["flange"];
+    let _ = write!(
+        h,
+        "<table><tr><th class=\"l\">frame</th><th class=\"l\">source</th><th>RMS (mm)</th><th>max (mm)</th><th class=\"l\">notes</th></tr>\n\
+         <tr><td class=\"l\">world (block)</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n\
+         <tr><td class=\"l\">board</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\"></td></tr>\n\
+         <tr><td class=\"l\">flange</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\"></td></tr>\n</table>\n",
+        esc(w["source"].as_str().unwrap_or("?")),
+        num(w["rms"].as_f64(), 4),
+        num(w["max_residual"].as_f64(), 4),
+        match w["face_angles_deg"].as_object() {
+            Some(a) => format!(
+                "angles between faces: {}°, {}°, {}°",
+                num(a.get("primary_secondary").and_then(f), 3),
+                num(a.get("primary_tertiary").and_then(f), 3),
+                num(a.get("secondary_tertiary").and_then(f), 3)
+            ),
+            None => String::new(),
+        },
+        esc(doc["board_in_world"]["source"].as_str().unwrap_or("?")),
+        num(doc["board_in_world"]["rms"].as_f64(), 4),
+        num(doc["board_in_world"]["max_residual"].as_f64(), 4),
+        esc(fl["source"].as_str().unwrap_or("?")),
+        num(fl["rms"].as_f64(), 4),
+        num(fl["max_residual"].as_f64(), 4),
+    );
+    let fits: Vec<&Value> = arr(&w["fits"]).iter().chain(arr(&fl["fits"])).collect();
+    if fits.is_empty() {
+        h += "<p class=\"note\">No fits in results.json: the frames were given, not probed (or results.json was written by \
+              an older handeye).</p>\n";
+        return h + "</section>\n";
+    }
+    h += "<div class=\"row\">";
+    for fit in fits {
+        let res: Vec<f64> = arr(&fit["residuals"])
+            .iter()
+            .map(|v| v.as_f64().unwrap_or(f64::NAN))
+            .collect();
+        let inl: Vec<bool> = arr(&fit["inliers"]).iter().map(|v| v != false).collect();
+        let name = fit["name"].as_str().unwrap_or("?");
+        let mut c = Chart::new(
+            format!("{name} ({})", fit["shape"].as_str().unwrap_or("?")),
+            "point",
+            "residual (mm)",
+            (330, 240),
+        );
+        let (used, rejected): (Vec<_>, Vec<_>) = res
+            .iter()
+            .enumerate()
+            .map(|(i, r)| ((i + 1) as f64, *r, inl.get(i).copied().unwrap_or(true)))
+            .partition(|p| p.2);
+        c.items.push(Item::Line {
+            pts: vec![(0.0, 0.0), (res.len() as f64 + 1.0, 0.0)],
+            color: plot::GREY,
+            width: 1,
+            label: None,
+        });
+        c.items.push(Item::Points {
+            pts: used.iter().map(|p| (p.0, p.1)).collect(),
+            color: plot::BLUE_,
+            radius: 3,
+            marker: Marker::Dot,
+            label: None,
+        });
+        if !rejected.is_empty() {
+            c.items.push(Item::Points {
+                pts: rejected.iter().map(|p| (p.0, p.1)).collect(),
+                color: plot::RED_,
+                radius: 4,
+                marker: Marker::Cross,
+                label: Some("rejected".into()),
+            });
+        }
+        let _ = write!(h, "<figure>{}</figure>", c.svg());
+    }
+    h + "</div>\n</section>\n"
+}
