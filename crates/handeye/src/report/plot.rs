@@ -306,7 +306,7 @@ const CAPTION: u32 = 22;
 /// A tick label: short, without trailing noise.
 pub fn format_tick(v: f64) -> String {
     let a = v.abs();
-    if a == 0.0 {
+    if a < 1e-10 {
         "0".into()
     } else if a >= 1000.0 {
         format!("{v:.0}")

@@ -401,7 +401,8 @@ fn configurations(doc: &Value) -> String {
     h + "</section>\n"
 }
 
-/// A frame to draw: name, tracker_from_frame.
+/// A frame to draw: name, tracker_from_frame (the tracker's own frame is not drawn: it is metres
+/// away from the cell).
 struct Frame {
     name: String,
     pose: Se3,
@@ -409,10 +410,7 @@ struct Frame {
 
 fn frames(doc: &Value) -> String {
     let mut h = "<section id=\"frames\"><h2>Frames in 3-D</h2>\n".to_string();
-    let mut list = vec![Frame {
-        name: "tracker".into(),
-        pose: Se3::identity(),
-    }];
+    let mut list = Vec::new();
     if let Some(t) = se3(&doc["world"]["tracker_from_world"]) {
         list.push(Frame {
             name: "world (block)".into(),
@@ -471,11 +469,18 @@ fn frames(doc: &Value) -> String {
         })
         .fold(0.0_f64, f64::max);
     let len = (0.1 * extent).max(20.0);
+    let tracker_distance = board.map_or(String::new(), |b| {
+        format!(
+            " The tracker itself (the origin) is {:.0} mm from the board, outside these views.",
+            b.translation.norm()
+        )
+    });
     let _ = write!(
         h,
         "<p>Every frame in tracker coordinates (mm), seen from three sides: x axes red, y green, z blue, {len:.0} mm long. \
          The board's outline is its corner grid; grey lines join each camera to the board (its line of sight). \
-         Top looks along the tracker's −z, front along +y, side along −x.</p>\n<div class=\"row\">"
+         Top looks along the tracker's −z, front along +y, side along −x.{}</p>\n<div class=\"row\">",
+        tracker_distance
     );
     for (title, i, j) in [("top (x–y)", 0, 1), ("front (x–z)", 0, 2), ("side (y–z)", 1, 2)] {
         let axes = ["x", "y", "z"];
@@ -483,7 +488,7 @@ fn frames(doc: &Value) -> String {
             title,
             format!("tracker {} (mm)", axes[i]),
             format!("tracker {} (mm)", axes[j]),
-            (420, 420),
+            (400, 400),
         );
         c.equal_aspect = true;
         for (a, b) in &sight {
