@@ -74,11 +74,11 @@ fn result(doc: &Value) -> String {
     let st = &doc["static"];
     let fc = &st["flange_from_camera"];
     let mut h = "<section id=\"result\"><h2>Result: flange_from_camera</h2>\n".to_string();
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<p>Project <code>{}</code>, board <code>{}</code>, lengths in {}. \
          <code>flange_from_camera</code> maps camera coordinates to flange coordinates (the camera's pose on the flange), \
-         the {} mean over {} configuration(s) of the static method (paper eq. 4).</p>\n",
+         the {} mean over {} configuration(s) of the static method (paper eq. 4).</p>",
         esc(doc.get("project").and_then(Value::as_str).unwrap_or("?")),
         esc(doc["board"].as_str().unwrap_or("?")),
         esc(doc.get("units").and_then(Value::as_str).unwrap_or("mm")),
@@ -87,11 +87,11 @@ fn result(doc: &Value) -> String {
     );
     if let Some(t) = se3(fc) {
         let w = t.rotvec();
-        let _ = write!(
+        let _ = writeln!(
             h,
             "<table><tr><th class=\"l\"></th><th>rotation vector (rad)</th><th>angle (°)</th><th>translation (mm)</th>\
              <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\
-             <tr><td class=\"l\">flange_from_camera</td><td>{}</td><td>{:.4}</td><td>{}</td>{}</tr></table>\n",
+             <tr><td class=\"l\">flange_from_camera</td><td>{}</td><td>{:.4}</td><td>{}</td>{}</tr></table>",
             vec3(&[w.x, w.y, w.z], 6),
             rotvec_deg_angle(&t),
             vec3(&[t.translation.x, t.translation.y, t.translation.z], 3),
@@ -103,9 +103,9 @@ fn result(doc: &Value) -> String {
               The spread of the configurations below is an empirical check.</p>\n";
     }
     if let Some(sp) = st.get("spread") {
-        let _ = write!(
+        let _ = writeln!(
             h,
-            "<p>Spread of the configurations about the mean: RMS {}° in rotation, {} mm in translation.</p>\n",
+            "<p>Spread of the configurations about the mean: RMS {}° in rotation, {} mm in translation.</p>",
             num(sp.get("rms_rotation_deg").and_then(f), 4),
             num(sp.get("rms_translation").and_then(f), 3)
         );
@@ -252,10 +252,10 @@ fn comparison(doc: &Value) -> String {
         h += "<p class=\"note\">σ of the difference treats the two results as independent.</p>\n";
     }
     let res = &ax["residuals"];
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<p>AX=XB residuals: RMS {}° / {} mm over {} configurations; {} stations, {} motions ({} independent rotating), \
-         rotation axes spread {}°.</p>\n",
+         rotation axes spread {}°.</p>",
         num(res["rms_rotation_deg"].as_f64(), 4),
         num(res["rms_translation"].as_f64(), 3),
         arr(&res["configurations"]).len(),
@@ -582,9 +582,9 @@ fn camera(doc: &Value) -> String {
     let model = &cam["camera"];
     let k = &model["camera_matrix"];
     let sd = &cam["std_dev"];
-    let _ = write!(
+    let _ = writeln!(
         h,
-        "<p>Intrinsics {} ({} × {} px), reprojection RMS {} px. σ from the calibration's covariance where it has one.</p>\n",
+        "<p>Intrinsics {} ({} × {} px), reprojection RMS {} px. σ from the calibration's covariance where it has one.</p>",
         if cam["source"] == "images" {
             "calibrated from the images below (Zhang, then Levenberg–Marquardt)"
         } else {
@@ -711,7 +711,7 @@ fn camera(doc: &Value) -> String {
                 label: None,
             });
         }
-        let _ = write!(h, "<figure>{}</figure>\n", c.svg());
+        let _ = writeln!(h, "<figure>{}</figure>", c.svg());
     }
     h + "</section>\n"
 }
@@ -724,10 +724,10 @@ fn images(doc: &Value, options: &ReportOptions) -> String {
           configuration.</p>\n";
     let from_file = vs.iter().filter(|v| v.from_corner_file).count();
     if from_file > 0 {
-        let _ = write!(
+        let _ = writeln!(
             h,
             "<p class=\"note\">{from_file} view(s) took their corners from the project's corner file, not from the image: \
-             they are not shown.</p>\n"
+             they are not shown.</p>"
         );
     }
     let shown: Vec<&View> = vs.iter().filter(|v| !v.from_corner_file).collect();
@@ -761,9 +761,9 @@ fn images(doc: &Value, options: &ReportOptions) -> String {
     }
     h += "</div>\n";
     if !missing.is_empty() {
-        let _ = write!(
+        let _ = writeln!(
             h,
-            "<p class=\"note\">{} image(s) not shown: {}.</p>\n",
+            "<p class=\"note\">{} image(s) not shown: {}.</p>",
             missing.len(),
             esc(&missing.join("; "))
         );
