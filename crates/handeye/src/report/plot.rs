@@ -458,8 +458,9 @@ mod tests {
             &[false, true, false],
         );
         assert!(s.starts_with("<svg"));
-        for l in [">a<", ">b<", ">c<"] {
-            assert!(s.contains(l), "label {l} missing");
+        // plotters writes each text on its own line inside <text>.
+        for l in ["a", "b", "c"] {
+            assert!(s.contains(&format!(">\n{l}\n</text>")), "label {l} missing");
         }
     }
 }
