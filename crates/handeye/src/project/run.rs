@@ -23,7 +23,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use nalgebra::{DMatrix, Matrix6, Point2, Vector3};
+use nalgebra::{DMatrix, Matrix6, Point2, Vector2, Vector3};
 
 use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections, pose_sensitivity};
 use crate::error::{Error, InputError, Result};
@@ -89,6 +89,36 @@ pub struct IntrinsicsView {
     pub rms_px: f64,
     /// Flagged as an outlier view.
     pub outlier: bool,
+    /// The detected corners, px, in the calibration's corner order.
+    pub corners_px: Vec<Point2<f64>>,
+    /// Residual `projected − observed` of each corner, px, in the same order.
+    pub residuals_px: Vec<Vector2<f64>>,
+    /// The corners came from the project's corner file, not from the image.
+    pub from_corner_file: bool,
+}
+
+/// The residuals of one fitted shape (a block face, the flange face, circle or cylinder).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitResiduals {
+    /// What was fitted: `primary face`, `flange face`, `flange circle`, …
+    pub name: String,
+    /// `plane`, `circle` or `cylinder`.
+    pub shape: &'static str,
+    /// Signed orthogonal residual of every probed point, mm, in file order.
+    pub residuals: Vec<f64>,
+    /// `false` for a point rejected as an outlier.
+    pub inliers: Vec<bool>,
+}
+
+impl FitResiduals {
+    fn of<S>(name: &str, shape: &'static str, fit: &crate::measure::Fit<S>) -> Self {
+        Self {
+            name: name.to_string(),
+            shape,
+            residuals: fit.residuals.clone(),
+            inliers: fit.inliers.clone(),
+        }
+    }
 }
 
 /// The camera stage.
@@ -119,6 +149,8 @@ pub struct WorldResult {
     pub residuals: Option<(f64, f64)>,
     /// Angles between the faces, when probed.
     pub face_angles: Option<FaceAngles>,
+    /// The three face fits' residuals, when probed.
+    pub fits: Vec<FitResiduals>,
 }
 
 /// The board stage.
@@ -148,6 +180,8 @@ pub struct FlangeResult {
     /// Covariance of the flange frame's error in the flange frame (shared by all
     /// configurations).
     pub frame_covariance: Option<Matrix6<f64>>,
+    /// The face, circle and cylinder fits' residuals, when probed.
+    pub fits: Vec<FitResiduals>,
 }
 
 /// What the detector found in a configuration's image.
@@ -161,6 +195,12 @@ pub struct DetectionSummary {
     pub sharpness_px: Option<f64>,
     /// Where corner (0, 0) is in the image, px.
     pub origin_px: Point2<f64>,
+    /// Every corner, px, in board order (the board pose's residuals follow it).
+    pub corners_px: Vec<Point2<f64>>,
+    /// The image's width and height, px.
+    pub image_size: (u32, u32),
+    /// The corners came from the project's corner file, not from the image.
+    pub from_corner_file: bool,
 }
 
 /// One configuration's result.
@@ -429,7 +469,7 @@ pub fn half_turn(cols: usize, rows: usize, square_mm: f64) -> Se3 {
 
 /// The detections of `paths`, in their order: from the project's corner file where it has the
 /// image (matched by the normalized path), detected in the image otherwise (in parallel).
-fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetection>> {
+fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<(Vec<BoardDetection>, Vec<bool>)> {
     let known: Vec<BoardDetection> = match &project.detections {
         Some(f) => {
             read_corner_file(&f.path, &project.board).map_err(|e| in_field(e.into(), project, f, "the corner file"))?
@@ -452,6 +492,7 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetec
     );
     let mut detected = detected.into_iter();
     let mut out = Vec::with_capacity(paths.len());
+    let mut from_file = Vec::with_capacity(paths.len());
     for (p, k) in paths.iter().zip(&keys) {
         match known.iter().position(|d| &d.path == k) {
             Some(i) => out.push(BoardDetection {
@@ -460,8 +501,9 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<Vec<BoardDetec
             }),
             None => out.push(detected.next().expect("one detection per missing image")),
         }
+        from_file.push(known.iter().any(|d| &d.path == k));
     }
-    Ok(out)
+    Ok((out, from_file))
 }
 
 /// Run the project's pipeline (see the module documentation).
@@ -491,6 +533,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             source: "given".into(),
             residuals: None,
             face_angles: None,
+            fits: Vec::new(),
         },
         WorldSource::Probed {
             primary,
@@ -520,6 +563,12 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 source: "probed".into(),
                 residuals: Some((frame.rms, frame.max_residual)),
                 face_angles: Some(frame.angles),
+                fits: frame
+                    .faces
+                    .iter()
+                    .zip(["primary face", "secondary face", "tertiary face"])
+                    .map(|(f, n)| FitResiduals::of(n, "plane", f))
+                    .collect(),
             }
         }
     };
@@ -579,6 +628,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             residuals: None,
             markers_in_flange: Vec::new(),
             frame_covariance: None,
+            fits: Vec::new(),
         },
         FlangeSource::MarkersInFlange(f) => {
             let m = read_point_ref(project, f, "the markers in the flange frame")?;
@@ -588,6 +638,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 residuals: None,
                 markers_in_flange: m.points,
                 frame_covariance: None,
+                fits: Vec::new(),
             }
         }
         FlangeSource::Probed {
@@ -643,6 +694,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 residuals: Some((frame.rms, frame.max_residual)),
                 markers_in_flange: in_flange,
                 frame_covariance,
+                fits: {
+                    let mut fits = vec![
+                        FitResiduals::of("flange face", "plane", &frame.face),
+                        FitResiduals::of("flange circle", "circle", &frame.circle),
+                    ];
+                    if let Ok(c) = &frame.cylinder {
+                        fits.push(FitResiduals::of("flange cylinder", "cylinder", c));
+                    }
+                    fits
+                },
             }
         }
     };
@@ -655,8 +716,9 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     };
     let mut paths: Vec<PathBuf> = intrinsics_images.iter().map(|f| f.path.clone()).collect();
     paths.extend(project.configurations.iter().map(|c| c.image.path.clone()));
-    let detections = detect_or_read(project, &paths)?;
+    let (detections, from_corner_file) = detect_or_read(project, &paths)?;
     let (intr_det, config_det) = detections.split_at(intrinsics_images.len());
+    let config_from_file = &from_corner_file[intrinsics_images.len()..];
     clock.lap("detect");
 
     // 5. Camera.
@@ -716,10 +778,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 .paths
                 .iter()
                 .zip(&cal.calibration.views)
-                .map(|(p, v)| IntrinsicsView {
-                    image: name_of(p),
-                    rms_px: v.rms_px,
-                    outlier: v.outlier,
+                .map(|(p, v)| {
+                    let i = intr_det.iter().position(|d| &d.path == p);
+                    IntrinsicsView {
+                        image: name_of(p),
+                        rms_px: v.rms_px,
+                        outlier: v.outlier,
+                        corners_px: i.map_or_else(Vec::new, |i| intr_det[i].points()),
+                        residuals_px: v.residuals.clone(),
+                        from_corner_file: i.is_some_and(|i| from_corner_file[i]),
+                    }
                 })
                 .collect::<Vec<_>>();
             for v in views.iter().filter(|v| v.outlier) {
@@ -754,7 +822,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         ..RegisterOptions::default()
     };
     let mut configurations = Vec::new();
-    for (spec, d) in project.configurations.iter().zip(config_det) {
+    for ((spec, d), &from_file) in project.configurations.iter().zip(config_det).zip(config_from_file) {
         let what = format!("configuration `{}`", spec.name);
         let attempt = || -> Result<ConfigurationResult> {
             let image = &spec.image;
@@ -863,6 +931,9 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                     ambiguous: d.ambiguous,
                     sharpness_px: d.sharpness_px,
                     origin_px: d.corners.first().map_or(Point2::origin(), |c| c.position),
+                    corners_px: d.points(),
+                    image_size: (d.width, d.height),
+                    from_corner_file: from_file,
                 },
                 intrinsics_sensitivity: camera.std_dev.as_ref().and_then(|sd| {
                     let steps: Vec<f64> = sd.iter().map(|(_, s)| 0.1 * s).collect();
