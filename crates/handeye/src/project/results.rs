@@ -236,6 +236,7 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
             "status": "solved",
             "method": solution.method,
             "flange_from_camera": t("flange", "camera", &solution.x)?,
+            "covariance": covariance_json(solution.covariance.as_ref(), &solution.x),
             "base_from_board": t("base", "board", &solution.consistency.y)?,
             "residuals": {
                 "rms_rotation_deg": solution.consistency.rms_rotation_deg,
