@@ -422,16 +422,19 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     }
 
     let options = Options::default();
+    // The station residuals whitened by the noise model `theta` at X.
+    let weighted = |x: &Se3, theta: &[f64]| -> Result<Stations<'_>, Error> {
+        let whitening = shapes(set, x, with_cov)
+            .iter()
+            .map(|gi| {
+                whitening_of(&combine(gi, theta))
+                    .ok_or_else(|| Error::degenerate(&what, "the station noise model is not positive definite"))
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(Stations::new(set, whitening))
+    };
     for _round in 0..10 {
-        let g = shapes(set, &x, with_cov);
-        let mut whitening = Vec::with_capacity(n);
-        for gi in &g {
-            whitening.push(
-                whitening_of(&combine(gi, &theta))
-                    .ok_or_else(|| Error::degenerate(&what, "the station noise model is not positive definite"))?,
-            );
-        }
-        let problem = Stations::new(set, whitening);
+        let problem = weighted(&x, &theta)?;
         let s = solve::minimize(&problem, (x, y), &options)?;
         (x, y) = s.params;
         let e = problem.raw(&x, &y);
@@ -444,15 +447,7 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         }
     }
     // The final solve with the settled variances (its covariance is the reported one).
-    let g = shapes(set, &x, with_cov);
-    let mut whitening = Vec::with_capacity(n);
-    for gi in &g {
-        whitening.push(
-            whitening_of(&combine(gi, &theta))
-                .ok_or_else(|| Error::degenerate(&what, "the station noise model is not positive definite"))?,
-        );
-    }
-    let problem = Stations::new(set, whitening);
+    let problem = weighted(&x, &theta)?;
     let s = solve::minimize(&problem, (x, y), &options)?;
     (x, y) = s.params;
     if !(x.to_matrix().iter().chain(y.to_matrix().iter()).all(|v| v.is_finite())) {

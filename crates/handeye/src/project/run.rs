@@ -499,7 +499,9 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<(Vec<BoardDete
                 path: p.clone(),
                 ..known[i].clone()
             }),
-            None => out.push(detected.next().expect("one detection per missing image")),
+            None => out.push(detected.next().ok_or_else(|| {
+                Error::degenerate("the detections", "the detector returned fewer results than images")
+            })?),
         }
         from_file.push(known.iter().any(|d| &d.path == k));
     }
