@@ -123,6 +123,7 @@ fn the_report_is_self_contained_and_shows_every_section() {
     }
     for id in [
         "result",
+        "budget",
         "warnings",
         "comparison",
         "configurations",
@@ -144,6 +145,11 @@ fn the_report_is_self_contained_and_shows_every_section() {
         "paper (Table II)",
         "camera c2",
         "outside these views",
+        // The error budget: both charts and the sources the demo's budget names.
+        "Rotation, by source",
+        "Translation, by source",
+        "board placement on the block",
+        "camera intrinsics",
     ] {
         assert!(html.contains(text), "{text} missing");
     }

@@ -19,7 +19,7 @@ use std::str::FromStr;
 use crate::error::{Error, InputError};
 use crate::geometry::{MeanMethod, Se3, mean, so3};
 use crate::io::LengthUnit;
-use crate::robot::RobotPoseErrors;
+use crate::uncertainty::PoseErrors;
 use nalgebra::Matrix6;
 
 /// Where the camera is.
@@ -137,7 +137,12 @@ pub struct PoseSet {
     /// The robot's flange pose errors, correlated across stations, when a kinematic model and
     /// its accuracy are known (one entry per pair, in the order of [`PoseSet::pairs`]): the
     /// `nonlinear` solution's covariance then includes them ([`crate::handeye::refine`]).
-    pub robot_errors: Option<RobotPoseErrors>,
+    pub robot_errors: Option<PoseErrors>,
+    /// The camera's pose errors (`camera_from_target_i`, left, camera frame), correlated across
+    /// stations through the intrinsics they share, when the board poses' covariances and the
+    /// intrinsics' covariance are known (one entry per pair, in order): with
+    /// [`PoseSet::robot_errors`] the `nonlinear` covariance is then the stated model's.
+    pub camera_errors: Option<PoseErrors>,
 }
 
 /// The relative motion between stations `i` and `j`: `A·X = X·B`.
@@ -201,21 +206,35 @@ impl PoseSet {
             unit,
             pairs,
             robot_errors: None,
+            camera_errors: None,
         })
     }
 
     /// The same set with the robot's pose errors (one entry per pair, in order); refused when
     /// the count differs.
-    pub fn with_robot_errors(mut self, errors: RobotPoseErrors) -> Result<Self, InputError> {
+    pub fn with_robot_errors(mut self, errors: PoseErrors) -> Result<Self, InputError> {
+        self.check_count(&errors, "robot")?;
+        self.robot_errors = Some(errors);
+        Ok(self)
+    }
+
+    /// The same set with the camera's pose errors (one entry per pair, in order); refused when
+    /// the count differs.
+    pub fn with_camera_errors(mut self, errors: PoseErrors) -> Result<Self, InputError> {
+        self.check_count(&errors, "camera")?;
+        self.camera_errors = Some(errors);
+        Ok(self)
+    }
+
+    fn check_count(&self, errors: &PoseErrors, side: &str) -> Result<(), InputError> {
         if errors.stations.len() != self.pairs.len() {
             return Err(InputError::new(format!(
-                "{} robot pose errors for {} pairs",
+                "{} {side} pose errors for {} pairs",
                 errors.stations.len(),
                 self.pairs.len()
             )));
         }
-        self.robot_errors = Some(errors);
-        Ok(self)
+        Ok(())
     }
 
     /// The robot side `Â_i` of `Â_i·X·C_i = Y`: `base_from_flange_i` (eye-in-hand) or
@@ -238,10 +257,8 @@ impl PoseSet {
             setup: self.setup,
             unit: self.unit,
             pairs: indices.iter().map(|&i| self.pairs[i].clone()).collect(),
-            robot_errors: self.robot_errors.as_ref().map(|e| RobotPoseErrors {
-                parameter_covariance: e.parameter_covariance.clone(),
-                stations: indices.iter().map(|&i| e.stations[i].clone()).collect(),
-            }),
+            robot_errors: self.robot_errors.as_ref().map(|e| e.subset(indices)),
+            camera_errors: self.camera_errors.as_ref().map(|e| e.subset(indices)),
         }
     }
 

@@ -49,8 +49,8 @@ use crate::handeye::axxb::{AxxbMethod, AxxbOptions, HandEyeSolution, closed_form
 use crate::handeye::axyb::{AxybMethod, AxybSolution, solve_axyb_unchecked};
 use crate::handeye::checks::median;
 use crate::handeye::pairs::{Consistency, PoseSet, Setup};
-use crate::robot::RobotPoseErrors;
 use crate::solve::{self, Options, Problem, ResidualScale};
+use crate::uncertainty::PoseErrors;
 
 /// The estimated noise of the stations (1σ per axis), the result of the variance estimation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +68,23 @@ pub struct StationNoise {
     pub dof: usize,
     /// `Σ e_iᵀ Σ_i⁻¹ e_i` at the solution (about `dof` when the model fits).
     pub chi2: f64,
+    /// With both the robot's and the camera's errors stated: whether the residuals are
+    /// consistent with them.
+    pub stated: Option<StatedErrors>,
+}
+
+/// The test of the stated robot and camera errors against the station residuals: `χ² = rᵀΠr`
+/// (`Π` the residual projector of the generalized least squares with the stated covariance),
+/// `dof = 6n − 12`, explained when `χ²` is within the 99 % quantile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatedErrors {
+    /// `rᵀΠr`.
+    pub chi2: f64,
+    /// `6n − 12`.
+    pub dof: usize,
+    /// `χ² ≤ χ²_0.99(dof)`: the covariance is the stated model's; otherwise the variances of
+    /// the unexplained part were estimated on top of it.
+    pub explained: bool,
 }
 
 /// Refine AX=XB from the best closed form.
@@ -457,10 +474,11 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         .covariance(ResidualScale::Known(1.0))
         .ok()
         .map(|c| Matrix6::from_fn(|i, j| c.matrix[(i, j)]));
+    let mut stated = None;
     if let Some(errors) = &set.robot_errors
-        && let Some((xc, yc, c)) = correlated_solve(set, errors, x, y, with_cov, &floors)
+        && let Some((xc, yc, c, check)) = correlated_solve(set, errors, x, y, with_cov, &floors)
     {
-        (x, y, covariance_x) = (xc, yc, Some(c));
+        (x, y, covariance_x, stated) = (xc, yc, Some(c), check);
     }
     let noise = StationNoise {
         target_rotation: theta[0].sqrt(),
@@ -469,6 +487,7 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         pose_covariance_scale: with_cov.then(|| theta[3].sqrt()),
         dof,
         chi2: 2.0 * s.cost,
+        stated,
     };
     Ok(Refined {
         x,
@@ -505,15 +524,21 @@ fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Ma
 /// The estimate itself was computed with the block-diagonal weights `W` of the noise model,
 /// so its covariance is the sandwich `H⁻¹·JᵀWSWJ·H⁻¹`, `H = JᵀWJ`, of which the X block is
 /// returned.
+///
+/// With the camera side stated too ([`PoseSet::camera_errors`]: each board pose's own covariance
+/// and the intrinsics' error through each pose's sensitivity, shared by all stations), its part
+/// `M·Cov(c)·Mᵀ` ([`measurement_derivative`]) joins the known offset, and the variances are
+/// estimated only when the residuals are not consistent with the stated model
+/// ([`StatedErrors`]).
 fn total_covariance(
     set: &PoseSet,
-    errors: &RobotPoseErrors,
+    errors: &PoseErrors,
     x: &Se3,
     y: &Se3,
     problem: &Stations<'_>,
     g: &[Vec<Matrix6<f64>>],
     floors: &[f64],
-) -> Option<DMatrix<f64>> {
+) -> Option<(DMatrix<f64>, Option<StatedErrors>)> {
     let n = set.pairs.len();
     let m = 6 * n;
     if errors.stations.len() != n || n == 0 {
@@ -536,6 +561,7 @@ fn total_covariance(
             Setup::EyeToHand => -(d * ad_x_inv),
         });
     }
+    let e = problem.raw(x, y);
     let mut s0 = DMatrix::<f64>::zeros(m, m);
     for a in 0..n {
         for b in 0..n {
@@ -543,10 +569,38 @@ fn total_covariance(
             s0.view_mut((6 * a, 6 * b), (6, 6)).copy_from(&c);
         }
     }
-    let r = {
-        let e = problem.raw(x, y);
-        DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()))
+    let camera = set.camera_errors.as_ref().filter(|c| c.stations.len() == n);
+    if let Some(camera) = camera {
+        let d: Vec<Matrix6<f64>> = e.iter().map(measurement_derivative).collect();
+        for a in 0..n {
+            for b in 0..n {
+                let c = d[a] * camera.covariance(a, b) * d[b].transpose();
+                let mut block = s0.view_mut((6 * a, 6 * b), (6, 6));
+                block += c;
+            }
+        }
+    }
+    let r = DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()));
+    let projector = |sm: &DMatrix<f64>| -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+        let s_inv = sm.clone().cholesky()?.inverse();
+        let sj = &s_inv * &j;
+        let h = j.transpose() * &sj;
+        Some((&s_inv - &sj * h.cholesky()?.inverse() * sj.transpose(), s_inv))
     };
+    // Both sides stated: the stated model is the covariance when the residuals are consistent
+    // with it (`rᵀΠr` within the 99 % quantile of χ²(6n − 12)); otherwise the excess is
+    // estimated as below, on top of it.
+    let mut check = None;
+    if camera.is_some() {
+        let dof = m.saturating_sub(12);
+        let (pi, _) = projector(&s0)?;
+        let chi2 = r.dot(&(&pi * &r));
+        let explained = dof == 0 || chi2 <= chi2_quantile_99(dof);
+        check = Some(StatedErrors { chi2, dof, explained });
+        if explained {
+            return Some((s0, check));
+        }
+    }
     // The flange-rotation component (index 1) is the robot's, which the model now holds: the
     // other components are the camera side's, independent per station.
     let keep: Vec<usize> = (0..g.first().map_or(0, Vec::len)).filter(|&c| c != 1).collect();
@@ -571,11 +625,7 @@ fn total_covariance(
     // Start at 1e3 × the floors (σ at 3 % of the starting RMS of its kind).
     let mut theta: Vec<f64> = floors.iter().map(|f| f * 1e3).collect();
     for _ in 0..50 {
-        let sm = total(&theta);
-        let s_inv = sm.clone().cholesky()?.inverse();
-        let sj = &s_inv * &j;
-        let h = j.transpose() * &sj;
-        let pi = &s_inv - &sj * h.cholesky()?.inverse() * sj.transpose();
+        let (pi, _) = projector(&total(&theta))?;
         let pir = &pi * &r;
         let pg: Vec<DMatrix<f64>> = gs.iter().map(|gk| &pi * gk).collect();
         let pis0 = &pi * &s0;
@@ -624,7 +674,27 @@ fn total_covariance(
         }
     }
     let sm = total(&theta);
-    sm.iter().all(|v| v.is_finite()).then_some(sm)
+    sm.iter().all(|v| v.is_finite()).then_some((sm, check))
+}
+
+/// `∂e_i/∂c` of a station residual `e = (log R_Δ, t_Δ)` for a left error `C = exp(c)·C_true` of
+/// the measured camera pose: `Δ → exp(c)·Δ`, so `[[J_l⁻¹(log R_Δ), 0], [−[t_Δ]×, I]]`.
+fn measurement_derivative(e: &Vector6<f64>) -> Matrix6<f64> {
+    let phi = Vector3::new(e[0], e[1], e[2]);
+    let t = Vector3::new(e[3], e[4], e[5]);
+    let mut d = Matrix6::identity();
+    d.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&so3::left_jacobian_inverse(&phi));
+    d.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-so3::hat(&t)));
+    d
+}
+
+/// The 99 % quantile of χ²(k) by Wilson–Hilferty, `k·(1 − a + z·√a)³` with `a = 2/(9k)` and
+/// `z = 2.3263` the normal 99 % quantile (within 1 % of the exact value for k ≥ 3).
+pub fn chi2_quantile_99(k: usize) -> f64 {
+    let k = k.max(1) as f64;
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + 2.326_347_874_040_841 * a.sqrt()).powi(3)
 }
 
 /// The station residuals whitened by a full (correlated) covariance `S = L·Lᵀ`: `L⁻¹·e`.
@@ -666,22 +736,24 @@ impl Problem for Correlated<'_> {
 /// With the robot's pose errors known ([`PoseSet::robot_errors`]): generalized least squares
 /// with the full station covariance `S` of [`total_covariance`], re-estimated from the
 /// residuals until it settles, from the block-diagonal solution `(x, y)`. Returns X, Y and the
-/// covariance `(JᵀS⁻¹J)⁻¹` of X (Y marginalized).
+/// covariance `(JᵀS⁻¹J)⁻¹` of X (Y marginalized), and the check of the stated errors.
 fn correlated_solve(
     set: &PoseSet,
-    errors: &RobotPoseErrors,
+    errors: &PoseErrors,
     mut x: Se3,
     mut y: Se3,
     with_cov: bool,
     floors: &[f64],
-) -> Option<(Se3, Se3, Matrix6<f64>)> {
+) -> Option<(Se3, Se3, Matrix6<f64>, Option<StatedErrors>)> {
     let n = set.pairs.len();
     let identity = vec![Matrix6::identity(); n];
     let mut covariance = None;
+    let mut stated = None;
     for _round in 0..6 {
         let raw = Stations::new(set, identity.clone());
         let g = shapes(set, &x, with_cov);
-        let sm = total_covariance(set, errors, &x, &y, &raw, &g, floors)?;
+        let (sm, check) = total_covariance(set, errors, &x, &y, &raw, &g, floors)?;
+        stated = check;
         let l = sm.cholesky()?.l();
         let whitening = l.try_inverse()?;
         let problem = Correlated { raw, whitening };
@@ -696,7 +768,7 @@ fn correlated_solve(
             break;
         }
     }
-    Some((x, y, covariance?))
+    Some((x, y, covariance?, stated))
 }
 
 /// Standard deviations of a 6×6 left-perturbation covariance: `(rotation rad, translation)` per
@@ -788,6 +860,55 @@ mod tests {
                 check.worst
             );
         }
+    }
+
+    #[test]
+    fn chi2_quantile_99_matches_the_tables() {
+        // χ²_0.99(k) from the tables (Abramowitz & Stegun 26.4).
+        for (k, q) in [(3, 11.345), (6, 16.812), (10, 23.209), (30, 50.892), (100, 135.807)] {
+            let got = chi2_quantile_99(k);
+            assert!((got / q - 1.0).abs() < 0.01, "k = {k}: {got} against {q}");
+        }
+    }
+
+    /// Robot and camera errors stated as independent isotropic errors of `sr` rad / `st` mm
+    /// per station (no shared part).
+    fn stated(set: PoseSet, sr: f64, st: f64) -> PoseSet {
+        let own = Matrix6::from_diagonal(&Vector6::new(sr * sr, sr * sr, sr * sr, st * st, st * st, st * st));
+        let errors = PoseErrors {
+            parameter_covariance: DMatrix::zeros(0, 0),
+            stations: vec![(DMatrix::zeros(6, 0), own); set.pairs.len()],
+        };
+        set.with_robot_errors(errors.clone())
+            .unwrap()
+            .with_camera_errors(errors)
+            .unwrap()
+    }
+
+    #[test]
+    fn stated_errors_are_tested_against_the_residuals() {
+        // The stations of `noisy_set` err by about 1.5e-3 rad and 0.4 mm.
+        let (set, x, y) = noisy_set(Setup::EyeInHand);
+        let refined = |set: &PoseSet| {
+            let r = refine(set, x, y).unwrap();
+            let sd = std_devs(&r.covariance_x.unwrap());
+            (r.noise.stated.unwrap(), sd)
+        };
+        // Stated about right: explained, and the covariance is the stated model's.
+        let (right, sd_right) = refined(&stated(set.clone(), 1.5e-3, 0.4));
+        assert!(right.explained, "{right:?}");
+        assert_eq!(right.dof, 6 * 9 - 12);
+        // Stated 20 × too small: not explained, and σ comes from the residuals instead of
+        // shrinking with the stated errors.
+        let (small, sd_small) = refined(&stated(set, 7.5e-5, 0.02));
+        assert!(
+            !small.explained && small.chi2 > 10.0 * chi2_quantile_99(small.dof),
+            "{small:?}"
+        );
+        assert!(
+            sd_small.1.norm() > 0.3 * sd_right.1.norm() && sd_small.0.norm() > 0.3 * sd_right.0.norm(),
+            "{sd_small:?} against {sd_right:?}"
+        );
     }
 
     #[test]

@@ -257,6 +257,11 @@ pub fn results_json(r: &RunResult) -> Result<Value> {
                 "translation_diff": [c.translation_diff.x, c.translation_diff.y, c.translation_diff.z],
                 "translation_norm": c.translation_norm,
             },
+            "stated_errors": solution.noise.and_then(|n| n.stated).map(|c| json!({
+                "chi2": c.chi2,
+                "dof": c.dof,
+                "explained": c.explained,
+            })),
             "warning": labelling_warning,
         }),
     };

@@ -44,8 +44,8 @@ use crate::target::corner_file::normalize;
 use crate::target::{
     BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
 };
-use crate::uncertainty::Uncertain;
 use crate::uncertainty::budget::{Linear, Sources};
+use crate::uncertainty::{PoseErrors, Uncertain};
 
 /// Options of [`run`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -1002,7 +1002,24 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     clock.lap("mean");
 
     // 9. AX=XB.
-    let verification = verify(project, robot_model.as_ref(), &configurations, &static_result.mean.mean);
+    let verification = verify(
+        project,
+        robot_model.as_ref(),
+        &camera,
+        &configurations,
+        &static_result.mean.mean,
+    );
+    if let Verification::Solved { solution, .. } = &verification
+        && let Some(check) = solution.noise.and_then(|n| n.stated)
+        && !check.explained
+    {
+        warnings.push(format!(
+            "AX=XB: the stations disagree more than the robot's stated accuracy and the board poses' errors explain              (χ² = {:.1} for {} degrees of freedom, 99 % limit {:.1}); its σ includes the excess, estimated from the              residuals. Check [robot] dh_length_sigma_mm, dh_angle_sigma_deg and joint_sigma_deg, and that each              robot pose belongs to its image",
+            check.chi2,
+            check.dof,
+            crate::handeye::refine::chi2_quantile_99(check.dof)
+        ));
+    }
     clock.lap("axxb");
 
     Ok(RunResult {
@@ -1150,6 +1167,35 @@ fn static_uncertainty(
     (Some(m.covariance(&sources)), StaticBudget { contributions, omitted })
 }
 
+/// The board poses' errors `c_i = S_i·δk + p_i` (camera frame): `p_i` from each pose's
+/// covariance, `δk` the intrinsics' error (its covariance from the calibration) through the
+/// pose's sensitivity `S_i`. `None` when a board pose has no covariance; without the
+/// intrinsics' covariance the shared part is left out.
+fn camera_pose_errors(camera: &CameraResult, configurations: &[&ConfigurationResult]) -> Option<PoseErrors> {
+    let shared = camera.covariance.as_ref().filter(|k| {
+        configurations.iter().all(|c| {
+            c.intrinsics_sensitivity
+                .as_ref()
+                .is_some_and(|s| s.ncols() == k.nrows())
+        })
+    });
+    let stations = configurations
+        .iter()
+        .map(|c| {
+            let own = c.board_pose.covariance?;
+            let k = match shared {
+                Some(_) => c.intrinsics_sensitivity.clone()?,
+                None => DMatrix::zeros(6, 0),
+            };
+            Some((k, own))
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Some(PoseErrors {
+        parameter_covariance: shared.cloned().unwrap_or_else(|| DMatrix::zeros(0, 0)),
+        stations,
+    })
+}
+
 /// Rotation (deg) between two estimates.
 fn angle_deg(a: &Se3, b: &Se3) -> f64 {
     so3::angle_between(&a.rotation, &b.rotation).to_degrees()
@@ -1266,6 +1312,7 @@ fn check_labelling(
 fn verify(
     project: &Project,
     robot_model: Option<&KinematicModel>,
+    camera: &CameraResult,
     configurations: &[ConfigurationResult],
     static_mean: &Se3,
 ) -> Verification {
@@ -1317,6 +1364,14 @@ fn verify(
                 Err(e) => return Verification::Refused(e.to_string()),
             };
         }
+    }
+    // The camera side: each board pose's covariance from its corners, and the intrinsics' error
+    // through each pose's sensitivity (shared by every station), as in the static chain.
+    if let Some(errors) = camera_pose_errors(camera, &with_robot) {
+        set = match set.with_camera_errors(errors) {
+            Ok(s) => s,
+            Err(e) => return Verification::Refused(e.to_string()),
+        };
     }
     // The paper verifies with its three configurations: 3 stations give 2 independent motions,
     // which the checks accept when their axes are spread enough to determine X (the

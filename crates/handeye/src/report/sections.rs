@@ -34,10 +34,11 @@ pub fn page(doc: &Value, options: &ReportOptions) -> String {
         esc(&title),
         esc(&title)
     );
-    h += "<nav><a href=\"#result\">Result</a><a href=\"#warnings\">Warnings</a><a href=\"#comparison\">Static vs AX=XB</a>\
+    h += "<nav><a href=\"#result\">Result</a><a href=\"#budget\">Error budget</a><a href=\"#warnings\">Warnings</a><a href=\"#comparison\">Static vs AX=XB</a>\
           <a href=\"#configurations\">Configurations</a><a href=\"#frames\">Frames</a><a href=\"#camera\">Camera</a>\
           <a href=\"#images\">Images</a><a href=\"#measurements\">Probe fits</a></nav>\n";
     h += &result(doc);
+    h += &budget(doc);
     h += &warnings(doc);
     h += &comparison(doc);
     h += &configurations(doc);
@@ -109,6 +110,72 @@ fn result(doc: &Value) -> String {
             num(sp.get("rms_rotation_deg").and_then(f), 4),
             num(sp.get("rms_translation").and_then(f), 3)
         );
+    }
+    h + "</section>\n"
+}
+
+/// The static result's error budget: each source's 1σ share (the norm of its per-axis σ), one
+/// chart for rotation and one for translation, the per-axis table, and what was left out.
+fn budget(doc: &Value) -> String {
+    let b = &doc["static"]["uncertainty_budget"];
+    let mut h = "<section id=\"budget\"><h2>Error budget of the static result</h2>\n".to_string();
+    let rows: Vec<(String, [f64; 3], [f64; 3])> = arr(&b["contributions"])
+        .iter()
+        .filter_map(|c| {
+            Some((
+                c["source"].as_str()?.to_string(),
+                v3(&c["std_rotation_deg"])?,
+                v3(&c["std_translation"])?,
+            ))
+        })
+        .collect();
+    if rows.is_empty() {
+        h += "<p class=\"note\">results.json has no error budget (no source had a covariance).</p>\n";
+        return h + "</section>\n";
+    }
+    h += "<p>Each independent error source's share of the mean's 1σ (first order; a source every configuration \
+          shares — the block, the board's placement, the flange frame, the intrinsics — counts once, since averaging \
+          does not remove it). The bars are the norm of the per-axis σ; the shares add in quadrature.</p>\n<div class=\"row\">";
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for (title, unit, pick) in [
+        ("Rotation, by source", "1σ (°)", 1usize),
+        ("Translation, by source", "1σ (mm)", 2usize),
+    ] {
+        let mut bars: Vec<(String, f64)> = rows
+            .iter()
+            .map(|(name, r, t)| (name.clone(), norm(if pick == 1 { r } else { t })))
+            .collect();
+        // Largest at the top (the chart's first bar is at the bottom).
+        bars.sort_by(|a, b| a.1.total_cmp(&b.1));
+        // The chart's label column holds about 26 characters; the table below has the full names.
+        let labels: Vec<String> = bars
+            .iter()
+            .map(|(n, _)| match n.char_indices().nth(25) {
+                Some((i, _)) => format!("{}…", &n[..i]),
+                None => n.clone(),
+            })
+            .collect();
+        let values: Vec<f64> = bars.iter().map(|(_, v)| *v).collect();
+        h += &plot::hbars(title, unit, &labels, &values, &[]);
+    }
+    h += "</div>\n<table><tr><th class=\"l\">source</th><th>1σ rotation x, y, z (°)</th><th>1σ translation x, y, z (mm)</th></tr>\n";
+    for (name, r, t) in &rows {
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td></tr>",
+            esc(name),
+            vec3(r, 4),
+            vec3(t, 3)
+        );
+    }
+    h += "</table>\n";
+    let omitted: Vec<&str> = arr(&b["omitted"]).iter().filter_map(Value::as_str).collect();
+    if !omitted.is_empty() {
+        h += "<p>Not in the budget (no uncertainty was given for them, so the σ above is too small by their share):</p><ul>";
+        for o in omitted {
+            let _ = write!(h, "<li>{}</li>", esc(o));
+        }
+        h += "</ul>\n";
     }
     h + "</section>\n"
 }

@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector3};
 
 use crate::error::InputError;
 use crate::geometry::{Base, Flange, Se3, Transform, so3};
+use crate::uncertainty::PoseErrors;
 
 /// The DH convention of a model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -231,7 +232,7 @@ impl KinematicModel {
     /// base_from_flange_model⁻¹)` (base frame, rad and mm) is `a_i = K_i·p + n_i` with `p` the
     /// model's parameter errors (shared by all poses, covariance `P`) and `n_i` the encoder
     /// error's effect (covariance `N_i`). `K_i` and the joint Jacobian are central differences.
-    pub fn pose_errors(&self, poses: &[Vec<f64>], accuracy: &KinematicAccuracy) -> Result<RobotPoseErrors, InputError> {
+    pub fn pose_errors(&self, poses: &[Vec<f64>], accuracy: &KinematicAccuracy) -> Result<PoseErrors, InputError> {
         let p0 = self.dh_parameters();
         let sd: Vec<f64> = (0..p0.len())
             .map(|k| {
@@ -273,35 +274,10 @@ impl KinematicModel {
             let own = &jq * jq.transpose() * accuracy.joint_sigma.powi(2);
             stations.push((k, Matrix6::from_fn(|r, c| own[(r, c)])));
         }
-        Ok(RobotPoseErrors {
+        Ok(PoseErrors {
             parameter_covariance,
             stations,
         })
-    }
-}
-
-/// First-order errors of a set of flange poses (see [`KinematicModel::pose_errors`]): the left
-/// error of pose `i` (base frame) is `a_i = K_i·p + n_i`, `Cov(p) = P`, `Cov(n_i) = N_i`, so
-/// that `Cov(a_i, a_j) = K_i·P·K_jᵀ + δ_ij·N_i`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RobotPoseErrors {
-    /// `P`.
-    pub parameter_covariance: DMatrix<f64>,
-    /// `(K_i, N_i)` per pose, in the order of the poses.
-    pub stations: Vec<(DMatrix<f64>, Matrix6<f64>)>,
-}
-
-impl RobotPoseErrors {
-    /// `Cov(a_i, a_j)`.
-    pub fn covariance(&self, i: usize, j: usize) -> Matrix6<f64> {
-        let (ki, ni) = &self.stations[i];
-        let kj = &self.stations[j].0;
-        let c = ki * &self.parameter_covariance * kj.transpose();
-        let mut m = Matrix6::from_fn(|r, s| c[(r, s)]);
-        if i == j {
-            m += ni;
-        }
-        m
     }
 }
 

@@ -22,7 +22,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-pub use dh::{DhConvention, Joint, KinematicAccuracy, KinematicModel, RobotPoseErrors};
+pub use dh::{DhConvention, Joint, KinematicAccuracy, KinematicModel};
 pub use models::{BUILTIN_NAMES, builtin};
 
 use crate::error::InputError;

@@ -14,7 +14,7 @@
 
 pub mod budget;
 
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix3x6, Matrix6, Vector3};
 
 use crate::geometry::{Frame, Se3, Transform, so3};
 
@@ -117,6 +117,42 @@ pub fn frame_sigmas(covariance: &Matrix6<f64>, transform: &Se3) -> (Vector3<f64>
 /// The left-tangent error `log(T · T̂⁻¹)` of a sample `T` around an estimate `T̂`.
 pub fn left_error(sample: &Se3, estimate: &Se3) -> nalgebra::Vector6<f64> {
     (*sample * estimate.inverse()).log()
+}
+
+/// First-order errors of a set of poses that share error sources: the left error of pose `i`
+/// is `a_i = K_i·p + n_i`, with `p` the shared parameters' error (`Cov(p) = P`) and `n_i` the
+/// pose's own (`Cov(n_i) = N_i`), so that `Cov(a_i, a_j) = K_i·P·K_jᵀ + δ_ij·N_i`. Robot flange
+/// poses from a kinematic model ([`crate::robot::KinematicModel::pose_errors`]: `p` the DH
+/// errors, base frame) and board poses from one calibrated camera (`p` the intrinsics' error,
+/// camera frame) have this form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseErrors {
+    /// `P`.
+    pub parameter_covariance: DMatrix<f64>,
+    /// `(K_i, N_i)` per pose, in the order of the poses.
+    pub stations: Vec<(DMatrix<f64>, Matrix6<f64>)>,
+}
+
+impl PoseErrors {
+    /// `Cov(a_i, a_j)`.
+    pub fn covariance(&self, i: usize, j: usize) -> Matrix6<f64> {
+        let (ki, ni) = &self.stations[i];
+        let kj = &self.stations[j].0;
+        let c = ki * &self.parameter_covariance * kj.transpose();
+        let mut m = Matrix6::from_fn(|r, s| c[(r, s)]);
+        if i == j {
+            m += ni;
+        }
+        m
+    }
+
+    /// The poses with the given indices only.
+    pub fn subset(&self, indices: &[usize]) -> PoseErrors {
+        PoseErrors {
+            parameter_covariance: self.parameter_covariance.clone(),
+            stations: indices.iter().map(|&i| self.stations[i].clone()).collect(),
+        }
+    }
 }
 
 #[cfg(test)]
