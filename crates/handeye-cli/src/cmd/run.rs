@@ -132,14 +132,18 @@ fn sigma_text(c: Option<&nalgebra::Matrix6<f64>>, se3: &handeye::geometry::Se3) 
     match c {
         Some(c) => {
             let (r, t) = output::frame_sigmas(c, se3);
+            let (rr, rt) = handeye::uncertainty::frame_regions_95(c, se3);
             format!(
-                "1σ rotation [{:.4}, {:.4}, {:.4}]°, translation [{:.3}, {:.3}, {:.3}] mm",
+                "1σ rotation [{:.4}, {:.4}, {:.4}]°, translation [{:.3}, {:.3}, {:.3}] mm; \
+                 95 % region up to {:.4}° and {:.3} mm",
                 r.x.to_degrees(),
                 r.y.to_degrees(),
                 r.z.to_degrees(),
                 t.x,
                 t.y,
-                t.z
+                t.z,
+                rr.semi_axes[0].to_degrees(),
+                rt.semi_axes[0]
             )
         }
         None => "no covariance".to_string(),

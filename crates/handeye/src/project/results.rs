@@ -51,11 +51,23 @@ pub fn covariance_json(covariance: Option<&Matrix6<f64>>, se3: &Se3) -> Value {
     let (rot, trans) = crate::uncertainty::frame_sigmas(c, se3);
     let rot: Vec<f64> = rot.iter().map(|r| r.to_degrees()).collect();
     let trans: Vec<f64> = trans.iter().copied().collect();
+    let (region_r, region_t) = crate::uncertainty::frame_regions_95(c, se3);
+    let region = |r: &crate::uncertainty::Region95, scale: f64| {
+        json!({
+            "semi_axes": r.semi_axes.iter().map(|a| a * scale).collect::<Vec<_>>(),
+            "directions": (0..3).map(|k| r.directions.column(k).iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
+        })
+    };
     json!({
         "convention": "left perturbation T = exp(δ)·T̂, δ = (ω [rad], v [mm]), in the parent frame",
         "values": rows,
         "std_rotation_deg": rot,
         "std_translation": trans,
+        "region_95": {
+            "comment": "95 % ellipsoids (χ²₃ = 7.81) of the rotation (deg) and of the translation, parent frame: semi-axes largest first, each with its unit direction",
+            "rotation_deg": region(&region_r, 1f64.to_degrees()),
+            "translation": region(&region_t, 1.0),
+        },
     })
 }
 

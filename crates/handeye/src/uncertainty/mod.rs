@@ -114,6 +114,45 @@ pub fn frame_sigmas(covariance: &Matrix6<f64>, transform: &Se3) -> (Vector3<f64>
     )
 }
 
+/// `χ²₃(0.95)`: 95 % of a 3-D normal lies inside `√7.8147 = 2.80` standard ellipsoids.
+pub const CHI2_3_95: f64 = 7.814_727_903_251_178;
+
+/// A 95 % region of a 3-D error: the ellipsoid `xᵀΣ⁻¹x ≤ χ²₃(0.95)`, as its semi-axes (largest
+/// first) and their unit directions (columns, in the same order).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Region95 {
+    /// Semi-axis lengths `√(χ²₃(0.95)·λ_k)`.
+    pub semi_axes: Vector3<f64>,
+    /// Unit directions, one column per semi-axis.
+    pub directions: Matrix3<f64>,
+}
+
+impl Region95 {
+    /// The region of a 3×3 covariance.
+    pub fn of(covariance: &Matrix3<f64>) -> Self {
+        let eig = covariance.symmetric_eigen();
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+        Self {
+            semi_axes: Vector3::from_fn(|k, _| (CHI2_3_95 * eig.eigenvalues[order[k]].max(0.0)).sqrt()),
+            directions: Matrix3::from_fn(|r, c| eig.eigenvectors[(r, order[c])]),
+        }
+    }
+}
+
+/// The 95 % regions of a transform's rotation (rad) and translation (its unit), in the parent
+/// frame, from the 3×3 covariances of `ω` and of `Δt = ω × t + v` (as [`frame_sigmas`]).
+pub fn frame_regions_95(covariance: &Matrix6<f64>, transform: &Se3) -> (Region95, Region95) {
+    let mut j = Matrix3x6::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(-so3::hat(&transform.translation)));
+    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
+    (
+        Region95::of(&covariance.fixed_view::<3, 3>(0, 0).into_owned()),
+        Region95::of(&(j * covariance * j.transpose())),
+    )
+}
+
 /// The left-tangent error `log(T · T̂⁻¹)` of a sample `T` around an estimate `T̂`.
 pub fn left_error(sample: &Se3, estimate: &Se3) -> nalgebra::Vector6<f64> {
     (*sample * estimate.inverse()).log()
@@ -167,6 +206,27 @@ mod tests {
         // Box–Muller.
         let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
         (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+
+    #[test]
+    fn the_95_region_holds_95_percent_of_samples() {
+        // Σ = L·Lᵀ, anisotropic and correlated.
+        let l = Matrix3::new(2.0, 0.0, 0.0, 0.7, 0.5, 0.0, -0.3, 0.2, 0.1);
+        let region = Region95::of(&(l * l.transpose()));
+        assert!(region.semi_axes[0] >= region.semi_axes[1] && region.semi_axes[1] >= region.semi_axes[2]);
+        assert!((region.directions.transpose() * region.directions - Matrix3::identity()).norm() < 1e-12);
+        let mut rng = ChaCha8Rng::seed_from_u64(95);
+        let n = 20_000;
+        let inside = (0..n)
+            .filter(|_| {
+                let x = l * Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng));
+                let u = region.directions.transpose() * x;
+                (0..3).map(|k| (u[k] / region.semi_axes[k]).powi(2)).sum::<f64>() <= 1.0
+            })
+            .count();
+        // Binomial σ of the fraction: 0.0015; 4σ.
+        let fraction = inside as f64 / n as f64;
+        assert!((fraction - 0.95).abs() < 0.006, "{fraction}");
     }
 
     fn sample<A: Frame, B: Frame>(u: &Uncertain<A, B>, rng: &mut ChaCha8Rng) -> Se3 {
