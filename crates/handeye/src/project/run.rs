@@ -284,7 +284,8 @@ pub struct StaticResult {
 /// The error budget of the static result: each source's share of the mean's covariance.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StaticBudget {
-    /// `(source, its contribution to the mean's covariance)`, largest first.
+    /// `(source, its contribution to the mean's covariance)`, largest first (by the translation
+    /// σ at the result, then the rotation σ).
     pub contributions: Vec<(String, Matrix6<f64>)>,
     /// Inputs without an uncertainty, taken as exact (said in the report).
     pub omitted: Vec<String>,
@@ -990,7 +991,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         .collect();
     let (covariance, budget) =
         static_uncertainty(project, &camera, &world, &board_in_world, &flange, &mut configurations);
-    let static_result = StaticResult {
+    let mut static_result = StaticResult {
         method: project.mean,
         mean: mean(&estimates, project.mean)?,
         rodrigues: mean(&estimates, MeanMethod::Rodrigues)?,
@@ -998,6 +999,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         covariance,
         budget,
     };
+    // Largest first, by the translation σ each source causes at the result (then rotation).
+    let at = static_result.mean.mean;
+    let key = |c: &Matrix6<f64>| {
+        let (r, t) = crate::uncertainty::frame_sigmas(c, &at);
+        (t.norm_squared(), r.norm_squared())
+    };
+    static_result
+        .budget
+        .contributions
+        .sort_by(|x, y| key(&y.1).partial_cmp(&key(&x.1)).unwrap_or(std::cmp::Ordering::Equal));
     warnings.extend(static_result.mean.warnings.iter().cloned());
     clock.lap("mean");
 
@@ -1163,7 +1174,6 @@ fn static_uncertainty(
         .into_iter()
         .map(|(k, c)| (sources.name(k).to_string(), c))
         .collect();
-    contributions.sort_by(|x, y| y.1.trace().total_cmp(&x.1.trace()));
     (Some(m.covariance(&sources)), StaticBudget { contributions, omitted })
 }
 
