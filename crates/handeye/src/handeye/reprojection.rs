@@ -358,6 +358,29 @@ pub fn refine_reprojection(
     })
 }
 
+/// [`refine_reprojection`] with the views keyed by pair id (any order, extra ids ignored): a
+/// pair without a view is an error naming it.
+pub fn refine_reprojection_by_id(
+    set: &PoseSet,
+    views: &[(String, CornerView)],
+    camera: &CameraModel,
+    start: &HandEyeSolution,
+    robot: RobotPoses,
+) -> Result<ReprojectionSolution, Error> {
+    let ordered = set
+        .pairs
+        .iter()
+        .map(|p| {
+            views
+                .iter()
+                .find(|(id, _)| *id == p.id)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| InputError::new(format!("pair {} has no corners", p.id)).item(&p.id))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    refine_reprojection(set, &ordered, camera, start, robot)
+}
+
 type Solved = crate::solve::SchurSolution<(Se3, Se3), Se3>;
 
 /// Solve with flange corrections; with `estimate`, the prior's two σ by EM from `prior`.

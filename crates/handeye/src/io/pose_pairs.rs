@@ -14,6 +14,12 @@
 //! to the pairs file) and `joint_units` (`deg`, the default, or `rad`). A transform that names its
 //! frames must be the right one (`flange_from_base` is refused, not inverted).
 //!
+//! **Images** (optional, for the `reprojection` method): a pair's `image` names the image of the
+//! board seen at that station, relative to the pairs file; a top-level `corners` names a corner
+//! file (the output of `handeye detect --json`, relative to the pairs file) whose entries are
+//! keyed by image path. A pair's corners are the corner file's entry for its `image` where there
+//! is one, else detected in the image. See [`PairViews`].
+//!
 //! **CSV**, one row per pair, with `# key: value` lines first:
 //! ```text
 //! # setup: eye_in_hand
@@ -25,11 +31,14 @@
 //! ```
 //! After the id, each side has its x, y, z and then the rotation values of its format
 //! (`rotvec` 3, `quaternion_wxyz` 4, `matrix` 9 row-major, `euler:SEQ` 3 in degrees, or a vendor
-//! format in its own units). The header row is required and its column count is checked.
+//! format in its own units). The header row is required and its column count is checked. An
+//! optional last column `image` holds each pair's image (an empty cell: none), and a
+//! `# corners: FILE` line names the corner file.
 //!
 //! **Importers** ([`ImportFormat`]): MoveIt Calibration's `pose_samples.json`, camodocal's
 //! `TransformPairsInput.yml`, a ViSP folder of pose vectors, the fishros/AUBO Euler CSV.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -52,6 +61,39 @@ pub struct PoseSetFile {
     pub set: PoseSet,
     /// Plausibility warnings.
     pub warnings: Vec<String>,
+    /// The images and corner file the file names (empty for the imported layouts).
+    pub views: PairViews,
+}
+
+/// Where the corners of the pairs are: a pair's `image` and the file's `corners`. Paths are
+/// joined to the pairs file's folder (not normalized; not checked to exist).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PairViews {
+    /// The corner file (`corners`): entries keyed by image path.
+    pub corners: Option<PathBuf>,
+    /// Each pair's image (`image`), by pair id.
+    pub images: BTreeMap<String, PathBuf>,
+}
+
+impl PairViews {
+    /// `true` if the file names neither images nor a corner file.
+    pub fn is_empty(&self) -> bool {
+        self.corners.is_none() && self.images.is_empty()
+    }
+
+    /// Record pair `id`'s image `rel` (relative to `dir`); an image named by two pairs is refused.
+    fn add_image(&mut self, id: &str, rel: &str, dir: Option<&Path>) -> Result<(), InputError> {
+        if rel.trim().is_empty() {
+            return Err(InputError::new("the image path is empty").help("name the image file, or leave `image` out"));
+        }
+        let path = dir.map_or_else(|| PathBuf::from(rel), |d| d.join(rel));
+        if let Some((other, _)) = self.images.iter().find(|(_, p)| **p == path) {
+            return Err(InputError::new(format!("the image `{rel}` is also pair {other}'s"))
+                .help("one image per station: each pair names its own image"));
+        }
+        self.images.insert(id.to_string(), path);
+        Ok(())
+    }
 }
 
 /// The layouts `handeye` reads.
@@ -180,17 +222,18 @@ pub fn read_pose_pairs(path: &Path, options: &ReadOptions) -> Result<PoseSetFile
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    let set = if is_csv {
-        parse_pose_pairs_csv(&text, options)
+    let (set, views) = if is_csv {
+        parse_pose_pairs_csv_with_views(&text, path.parent(), options)
     } else {
         let root = document::parse(&text, Syntax::of(path, &text), path)?;
-        parse_pose_pairs(&root, path.parent(), options)
+        parse_pose_pairs_with_views(&root, path.parent(), options)
     }
     .map_err(|e| e.file(path))?;
     Ok(PoseSetFile {
         path: path.to_path_buf(),
         set,
         warnings: Vec::new(),
+        views,
     })
 }
 
@@ -218,18 +261,28 @@ fn check_frames(
 
 /// Parse the JSON/YAML tree of a pose-pairs file; `dir` resolves a relative `robot` model path.
 pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions) -> Result<PoseSet, InputError> {
+    parse_pose_pairs_with_views(root, dir, options).map(|(set, _)| set)
+}
+
+/// [`parse_pose_pairs`], with the images and corner file the tree names (joined to `dir`).
+pub fn parse_pose_pairs_with_views(
+    root: &Value,
+    dir: Option<&Path>,
+    options: &ReadOptions,
+) -> Result<(PoseSet, PairViews), InputError> {
     let obj = root.as_object().ok_or_else(|| {
         InputError::new(format!(
             "expected an object with `pairs`, found {}",
             document::kind(root)
         ))
     })?;
-    const KEYS: [&str; 8] = [
+    const KEYS: [&str; 9] = [
         "setup",
         "units",
         "pairs",
         "robot",
         "joint_units",
+        "corners",
         "comment",
         "description",
         "source",
@@ -278,6 +331,11 @@ pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions)
                 .help("write `deg` or `rad`"));
         }
     };
+    let mut views = PairViews::default();
+    if let Some(v) = obj.get("corners") {
+        let rel = document::string(v).map_err(|e| e.item("corners"))?;
+        views.corners = Some(dir.map_or_else(|| PathBuf::from(rel), |d| d.join(rel)));
+    }
     let list = obj
         .get("pairs")
         .and_then(Value::as_array)
@@ -288,12 +346,13 @@ pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions)
         let o = p.as_object().ok_or_else(|| {
             InputError::new(format!("expected a pair object, found {}", document::kind(p))).item(&item)
         })?;
-        const PKEYS: [&str; 6] = [
+        const PKEYS: [&str; 7] = [
             "id",
             "base_from_flange",
             "camera_from_target",
             "camera_from_board",
             "joints",
+            "image",
             "comment",
         ];
         if let Some(key) = o.keys().find(|key| !PKEYS.contains(&key.as_str())) {
@@ -358,6 +417,10 @@ pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions)
         };
         let rec = parse_transform_value(cam.1, cam.0, unit, options).map_err(at)?;
         check_frames(&rec, "camera", "target", Some("board")).map_err(|e| at(e.item(cam.0)))?;
+        if let Some(v) = o.get("image") {
+            let rel = document::string(v).map_err(|e| at(e.item("image")))?;
+            views.add_image(&id, rel, dir).map_err(|e| at(e.item("image")))?;
+        }
         pairs.push(PosePair {
             id,
             base_from_flange,
@@ -368,11 +431,22 @@ pub fn parse_pose_pairs(root: &Value, dir: Option<&Path>, options: &ReadOptions)
     if pairs.is_empty() {
         return Err(InputError::new("the file has no pairs").item("pairs"));
     }
-    PoseSet::new(setup, unit, pairs)
+    Ok((PoseSet::new(setup, unit, pairs)?, views))
 }
 
 /// Parse a pose-pairs CSV (see the module documentation).
 pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet, InputError> {
+    parse_pose_pairs_csv_with_views(text, None, options).map(|(set, _)| set)
+}
+
+/// [`parse_pose_pairs_csv`], with the images (column `image`) and corner file (`# corners:`)
+/// it names, joined to `dir`.
+pub fn parse_pose_pairs_csv_with_views(
+    text: &str,
+    dir: Option<&Path>,
+    options: &ReadOptions,
+) -> Result<(PoseSet, PairViews), InputError> {
+    let mut views = PairViews::default();
     let mut setup = None;
     let mut unit = LengthUnit::Millimetre;
     let mut formats: [Option<RotationFormat>; 2] = [None, None];
@@ -393,6 +467,7 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
             "units" => unit = v.trim().parse().map_err(at)?,
             "base_from_flange" => formats[0] = Some(v.trim().parse().map_err(at)?),
             "camera_from_target" => formats[1] = Some(v.trim().parse().map_err(at)?),
+            "corners" => views.corners = Some(dir.map_or_else(|| PathBuf::from(v.trim()), |d| d.join(v.trim()))),
             _ => {}
         }
         body_start = n + 1;
@@ -423,9 +498,12 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
         .headers()
         .map_err(|e| InputError::new(format!("cannot read the header row: {e}")))?
         .clone();
-    if header.get(0).map(str::to_ascii_lowercase).as_deref() != Some("id") || header.len() != 1 + nb + nc {
+    let with_image =
+        header.len() == 2 + nb + nc && header.get(1 + nb + nc).is_some_and(|h| h.eq_ignore_ascii_case("image"));
+    let columns = 1 + nb + nc + usize::from(with_image);
+    if header.get(0).map(str::to_ascii_lowercase).as_deref() != Some("id") || header.len() != columns {
         return Err(InputError::new(format!(
-            "the header has {} columns; expected id, then {nb} for base_from_flange ({fb}) and {nc} for camera_from_target ({fc})",
+            "the header has {} columns; expected id, then {nb} for base_from_flange ({fb}) and {nc} for camera_from_target ({fc}), and optionally `image`",
             header.len()
         ))
         .item(format!("line {}", body_start + 1)));
@@ -434,13 +512,13 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
     for (k, row) in reader.records().enumerate() {
         let line = body_start + k + 2;
         let row = row.map_err(|e| InputError::new(format!("invalid CSV: {e}")).item(format!("line {line}")))?;
-        if row.len() != 1 + nb + nc {
+        if row.len() != columns {
             return Err(
-                InputError::new(format!("{} columns, the header has {}", row.len(), 1 + nb + nc))
+                InputError::new(format!("{} columns, the header has {columns}", row.len()))
                     .item(format!("line {line}")),
             );
         }
-        let values: Vec<f64> = (1..row.len())
+        let values: Vec<f64> = (1..1 + nb + nc)
             .map(|c| {
                 row[c].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
                     InputError::new(format!("`{}` is not a finite number", &row[c]))
@@ -454,6 +532,11 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
                 .map_err(|e| e.item(format!("line {line}, {what}")))?;
             Ok(Se3::new(r, Vector3::new(vals[0], vals[1], vals[2]) * unit.in_mm()))
         };
+        if with_image && !row[columns - 1].is_empty() {
+            views
+                .add_image(&row[0], &row[columns - 1], dir)
+                .map_err(|e| e.item(format!("line {line}, image")))?;
+        }
         pairs.push(PosePair {
             id: row[0].to_string(),
             base_from_flange: side(&values[..nb], &fb, "base_from_flange")?,
@@ -464,7 +547,7 @@ pub fn parse_pose_pairs_csv(text: &str, options: &ReadOptions) -> Result<PoseSet
     if pairs.is_empty() {
         return Err(InputError::new("the CSV has no rows"));
     }
-    PoseSet::new(setup, unit, pairs)
+    Ok((PoseSet::new(setup, unit, pairs)?, views))
 }
 
 fn matrix4(v: &Value, tol: f64) -> Result<Se3, InputError> {
@@ -506,6 +589,7 @@ pub fn import_moveit(path: &Path, setup: Setup) -> Result<PoseSetFile, InputErro
         path: path.to_path_buf(),
         set: PoseSet::new(setup, LengthUnit::Metre, pairs).map_err(|e| e.file(path))?,
         warnings: Vec::new(),
+        views: PairViews::default(),
     })
 }
 
@@ -589,6 +673,7 @@ pub fn import_camodocal(path: &Path, setup: Setup, options: &ReadOptions) -> Res
         path: path.to_path_buf(),
         set: PoseSet::new(setup, LengthUnit::Metre, pairs).map_err(|e| e.file(path))?,
         warnings: Vec::new(),
+        views: PairViews::default(),
     })
 }
 
@@ -667,6 +752,7 @@ pub fn import_visp(dir: &Path, setup: Setup) -> Result<PoseSetFile, InputError> 
         path: dir.to_path_buf(),
         set: PoseSet::new(setup, LengthUnit::Metre, pairs).map_err(|e| e.file(dir))?,
         warnings: Vec::new(),
+        views: PairViews::default(),
     })
 }
 
@@ -679,6 +765,7 @@ pub fn import_aubo(path: &Path, setup: Setup) -> Result<PoseSetFile, InputError>
             path: path.to_path_buf(),
             set,
             warnings: Vec::new(),
+            views: PairViews::default(),
         })
         .map_err(|e| e.file(path))
 }
@@ -789,6 +876,48 @@ mod tests {
                 .help
                 .unwrap()
                 .contains("eye_in_hand")
+        );
+    }
+
+    #[test]
+    fn images_and_corner_file_are_keyed_by_pair_id_and_relative_to_the_file() {
+        let pair = |id: &str, image: Option<&str>| {
+            let mut p = serde_json::json!({"id": id,
+                "base_from_flange": {"translation": [0, 0, 400], "rotvec": [0, 0, 0]},
+                "camera_from_target": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]}});
+            if let Some(i) = image {
+                p["image"] = serde_json::json!(i);
+            }
+            p
+        };
+        let v = serde_json::json!({"setup": "eye_in_hand", "corners": "c.json",
+            "pairs": [pair("b", Some("img/b.png")), pair("a", None), pair("c", Some("/abs/c.png"))]});
+        let (set, views) = parse_pose_pairs_with_views(&v, Some(Path::new("dir")), &opts()).unwrap();
+        assert_eq!(set.pairs.len(), 3);
+        assert_eq!(views.corners.as_deref(), Some(Path::new("dir/c.json")));
+        assert_eq!(views.images["b"], Path::new("dir/img/b.png"));
+        assert_eq!(views.images["c"], Path::new("/abs/c.png"));
+        assert!(!views.images.contains_key("a"));
+        // Two pairs naming one image: refused, naming the second pair.
+        let v = serde_json::json!({"setup": "eye_in_hand",
+            "pairs": [pair("a", Some("x.png")), pair("b", Some("x.png"))]});
+        let e = parse_pose_pairs_with_views(&v, None, &opts()).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("pairs[1] (b).image"), "{e}");
+        assert!(e.message.contains("also pair a's"), "{e}");
+        // CSV: an optional last column `image` (empty: none) and `# corners:`.
+        let text = "# setup: eye_in_hand\n# base_from_flange: rotvec\n# camera_from_target: rotvec\n# corners: c.json\n\
+                    id,x,y,z,rx,ry,rz,tx,ty,tz,cx,cy,cz,image\np1,0,0,400,0,0,0,0,0,600,0,0,0,a.png\np2,0,0,400,0,0,0.2,0,0,600,0,0,0.2,\n";
+        let (set, views) = parse_pose_pairs_csv_with_views(text, Some(Path::new("d")), &opts()).unwrap();
+        assert_eq!(set.pairs.len(), 2);
+        assert_eq!(views.images.len(), 1);
+        assert_eq!(views.images["p1"], Path::new("d/a.png"));
+        assert_eq!(views.corners.as_deref(), Some(Path::new("d/c.json")));
+        let wrong = text.replace(",image", ",picture");
+        assert!(
+            parse_pose_pairs_csv(&wrong, &opts())
+                .unwrap_err()
+                .message
+                .contains("optionally `image`")
         );
     }
 
