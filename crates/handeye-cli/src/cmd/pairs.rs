@@ -6,7 +6,7 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::Se3;
 use handeye::handeye::{CheckOptions, Consistency, MotionReport, PoseSet, Setup};
-use handeye::io::{ImportFormat, LengthUnit, read_pose_set, transform_to_json};
+use handeye::io::{ImportFormat, LengthUnit, PoseSetFile, read_pose_set, transform_to_json};
 use serde_json::{Map, Value, json};
 
 use crate::inputs::Context;
@@ -79,11 +79,16 @@ impl PairArgs {
 
     /// Read the pairs, print the file's warnings.
     pub fn load(&self, ctx: &Context) -> Result<PoseSet, Error> {
+        Ok(self.load_file(ctx)?.set)
+    }
+
+    /// Read the pairs with the images the file names, print the file's warnings.
+    pub fn load_file(&self, ctx: &Context) -> Result<PoseSetFile, Error> {
         let file = read_pose_set(&self.pairs, self.import, self.setup, &ctx.read)?;
         for w in &file.warnings {
             eprintln!("warning: {w}");
         }
-        Ok(file.set)
+        Ok(file)
     }
 }
 
@@ -115,6 +120,26 @@ pub fn residuals_json(c: &Consistency, unit: LengthUnit) -> Value {
         "rms_rotation_deg": c.rms_rotation_deg,
         "rms_translation": c.rms_translation * s,
         "pairs": c.pairs.iter().map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation * s})).collect::<Vec<_>>(),
+    })
+}
+
+/// The covariance of X on the left perturbation `exp(δ)·X`, `δ = (ω rad, v)`, in `unit`, with
+/// per-axis standard deviations of the rotation (deg) and translation (`unit`) in X's parent frame.
+pub fn covariance_json(c: &nalgebra::Matrix6<f64>, x: &Se3, unit: LengthUnit) -> Value {
+    if c.iter().any(|v| !v.is_finite()) {
+        return Value::Null;
+    }
+    let s = |i: usize| if i < 3 { 1.0 } else { 1.0 / unit.in_mm() };
+    let rows: Vec<Vec<f64>> = (0..6)
+        .map(|i| (0..6).map(|j| c[(i, j)] * s(i) * s(j)).collect())
+        .collect();
+    let (r, t) = handeye::uncertainty::frame_sigmas(c, x);
+    json!({
+        "convention": "left perturbation X = exp(δ)·X̂, δ = (ω [rad], v [units]), in the parent frame",
+        "units": unit.name(),
+        "values": rows,
+        "std_rotation_deg": [r.x.to_degrees(), r.y.to_degrees(), r.z.to_degrees()],
+        "std_translation": [t.x * s(3), t.y * s(3), t.z * s(3)],
     })
 }
 
