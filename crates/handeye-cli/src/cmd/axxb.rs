@@ -411,8 +411,9 @@ fn run(
     if let Some(cov) = &solution.covariance {
         let (sr, st) = handeye::uncertainty::frame_sigmas(cov, &x);
         let s = 1.0 / unit.in_mm();
+        let d = if unit == LengthUnit::Metre { 6 } else { 4 };
         println!(
-            "  σ rotation [{:.4}, {:.4}, {:.4}]°, σ translation [{:.4}, {:.4}, {:.4}] {unit}",
+            "  σ rotation [{:.4}, {:.4}, {:.4}]°, σ translation [{:.d$}, {:.d$}, {:.d$}] {unit}",
             sr.x.to_degrees(),
             sr.y.to_degrees(),
             sr.z.to_degrees(),
@@ -499,6 +500,7 @@ fn reprojection_json(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairCo
 
 fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairCorners], unit: LengthUnit) {
     let s = 1.0 / unit.in_mm();
+    let d = if unit == LengthUnit::Metre { 6 } else { 4 };
     println!(
         "\nreprojection: corner RMS {:.4} px (corner noise {:.4} px from the single-view fits)",
         rp.rms_px, rp.corner_sigma_px
@@ -508,7 +510,7 @@ fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairC
         .unwrap_or_default();
     match rp.robot_noise {
         Some((r, t)) => println!(
-            "  robot poses corrected{test}: estimated flange pose error σ {:.4}°, {:.4} {unit}",
+            "  robot poses corrected{test}: estimated flange pose error σ {:.4}°, {:.d$} {unit}",
             r.to_degrees(),
             t * s
         ),
@@ -528,6 +530,6 @@ fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairC
             .find(|c| c.id == p.id)
             .map(|c| c.image.display().to_string())
             .unwrap_or_default();
-        println!("  {:<width$}  {rms:>8.4}  {cr:>15.4}  {:>17.4}  {image}", p.id, ct * s);
+        println!("  {:<width$}  {rms:>8.4}  {cr:>15.4}  {:>17.d$}  {image}", p.id, ct * s);
     }
 }
