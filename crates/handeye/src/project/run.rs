@@ -1169,7 +1169,7 @@ fn static_uncertainty(
         errors.push(e);
     }
     let m = Linear::mean(&errors);
-    let mut contributions: Vec<(String, Matrix6<f64>)> = m
+    let contributions: Vec<(String, Matrix6<f64>)> = m
         .contributions(&sources)
         .into_iter()
         .map(|(k, c)| (sources.name(k).to_string(), c))
