@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use calib_targets::chessboard::ChessboardParams;
+use calib_targets::chessboard::{ChessboardDetector, ChessboardParams};
 use calib_targets::detect::{self as ct, DetectorConfig, ImageRefiner};
 use image::GrayImage;
 use nalgebra::Point2;
@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::error::InputError;
 use crate::target::board::BoardSpec;
+use crate::target::chess::CoarseToFine;
 use crate::target::image::{bilinear, read_gray};
 use crate::target::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
 use crate::target::refine::{noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
@@ -47,7 +48,9 @@ pub trait CornerDetector: Sync {
 /// at the seed level). The passes, each run only while no complete board was found: seeds at a
 /// quarter of the resolution (squares from about 32 px), at half (from about 16 px), then every
 /// pixel (a single scale, about 2.5 × the time of the half-resolution pass at 640 × 480). A pass
-/// whose seed level would be the same as an earlier pass's is skipped.
+/// whose seed level would be the same as an earlier pass's is skipped. The seeded passes' corners
+/// come from our own stage-by-stage run of chess-corners' pyramid pass (`target::chess`; the same
+/// corners, bit for bit, in about a third of the time); the single-scale pass is calib-targets'.
 #[derive(Debug, Clone)]
 pub struct CalibTargetsDetector {
     chess: DetectorConfig,
@@ -145,19 +148,33 @@ impl CornerDetector for CalibTargetsDetector {
 
     fn detect_grid_pass(&self, image: &GrayImage, pass: usize) -> Vec<GridCorner> {
         match self.effective_scales(image.width(), image.height()).get(pass) {
-            Some(&scale) => self.grid_with(image, &self.config_for(scale)),
+            Some(&scale) => self.grid_with(image, scale),
             None => Vec::new(),
         }
     }
 }
 
 impl CalibTargetsDetector {
-    fn grid_with(&self, image: &GrayImage, chess: &DetectorConfig) -> Vec<GridCorner> {
+    /// The grid of one pass: seeded at `1/scale` resolution by our [`CoarseToFine`] pass where
+    /// it reproduces chess-corners' (always, with the configs this type makes), else by
+    /// calib-targets' own corner pass; then calib-targets' grid stage.
+    fn grid_with(&self, image: &GrayImage, scale: u32) -> Vec<GridCorner> {
         if image.width() < 16 || image.height() < 16 {
             return Vec::new();
         }
+        let chess = self.config_for(scale);
+        let fast = (scale > 1).then(|| CoarseToFine::new(&chess)).flatten();
         // The detector is third-party code: a panic on an odd image is a miss, not a crash.
-        let found = std::panic::catch_unwind(|| ct::detect_chessboard(image, chess, &self.params));
+        let found = std::panic::catch_unwind(|| match &fast {
+            Some(pass) => {
+                let corners = pass.corners(image.as_raw(), image.width() as usize, image.height() as usize, scale);
+                ChessboardDetector::new(self.params.clone())
+                    .ok()
+                    .and_then(|d| d.detect(&corners))
+                    .ok_or(())
+            }
+            None => ct::detect_chessboard(image, &chess, &self.params).map_err(|_| ()),
+        });
         match found {
             Ok(Ok(d)) => d
                 .corners

@@ -10,6 +10,8 @@
 
 pub mod board;
 #[cfg(feature = "images")]
+mod chess;
+#[cfg(feature = "images")]
 pub mod corner_file;
 #[cfg(feature = "images")]
 pub mod detect;
