@@ -11,7 +11,9 @@
 
 use calib_targets::chessboard::ChessCorner;
 use calib_targets::core::AxisEstimate;
-use chess_corners::{DetectionStrategy, DetectorConfig, ImageRefiner, MultiscaleConfig, OnRefinerReject, UpscaleConfig};
+use chess_corners::{
+    DetectionStrategy, DetectorConfig, ImageRefiner, MultiscaleConfig, OnRefinerReject, UpscaleConfig,
+};
 use chess_corners_core::{
     CenterOfMassRefiner, ChessParams, Corner, ImageView, Refiner, RefinerKind, ResponseMap, describe_corners,
     detect_peaks_from_response_with_refine_radius, merge_corners_simple, refine_corners_on_image_with_fallback,
@@ -68,7 +70,7 @@ impl CoarseToFine {
             && params.ring_radius() as usize == RING_RADIUS
             && cfg.upscale == UpscaleConfig::default()
             && cfg.uncertainty == chess_corners::Uncertainty::Off;
-        plain.then(|| Self {
+        plain.then_some(Self {
             params,
             refiner: RefinerKind::SaddlePoint(saddle),
             merge_radius: cfg.merge_radius,
@@ -119,7 +121,8 @@ impl CoarseToFine {
         let Some(view) = ImageView::from_u8_slice(cw, ch, &cdata) else {
             return Vec::new();
         };
-        let seeds = refine_corners_on_image_with_fallback(peaks, Some(view), Some(&response), &mut refiner, &mut fallback);
+        let seeds =
+            refine_corners_on_image_with_fallback(peaks, Some(view), Some(&response), &mut refiner, &mut fallback);
         if seeds.is_empty() {
             return Vec::new();
         }
@@ -159,7 +162,8 @@ impl CoarseToFine {
             let Some(view) = ImageView::with_origin(width, height, data, [x0 as i32, y0 as i32]) else {
                 continue;
             };
-            let found = refine_corners_on_image_with_fallback(peaks, Some(view), Some(&patch), &mut refiner, &mut fallback);
+            let found =
+                refine_corners_on_image_with_fallback(peaks, Some(view), Some(&patch), &mut refiner, &mut fallback);
             refined.extend(found.into_iter().map(|mut c| {
                 c.x += x0 as f32;
                 c.y += y0 as f32;
@@ -179,7 +183,12 @@ impl CoarseToFine {
         .map(|d| {
             let axes = d.axes.map_or_else(
                 || [AxisEstimate::default(); 2],
-                |a| a.map(|a| AxisEstimate { angle: a.angle, fit_std_error: a.fit_std_error }),
+                |a| {
+                    a.map(|a| AxisEstimate {
+                        angle: a.angle,
+                        fit_std_error: a.fit_std_error,
+                    })
+                },
             );
             ChessCorner::new(Point2::new(d.x, d.y), axes, d.response)
         })
