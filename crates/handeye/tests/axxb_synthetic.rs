@@ -2,23 +2,15 @@
 //! Y to 1e-9 without noise (both setups), and with realistic noise `nonlinear` is on average at
 //! least as accurate as the best closed form.
 
+mod common;
+
+use common::gauss3;
 use handeye::geometry::{Se3, so3};
 use handeye::handeye::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, solve_axxb, solve_axyb};
 use handeye::io::LengthUnit;
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn gauss(rng: &mut ChaCha8Rng) -> f64 {
-    // Box–Muller.
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
-fn gauss3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
-    Vector3::new(gauss(rng), gauss(rng), gauss(rng)) * sigma
-}
 
 fn random_rotvec(rng: &mut ChaCha8Rng, max_angle: f64) -> Vector3<f64> {
     let axis = gauss3(rng, 1.0).normalize();

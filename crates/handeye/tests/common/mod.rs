@@ -3,6 +3,10 @@
 
 use std::path::PathBuf;
 
+use nalgebra::Vector3;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+
 /// The repository root.
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -21,4 +25,16 @@ pub fn shared_data(name: &str) -> Option<PathBuf> {
     }
     eprintln!("notice: skipping, test data {} is absent", dir.display());
     None
+}
+
+/// A standard normal draw (Box–Muller).
+pub fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Three independent normal draws with standard deviation `sigma`.
+pub fn gauss3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
+    Vector3::new(gauss(rng), gauss(rng), gauss(rng)) * sigma
 }
