@@ -1,6 +1,7 @@
 //! AX=XB and AX=YB on real data from `../shared/data` (see its README), against published
 //! results: ViSP's Franka Panda eye-in-hand calibration, MoveIt Calibration's 50 eye-to-hand
-//! samples, camodocal's noisy pairs and the fishros/AUBO Euler CSVs.
+//! samples, camodocal's noisy pairs and the fishros/AUBO Euler CSVs; and a Monte Carlo replica of
+//! the ViSP cell with known truth, comparing `nonlinear` with ViSP's cost.
 
 mod common;
 
@@ -40,17 +41,22 @@ fn visp_set(dir: &std::path::Path) -> PoseSet {
     PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid")
 }
 
+/// ViSP's published eMc (flange_from_camera), from the ViSP tutorial:
+/// t = (0.05771519632, −0.03392488515, −0.04227690244) m, θu in rad.
+fn visp_published() -> Se3 {
+    Se3::from_rotvec_translation(
+        &Vector3::new(0.001783530191, 0.009173747947, 1.581782359),
+        &Vector3::new(57.71519632, -33.92488515, -42.27690244),
+    )
+}
+
 #[test]
 fn visp_franka_eye_in_hand_matches_the_published_flange_from_camera() {
     let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
         return;
     };
     let set = visp_set(&dir);
-    // ViSP tutorial: eMc t = (0.05771519632, −0.03392488515, −0.04227690244) m, θu in rad.
-    let published = Se3::from_rotvec_translation(
-        &Vector3::new(0.001783530191, 0.009173747947, 1.581782359),
-        &Vector3::new(57.71519632, -33.92488515, -42.27690244),
-    );
+    let published = visp_published();
     let options = AxxbOptions::default();
     for method in AxxbMethod::ALL {
         let (s, _) = solve_axxb(&set, method, &options).unwrap_or_else(|e| panic!("{method}: {e}"));
@@ -161,10 +167,7 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
         return;
     };
-    let published = Se3::from_rotvec_translation(
-        &Vector3::new(0.001783530191, 0.009173747947, 1.581782359),
-        &Vector3::new(57.71519632, -33.92488515, -42.27690244),
-    );
+    let published = visp_published();
     let mut set = visp_set_own_detection(&dir);
     let options = AxxbOptions::default();
     for method in [AxxbMethod::Park, AxxbMethod::Horaud, AxxbMethod::Daniilidis] {
@@ -173,7 +176,7 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
         eprintln!("visp (own detection) {method:>10}: {r:.4}° {t:.3} mm");
         assert!(r < 0.1 && t < 1.0, "{method}: {r:.4}°, {t:.3} mm");
     }
-    // 1. ViSP's own cost on our board poses lands on ViSP's number (seen: 0.008° / 0.07 mm): our
+    // 1. ViSP's own cost on our board poses lands on ViSP's number (seen: 0.006° / 0.10 mm): our
     //    detection and board poses are not what separates us from the published value.
     let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park");
     let (r, t) = deviation(&visp_vvs(&set, park.x), &published);
@@ -181,13 +184,20 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     assert!(r < 0.02 && t < 0.15, "ViSP's cost: {r:.4}°, {t:.3} mm");
     // 2. `nonlinear` minimizes a different cost: station residuals weighted by the noise estimated
     //    from the data (ViSP's weighs 1 rad against 1 m, and counts each station in 7 motions).
-    //    Seen: 0.078° / 0.34 mm from the published value. The stations disagree by about
-    //    0.3° / 3 mm (estimated noise), so X is determined only to σ ≈ 0.13–0.23° / 1.3–2.5 mm
-    //    (the covariance below), and the published value lies well inside it (Mahalanobis² 0.34).
-    //    A Monte Carlo replica of this cell with that noise (a development experiment, 200 draws)
-    //    gave both costs the same RMS error (0.30° / 3.4 mm): 0.05° from ViSP's estimate is a difference between two estimators six
-    //    times smaller than their error, not a target an estimator can be built for. The
-    //    translation meets the 0.5 mm; the rotation bound is 0.1° for that reason.
+    //    Seen: 0.072° / 0.35 mm from the published value (0.074° / 0.37 mm from ViSP's cost on
+    //    the same poses). The stations disagree by about 0.3° / 3 mm (estimated noise: flange
+    //    rotation 0.31°, translation 3.1 mm, target rotation at its floor), so X is determined
+    //    only to σ ≈ 0.13–0.23° / 1.3–2.5 mm (the covariance below), and the published value lies
+    //    well inside it (Mahalanobis² 0.28). `visp_cell_replica_nonlinear_and_visps_cost_are_
+    //    equally_accurate` replicates this cell with that noise and known truth (200 draws): RMS
+    //    error nonlinear 0.290° / 3.02 mm, ViSP's cost 0.291° / 3.04 mm (3000 draws: 0.293° /
+    //    3.19 mm against 0.297° / 3.18 mm), the RMS the covariance predicts; the two estimates lie
+    //    a median 0.043° / 0.37 mm apart (p95 0.14° / 1.26 mm), farther than 0.05° in 44 % of the
+    //    draws, and the real data's 0.074° is an ordinary draw (24 % farther). So 0.05° from
+    //    ViSP's estimate is about the median distance between two equally accurate estimators,
+    //    six times smaller than their error: a target met by chance about half the time, not one
+    //    an estimator can be built for. The translation meets the 0.5 mm; the rotation bound is
+    //    0.1° for that reason.
     for p in &mut set.pairs {
         p.camera_covariance = None;
     }
@@ -196,7 +206,13 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     let covariance = s.covariance.expect("covariance");
     let e = (published * s.x.inverse()).log();
     let m2 = (e.transpose() * covariance.try_inverse().expect("invertible") * e)[(0, 0)];
-    eprintln!("visp (own detection) nonlinear: {r:.4}° {t:.3} mm, Mahalanobis² of the published value {m2:.2}");
+    let sigma: Vec<f64> = (0..6).map(|i| covariance[(i, i)].sqrt()).collect();
+    eprintln!(
+        "visp (own detection) nonlinear: {r:.4}° {t:.3} mm, Mahalanobis² of the published value {m2:.2}; \
+         σ rotation {:.3?}°, translation {:.2?} mm",
+        sigma[..3].iter().map(|v| v.to_degrees()).collect::<Vec<_>>(),
+        &sigma[3..]
+    );
     assert!(r < 0.1 && t < 0.5, "nonlinear: {r:.4}°, {t:.3} mm");
     // χ²₆ at 95 %: 12.59.
     assert!(m2 < 12.59, "{m2}");
@@ -306,4 +322,158 @@ fn fishros_aubo_csvs_import_and_the_three_pair_file_is_refused() {
     // OpenCV 5.1's Park on the same file: t = (0.04491, 0.08646, −0.02042) m.
     let t_opencv = Vector3::new(44.91224100262602, 86.45787076455441, -20.424174148029);
     assert!((s.x.translation - t_opencv).norm() < 3.0, "{:?}", s.x.translation);
+}
+
+/// Root mean square.
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// The `q`-quantile (nearest rank) of `v`.
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1]
+}
+
+/// A Monte Carlo replica of the ViSP cell with known truth: the 8 real robot poses, X = ViSP's
+/// published eMc, Y = base_from_target of `nonlinear` on our own detection, exact
+/// `camera_from_target = X⁻¹·A⁻¹·Y`, and each station perturbed with the noise `nonlinear`
+/// estimates on the real data, component by component as `refine.rs` models it: the target's pose
+/// turned about the target origin, the flange's pose turned about the flange, and an isotropic
+/// translation. Each draw is solved by `nonlinear` and by ViSP's VVS cost (from Park's start);
+/// their errors against the truth and their distance from each other are compared.
+#[test]
+fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
+        return;
+    };
+    let mut real = visp_set_own_detection(&dir);
+    for p in &mut real.pairs {
+        p.camera_covariance = None;
+    }
+    let options = AxxbOptions::default();
+    let fit = solve_axxb_unchecked(&real, AxxbMethod::Nonlinear, &options).expect("nonlinear");
+    let noise = fit.noise.expect("station noise");
+    eprintln!(
+        "visp replica: noise target rotation {:.4}°, flange rotation {:.4}°, translation {:.3} mm",
+        noise.target_rotation.to_degrees(),
+        noise.flange_rotation.to_degrees(),
+        noise.translation
+    );
+    // On the real data: the distance between the two estimators (nonlinear against ViSP's cost on
+    // the same board poses), to place among the replica's.
+    let park = solve_axxb_unchecked(&real, AxxbMethod::Park, &options).expect("park");
+    let (real_r, real_t) = deviation(&fit.x, &visp_vvs(&real, park.x));
+    let x = visp_published();
+    let y = fit.consistency.y;
+    let draws = 200;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut nl_r, mut nl_t, mut vv_r, mut vv_t, mut d_r, mut d_t) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..draws {
+        let pairs = real
+            .pairs
+            .iter()
+            .map(|p| {
+                let a = p.base_from_flange;
+                let c = x.inverse() * a.inverse() * y;
+                let turn = |w: Vector3<f64>| Se3::new(so3::exp(&w), Vector3::zeros());
+                let base_from_flange = a * turn(common::gauss3(&mut rng, noise.flange_rotation));
+                let mut camera_from_target = c * turn(common::gauss3(&mut rng, noise.target_rotation));
+                camera_from_target.translation += common::gauss3(&mut rng, noise.translation);
+                PosePair {
+                    base_from_flange,
+                    camera_from_target,
+                    ..p.clone()
+                }
+            })
+            .collect();
+        let set = PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid");
+        let nl = solve_axxb_unchecked(&set, AxxbMethod::Nonlinear, &options)
+            .expect("nonlinear")
+            .x;
+        let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park").x;
+        let vv = visp_vvs(&set, park);
+        let (r, t) = deviation(&nl, &x);
+        nl_r.push(r);
+        nl_t.push(t);
+        let (r, t) = deviation(&vv, &x);
+        vv_r.push(r);
+        vv_t.push(t);
+        let (r, t) = deviation(&nl, &vv);
+        d_r.push(r);
+        d_t.push(t);
+    }
+    eprintln!(
+        "visp replica ({draws} draws): RMS error nonlinear {:.4}° {:.3} mm, ViSP's cost {:.4}° {:.3} mm",
+        rms(&nl_r),
+        rms(&nl_t),
+        rms(&vv_r),
+        rms(&vv_t)
+    );
+    eprintln!(
+        "visp replica: nonlinear to ViSP's cost median {:.4}° {:.3} mm, p95 {:.4}° {:.3} mm",
+        quantile(&d_r, 0.5),
+        quantile(&d_t, 0.5),
+        quantile(&d_r, 0.95),
+        quantile(&d_t, 0.95)
+    );
+    let share = |v: &[f64], limit: f64| v.iter().filter(|&&d| d > limit).count() as f64 / v.len() as f64;
+    eprintln!(
+        "visp replica: real data nonlinear to ViSP's cost {real_r:.4}° {real_t:.3} mm; replica draws farther apart: \
+         {:.0} % in rotation; farther than 0.05°: {:.0} %",
+        100.0 * share(&d_r, real_r),
+        100.0 * share(&d_r, 0.05)
+    );
+    // 1. Equally accurate. Measured with 3000 draws (a development run of this test with `draws`
+    //    raised): RMS error nonlinear 0.293° / 3.19 mm, ViSP's cost 0.297° / 3.18 mm, so nonlinear
+    //    is 1.3 % better in rotation (3 s.e.) and the same in translation. Asserted: (a) nonlinear
+    //    no worse, its mean squared error at most 2 standard errors of the paired difference
+    //    above ViSP's cost's (one-sided, ~98 %); (b) the two RMS errors the same to 10 %: over
+    //    seeds the 200-draw relative difference scatters by about 2 % (1 s.e. of the paired
+    //    difference), so 10 % is more than 4 s.e. from the measured 1.3 %.
+    for (what, a, b) in [("rotation", &nl_r, &vv_r), ("translation", &nl_t, &vv_t)] {
+        let d: Vec<f64> = a.iter().zip(b.iter()).map(|(p, q)| p * p - q * q).collect();
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let sd = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (d.len() - 1) as f64).sqrt();
+        let se = sd / (d.len() as f64).sqrt();
+        eprintln!("visp replica: {what} MSE nonlinear − ViSP's cost {mean:.5} ± {se:.5} (1 s.e.)");
+        assert!(
+            mean <= 2.0 * se,
+            "{what}: nonlinear worse than ViSP's cost, ΔMSE {mean} ± {se}"
+        );
+        let ratio = rms(b) / rms(a);
+        assert!(
+            (0.9..1.1).contains(&ratio),
+            "{what}: RMS error ViSP's cost / nonlinear {ratio:.3}: not the same error, update the comments"
+        );
+    }
+    // 2. The error of either estimator is several times the issue's 0.05°: measured 5.8 times;
+    //    the RMS of 200 draws is uncertain by about 5 % (1σ), so 5 times is more than 2σ below.
+    assert!(
+        rms(&nl_r) > 5.0 * 0.05 && rms(&vv_r) > 5.0 * 0.05,
+        "RMS errors below 0.25°"
+    );
+    // 3. The real data's distance between the estimators is an ordinary draw of the replica's
+    //    (within its central 90 %): nothing beyond the noise separates them.
+    assert!(
+        quantile(&d_r, 0.05) < real_r && real_r < quantile(&d_r, 0.95),
+        "real {real_r}° outside the replica's 5–95 %"
+    );
+    assert!(
+        quantile(&d_t, 0.05) < real_t && real_t < quantile(&d_t, 0.95),
+        "real {real_t} mm outside the replica's 5–95 %"
+    );
+    // 4. The issue's 0.05° is about the median distance between the two estimators (measured: 44 %
+    //    of the draws farther apart, 52 % with 3000 draws), a target a correct estimator meets by
+    //    chance about half the time. Bounds 30–70 %: the binomial s.e. at 200 draws is 3.5 %.
+    let farther = share(&d_r, 0.05);
+    assert!(
+        (0.3..0.7).contains(&farther),
+        "{:.0} % farther than 0.05°",
+        100.0 * farther
+    );
 }
