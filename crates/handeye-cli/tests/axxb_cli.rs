@@ -2,9 +2,11 @@
 //! cell's ground truth in `examples/axxb`, exit code 1 with the reason on degenerate motion, exit
 //! code 2 on bad input.
 
+mod common;
+use common::{handeye, shared_data};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
 
 fn ex(name: &str) -> String {
@@ -13,10 +15,6 @@ fn ex(name: &str) -> String {
         .join(name)
         .to_string_lossy()
         .into_owned()
-}
-
-fn handeye() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_handeye"))
 }
 
 fn json(args: &[&str]) -> Value {
@@ -267,22 +265,6 @@ fn verify_compares_with_the_static_result() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-}
-
-/// `../shared/data/<name>`, or `None` with a notice (a panic under `CI=true`).
-fn shared_data(name: &str) -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(name);
-    if !dir.is_dir() {
-        assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
-            "shared data missing under CI"
-        );
-        eprintln!("notice: skipping, {} is absent", dir.display());
-        return None;
-    }
-    Some(dir)
 }
 
 #[test]

@@ -2,9 +2,11 @@
 //! bad input giving exit code 2 with a message naming the file and field (never a panic, never a
 //! partial output file).
 
+mod common;
+use common::handeye;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
 
 fn examples() -> PathBuf {
@@ -13,10 +15,6 @@ fn examples() -> PathBuf {
 
 fn ex(name: &str) -> String {
     examples().join(name).to_string_lossy().into_owned()
-}
-
-fn handeye() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_handeye"))
 }
 
 /// Run, require success, parse stdout as JSON.

@@ -1,28 +1,12 @@
 //! End-to-end tests of `detect`, `intrinsics` and `board-pose` on the real images of
 //! `../shared/data` (skipped with a notice where it is absent, required under CI=true).
 
+mod common;
+use common::{handeye, shared_data};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
-
-fn shared_data(name: &str) -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(name);
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("test data {} is missing, and CI=true requires it", dir.display());
-    }
-    eprintln!("notice: skipping, test data {} is absent", dir.display());
-    None
-}
-
-fn handeye() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_handeye"))
-}
 
 fn s(p: &Path) -> String {
     p.to_string_lossy().into_owned()

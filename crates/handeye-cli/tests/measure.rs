@@ -2,9 +2,11 @@
 //! point files (made by `tools/examples/measure_points.py` from the paper's eq. 5 and eq. 6 with
 //! σ = 0.05 mm probe noise), the NIST reference data, and bad or degenerate input.
 
+mod common;
+use common::handeye;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use serde_json::Value;
 
 fn repo() -> PathBuf {
@@ -21,10 +23,6 @@ fn ex(name: &str) -> String {
 
 fn paper(name: &str) -> String {
     repo().join("examples/paper").join(name).to_string_lossy().into_owned()
-}
-
-fn handeye() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_handeye"))
 }
 
 fn json(args: &[&str]) -> Value {

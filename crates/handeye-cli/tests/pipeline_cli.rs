@@ -1,11 +1,9 @@
 //! `handeye demo`, `simulate` and `run` end to end.
 
-use assert_cmd::Command;
-use serde_json::Value;
+mod common;
+use common::handeye;
 
-fn handeye() -> Command {
-    Command::cargo_bin("handeye").expect("the handeye binary")
-}
+use serde_json::Value;
 
 #[test]
 fn run_on_the_demo_folder_gives_the_demo_result_bit_for_bit() {

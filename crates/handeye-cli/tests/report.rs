@@ -2,17 +2,15 @@
 //! results.json: the schema validates the demo's results.json, the HTML is self-contained, and it
 //! renders in headless Chromium without console errors.
 
+mod common;
+use common::handeye;
+
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use assert_cmd::Command;
 use serde_json::Value;
-
-fn handeye() -> Command {
-    Command::cargo_bin("handeye").expect("the handeye binary")
-}
 
 /// One demo for the whole file: its folder (with results/results.json) and its report.
 fn demo() -> &'static (tempfile::TempDir, PathBuf) {

@@ -3,9 +3,11 @@
 //! a corner file and rendered images; the errors without the needed inputs; and ViSP's Franka
 //! eye-in-hand data (`../shared/data`) against its published flange_from_camera.
 
+mod common;
+use common::{handeye, shared_data};
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 use handeye::geometry::{Se3, so3};
 use handeye::io::{LengthUnit, camera_json, transform_to_json};
 use handeye::sim::render::RayMap;
@@ -13,10 +15,6 @@ use handeye::sim::write::{corner_file, render_png};
 use handeye::sim::{Cell, CellSpec, Preset, build};
 use nalgebra::Vector3;
 use serde_json::{Value, json};
-
-fn handeye() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_handeye"))
-}
 
 fn run_json(args: &[&str]) -> Value {
     let out = handeye().args(args).output().expect("run");
@@ -358,22 +356,6 @@ fn reprojection_without_its_inputs_or_with_a_bad_image_exits_2_naming_what_is_mi
     let (code, _, err) = fails(&["axxb", "--pairs", &s(&bad), "--method", "park"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("pairs[3]") && err.contains("also pair c3"), "{err}");
-}
-
-/// `../shared/data/<name>`, or `None` with a notice (a panic under `CI=true`).
-fn shared_data(name: &str) -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(name);
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").map_or(true, |v| v != "true"),
-        "shared data missing under CI"
-    );
-    eprintln!("notice: skipping, {} is absent", dir.display());
-    None
 }
 
 #[test]

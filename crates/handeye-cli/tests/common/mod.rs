@@ -1,0 +1,28 @@
+//! Shared helpers for the CLI's integration tests. Include with `mod common;`.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+/// The `handeye` binary built for this test run.
+pub fn handeye() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_handeye"))
+}
+
+/// `../shared/data/<name>` next to the repository (real third-party data, never copied into the
+/// repository), or `None` with a notice where it is absent; a panic where it is absent and
+/// `CI=true`, so CI cannot skip it silently.
+pub fn shared_data(name: &str) -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(name);
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("test data {} is missing, and CI=true requires it", dir.display());
+    }
+    eprintln!("notice: skipping, test data {} is absent", dir.display());
+    None
+}
