@@ -194,6 +194,39 @@ fn reprojection_recovers_the_simulated_flange_from_camera_from_corners_and_image
     let y_true = cell.world_from_base.inverse() * cell.world_from_board;
     let (ry, ty) = deviation(&se3_of(&doc["base_from_target"]), &y_true);
     assert!(ry < 0.02 && ty < 0.5, "base_from_target {ry}° {ty} mm");
+
+    // --robot-poses: `exact` gives the answer the (passed) test gave; a stated prior corrects
+    // every flange pose and keeps X within 4σ; anything else is exit 2 naming the option.
+    let with = |value: &str| {
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend(["--robot-poses", value]);
+        run_json(&a)
+    };
+    let exact = with("exact");
+    assert_eq!(exact["reprojection"]["robot_poses_corrected"], false);
+    let (r4, t4) = deviation(&se3_of(&exact["flange_from_camera"]), &x);
+    assert!(r4 < 1e-6 && t4 < 1e-5, "{r4}° {t4} mm");
+    let noisy = with("0.05,0.5");
+    assert_eq!(noisy["reprojection"]["robot_poses_corrected"], true);
+    let (r5, t5) = deviation(&se3_of(&noisy["flange_from_camera"]), &cell.flange_from_camera);
+    let sn = |k: &str| {
+        norm(
+            &(0..3)
+                .map(|i| noisy["covariance"][k][i].as_f64().expect("σ"))
+                .collect::<Vec<_>>(),
+        )
+    };
+    assert!(
+        r5 < 4.0 * sn("std_rotation_deg") && t5 < 4.0 * sn("std_translation"),
+        "{r5}° {t5} mm"
+    );
+    for bad in ["maybe", "0.05", "0,0.5", "0.05,nan"] {
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend(["--robot-poses", bad]);
+        let (code, _, err) = fails(&a);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--robot-poses"), "{bad}: {err}");
+    }
 }
 
 #[test]

@@ -74,6 +74,31 @@ pub struct ReprojectionArgs {
     /// JSON (as `handeye intrinsics` writes) or ViSP XML.
     #[arg(long, value_name = "CAMERA_FILE")]
     camera: Option<PathBuf>,
+    /// How the reprojection method treats the robot poses: `test` (default: exact if the images
+    /// allow it, else each flange pose corrected with σ estimated from the data), `exact`, or
+    /// `DEG,MM` (corrected with these prior σ: rotation in degrees, translation in mm).
+    #[arg(long, value_name = "test|exact|DEG,MM", default_value = "test", value_parser = parse_robot_poses)]
+    robot_poses: RobotPoses,
+}
+
+/// `--robot-poses`: `test`, `exact` or `DEG,MM` (both σ finite and positive).
+fn parse_robot_poses(text: &str) -> Result<RobotPoses, String> {
+    let t = text.trim();
+    match t {
+        "test" => return Ok(RobotPoses::Test),
+        "exact" => return Ok(RobotPoses::Exact),
+        _ => {}
+    }
+    let usage = || format!("`{t}`: give test, exact, or two prior σ `DEG,MM` (e.g. 0.05,0.5)");
+    let (r, m) = t.split_once(',').ok_or_else(usage)?;
+    let (r, m): (f64, f64) = (
+        r.trim().parse().map_err(|_| usage())?,
+        m.trim().parse().map_err(|_| usage())?,
+    );
+    if !(r.is_finite() && m.is_finite() && r > 0.0 && m > 0.0) {
+        return Err(format!("`{t}`: both σ must be finite and positive"));
+    }
+    Ok(RobotPoses::Noisy(r.to_radians(), m))
 }
 
 /// A method's outcome: its solution, or why it failed.
@@ -305,7 +330,8 @@ fn run(
             .and_then(|(_, o)| o.clone().ok())
             .map_or_else(|| start(&set, &options), Ok);
         let views: Vec<(String, CornerView)> = inputs.corners.iter().map(|c| (c.id.clone(), c.view.clone())).collect();
-        let result = from.and_then(|s| refine_reprojection_by_id(&set, &views, &inputs.camera, &s, RobotPoses::Test));
+        let result =
+            from.and_then(|s| refine_reprojection_by_id(&set, &views, &inputs.camera, &s, r.reprojection.robot_poses));
         outcomes.push((
             "reprojection".to_string(),
             result.map(|s| {
