@@ -194,7 +194,17 @@ fn project_errors_name_the_configuration_and_the_file() {
     // The copy with the true camera runs.
     let ok = case("ok");
     let p = read_project(&ok).expect("project");
-    assert_eq!(run(&p, &RunOptions::default()).expect("run").configurations.len(), 3);
+    let r = run(&p, &RunOptions::default()).expect("run");
+    assert_eq!(r.configurations.len(), 3);
+    // A camera file carries no covariance: the AX=XB σ cannot include the intrinsics, and the
+    // run says so.
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("AX=XB") && w.contains("no covariance")),
+        "{:?}",
+        r.warnings
+    );
 
     // A missing file.
     let missing = case("missing");

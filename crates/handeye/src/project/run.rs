@@ -1021,6 +1021,16 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         &static_result.mean.mean,
     );
     if let Verification::Solved { solution, .. } = &verification
+        && solution.noise.and_then(|n| n.stated).is_some()
+        && camera.covariance.is_none()
+    {
+        warnings.push(format!(
+            "AX=XB: the intrinsics ({}) have no covariance, so the AX=XB σ leaves out their error, which every \
+             station shares; calibrate from images in the project to include it",
+            camera.source
+        ));
+    }
+    if let Verification::Solved { solution, .. } = &verification
         && let Some(check) = solution.noise.and_then(|n| n.stated)
         && !check.explained
     {
