@@ -346,34 +346,8 @@ fn estimate_variances(
                 }
             }
         }
-        // Solve F·θ = q on the active set (the others held at their floors), dropping
-        // components that come out below their floor.
-        let mut active: Vec<usize> = (0..k).collect();
-        let next = loop {
-            let na = active.len();
-            if na == 0 {
-                break floors.to_vec();
-            }
-            let inactive: Vec<usize> = (0..k).filter(|a| !active.contains(a)).collect();
-            let fa = DMatrix::from_fn(na, na, |r, c| f[(active[r], active[c])]);
-            let qa = DVector::from_fn(na, |r, _| {
-                q[active[r]] * correction - inactive.iter().map(|&b| f[(active[r], b)] * floors[b]).sum::<f64>()
-            });
-            let Some(sol) = fa.cholesky().map(|c| c.solve(&qa)) else {
-                return theta;
-            };
-            let low: Vec<usize> = (0..na)
-                .filter(|&r| sol[r].is_nan() || sol[r] <= floors[active[r]])
-                .collect();
-            if low.is_empty() {
-                let mut next = floors.to_vec();
-                for (r, &a) in active.iter().enumerate() {
-                    next[a] = sol[r];
-                }
-                break next;
-            }
-            let drop: Vec<usize> = low.iter().map(|&r| active[r]).collect();
-            active.retain(|a| !drop.contains(a));
+        let Some(next) = solve_with_floors(&f, &(q * correction), floors) else {
+            return theta;
         };
         let mut damped = theta.clone();
         for a in 0..k {
@@ -391,6 +365,36 @@ fn estimate_variances(
         }
     }
     theta
+}
+
+/// `F·θ = q` with every component at least its floor: solved on the active set, components
+/// that come out at or below their floor (or NaN) held there and the rest solved again. `None`
+/// when a reduced `F` is not positive definite.
+fn solve_with_floors(f: &DMatrix<f64>, q: &DVector<f64>, floors: &[f64]) -> Option<Vec<f64>> {
+    let k = floors.len();
+    let mut active: Vec<usize> = (0..k).collect();
+    while !active.is_empty() {
+        let na = active.len();
+        let inactive: Vec<usize> = (0..k).filter(|c| !active.contains(c)).collect();
+        let fa = DMatrix::from_fn(na, na, |a, b| f[(active[a], active[b])]);
+        let qa = DVector::from_fn(na, |a, _| {
+            q[active[a]] - inactive.iter().map(|&b| f[(active[a], b)] * floors[b]).sum::<f64>()
+        });
+        let sol = fa.cholesky()?.solve(&qa);
+        let low: Vec<usize> = (0..na)
+            .filter(|&a| sol[a].is_nan() || sol[a] <= floors[active[a]])
+            .map(|a| active[a])
+            .collect();
+        if low.is_empty() {
+            let mut next = floors.to_vec();
+            for (a, &c) in active.iter().enumerate() {
+                next[c] = sol[a];
+            }
+            return Some(next);
+        }
+        active.retain(|c| !low.contains(c));
+    }
+    Some(floors.to_vec())
 }
 
 /// The largest change between two sets of variances, each relative to the total variance of its
@@ -510,8 +514,8 @@ fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Ma
     d
 }
 
-/// The covariance of X when the robot's pose errors are known and correlated across stations
-/// (a kinematic model with stated accuracy, [`PoseSet::robot_errors`]).
+/// The full covariance `S` of the station residuals when the robot's pose errors are known and
+/// correlated across stations (a kinematic model with stated accuracy, [`PoseSet::robot_errors`]).
 ///
 /// The station residuals are `e = J·δ + T·a + b`: `J` the Jacobian in `δ = (δx, δy)`, `a` the
 /// stacked flange pose errors with the known covariance `Cov(a_i, a_j)` (the DH error shared by
@@ -521,16 +525,15 @@ fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Ma
 /// shapes of the noise model. The total covariance is `S = T·Cov(a)·Tᵀ + Σ_k θ_k·G_k`, and
 /// the variances `θ_k` are estimated from the residuals by REML with the robot part as a known
 /// offset (Fisher scoring of `½(rᵀΠG_jΠr − tr(ΠG_j))`, `Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹`).
-/// The estimate itself was computed with the block-diagonal weights `W` of the noise model,
-/// so its covariance is the sandwich `H⁻¹·JᵀWSWJ·H⁻¹`, `H = JᵀWJ`, of which the X block is
-/// returned.
+/// [`correlated_solve`] weights the stations with `S` (generalized least squares), whose
+/// covariance of X is `(JᵀS⁻¹J)⁻¹`.
 ///
 /// With the camera side stated too ([`PoseSet::camera_errors`]: each board pose's own covariance
 /// and the intrinsics' error through each pose's sensitivity, shared by all stations), its part
 /// `M·Cov(c)·Mᵀ` ([`measurement_derivative`]) joins the known offset, and the variances are
 /// estimated only when the residuals are not consistent with the stated model
 /// ([`StatedErrors`]).
-fn total_covariance(
+fn station_covariance(
     set: &PoseSet,
     errors: &PoseErrors,
     x: &Se3,
@@ -562,30 +565,30 @@ fn total_covariance(
         });
     }
     let e = problem.raw(x, y);
-    let mut s0 = DMatrix::<f64>::zeros(m, m);
-    for a in 0..n {
-        for b in 0..n {
-            let c = t[a] * errors.covariance(a, b) * t[b].transpose();
-            s0.view_mut((6 * a, 6 * b), (6, 6)).copy_from(&c);
-        }
-    }
-    let camera = set.camera_errors.as_ref().filter(|c| c.stations.len() == n);
-    if let Some(camera) = camera {
-        let d: Vec<Matrix6<f64>> = e.iter().map(measurement_derivative).collect();
+    // `Σ_ab += M_a·Cov(a, b)·M_bᵀ` for pose errors that reach the residuals through `M_i`.
+    let add = |s0: &mut DMatrix<f64>, maps: &[Matrix6<f64>], errors: &PoseErrors| {
         for a in 0..n {
             for b in 0..n {
-                let c = d[a] * camera.covariance(a, b) * d[b].transpose();
+                let c = maps[a] * errors.covariance(a, b) * maps[b].transpose();
                 let mut block = s0.view_mut((6 * a, 6 * b), (6, 6));
                 block += c;
             }
         }
+    };
+    let mut s0 = DMatrix::<f64>::zeros(m, m);
+    add(&mut s0, &t, errors);
+    let camera = set.camera_errors.as_ref().filter(|c| c.stations.len() == n);
+    if let Some(camera) = camera {
+        let d: Vec<Matrix6<f64>> = e.iter().map(measurement_derivative).collect();
+        add(&mut s0, &d, camera);
     }
     let r = DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()));
-    let projector = |sm: &DMatrix<f64>| -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    // Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹, the residual projector of the generalized least squares.
+    let projector = |sm: &DMatrix<f64>| -> Option<DMatrix<f64>> {
         let s_inv = sm.clone().cholesky()?.inverse();
         let sj = &s_inv * &j;
         let h = j.transpose() * &sj;
-        Some((&s_inv - &sj * h.cholesky()?.inverse() * sj.transpose(), s_inv))
+        Some(&s_inv - &sj * h.cholesky()?.inverse() * sj.transpose())
     };
     // Both sides stated: the stated model is the covariance when the residuals are consistent
     // with it (`rᵀΠr` within the 99 % quantile of χ²(6n − 12)); otherwise the excess is
@@ -593,7 +596,7 @@ fn total_covariance(
     let mut check = None;
     if camera.is_some() {
         let dof = m.saturating_sub(12);
-        let (pi, _) = projector(&s0)?;
+        let pi = projector(&s0)?;
         let chi2 = r.dot(&(&pi * &r));
         let explained = dof == 0 || chi2 <= chi2_quantile_99(dof);
         check = Some(StatedErrors { chi2, dof, explained });
@@ -625,7 +628,7 @@ fn total_covariance(
     // Start at 1e3 × the floors (σ at 3 % of the starting RMS of its kind).
     let mut theta: Vec<f64> = floors.iter().map(|f| f * 1e3).collect();
     for _ in 0..50 {
-        let (pi, _) = projector(&total(&theta))?;
+        let pi = projector(&total(&theta))?;
         let pir = &pi * &r;
         let pg: Vec<DMatrix<f64>> = gs.iter().map(|gk| &pi * gk).collect();
         let pis0 = &pi * &s0;
@@ -637,32 +640,7 @@ fn total_covariance(
                 f[(a, b)] = pg[a].component_mul(&pg[b].transpose()).sum();
             }
         }
-        // F·θ = q on the active set, components below their floor held there.
-        let mut active: Vec<usize> = (0..kc).collect();
-        let next = loop {
-            if active.is_empty() {
-                break floors.to_vec();
-            }
-            let na = active.len();
-            let inactive: Vec<usize> = (0..kc).filter(|c| !active.contains(c)).collect();
-            let fa = DMatrix::from_fn(na, na, |a, b| f[(active[a], active[b])]);
-            let qa = DVector::from_fn(na, |a, _| {
-                q[active[a]] - inactive.iter().map(|&b| f[(active[a], b)] * floors[b]).sum::<f64>()
-            });
-            let sol = fa.cholesky()?.solve(&qa);
-            let low: Vec<usize> = (0..na)
-                .filter(|&a| sol[a].is_nan() || sol[a] <= floors[active[a]])
-                .map(|a| active[a])
-                .collect();
-            if low.is_empty() {
-                let mut next = floors.to_vec();
-                for (a, &c) in active.iter().enumerate() {
-                    next[c] = sol[a];
-                }
-                break next;
-            }
-            active.retain(|c| !low.contains(c));
-        };
+        let next = solve_with_floors(&f, &q, floors)?;
         let change = next
             .iter()
             .zip(&theta)
@@ -734,7 +712,7 @@ impl Problem for Correlated<'_> {
 }
 
 /// With the robot's pose errors known ([`PoseSet::robot_errors`]): generalized least squares
-/// with the full station covariance `S` of [`total_covariance`], re-estimated from the
+/// with the full station covariance `S` of [`station_covariance`], re-estimated from the
 /// residuals until it settles, from the block-diagonal solution `(x, y)`. Returns X, Y and the
 /// covariance `(JᵀS⁻¹J)⁻¹` of X (Y marginalized), and the check of the stated errors.
 fn correlated_solve(
@@ -752,7 +730,7 @@ fn correlated_solve(
     for _round in 0..6 {
         let raw = Stations::new(set, identity.clone());
         let g = shapes(set, &x, with_cov);
-        let (sm, check) = total_covariance(set, errors, &x, &y, &raw, &g, floors)?;
+        let (sm, check) = station_covariance(set, errors, &x, &y, &raw, &g, floors)?;
         stated = check;
         let l = sm.cholesky()?.l();
         let whitening = l.try_inverse()?;

@@ -1035,7 +1035,10 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         && !check.explained
     {
         warnings.push(format!(
-            "AX=XB: the stations disagree more than the robot's stated accuracy and the board poses' errors explain              (χ² = {:.1} for {} degrees of freedom, 99 % limit {:.1}); its σ includes the excess, estimated from the              residuals. Check [robot] dh_length_sigma_mm, dh_angle_sigma_deg and joint_sigma_deg, and that each              robot pose belongs to its image",
+            "AX=XB: the stations disagree more than the robot's stated accuracy and the board poses' errors explain \
+             (χ² = {:.1} for {} degrees of freedom, 99 % limit {:.1}); its σ includes the excess, estimated from the \
+             residuals. Check [robot] dh_length_sigma_mm, dh_angle_sigma_deg and joint_sigma_deg, and that each \
+             robot pose belongs to its image",
             check.chi2,
             check.dof,
             crate::handeye::refine::chi2_quantile_99(check.dof)
