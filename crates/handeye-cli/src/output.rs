@@ -207,12 +207,13 @@ pub fn frame_covariance_json(
 
 pub use handeye::uncertainty::frame_sigmas;
 
-/// Standard deviations of a frame as one text line.
+/// Standard deviations of a frame as one text line (lengths with 4 decimals in mm, 6 in m).
 pub fn frame_sigmas_text(covariance: &nalgebra::Matrix6<f64>, se3_mm: &Se3, unit: LengthUnit) -> String {
     let (rot, trans) = frame_sigmas(covariance, se3_mm);
     let s = 1.0 / unit.in_mm();
+    let d = if unit == LengthUnit::Metre { 6 } else { 4 };
     format!(
-        "  {:<18} rotation [{:.4}, {:.4}, {:.4}]°  origin [{:.4}, {:.4}, {:.4}] {unit}\n",
+        "  {:<18} rotation [{:.4}, {:.4}, {:.4}]°  origin [{:.d$}, {:.d$}, {:.d$}] {unit}\n",
         "std (1σ)",
         rot.x.to_degrees(),
         rot.y.to_degrees(),

@@ -435,18 +435,7 @@ fn run(
         output::transform_text(&format!("{} by {} ({name})", set.setup.x_name(), r.kind), &x, unit)
     );
     if let Some(cov) = &solution.covariance {
-        let (sr, st) = handeye::uncertainty::frame_sigmas(cov, &x);
-        let s = 1.0 / unit.in_mm();
-        let d = if unit == LengthUnit::Metre { 6 } else { 4 };
-        println!(
-            "  σ rotation [{:.4}, {:.4}, {:.4}]°, σ translation [{:.d$}, {:.d$}, {:.d$}] {unit}",
-            sr.x.to_degrees(),
-            sr.y.to_degrees(),
-            sr.z.to_degrees(),
-            st.x * s,
-            st.y * s,
-            st.z * s
-        );
+        print!("{}", output::frame_sigmas_text(cov, &x, unit));
     }
     print!("{}", output::transform_text(&set.setup.y_name(), &c.y, unit));
     println!("\nresiduals of each pair against {}:", set.setup.y_name());
