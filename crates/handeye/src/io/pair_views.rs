@@ -2,8 +2,8 @@
 //! from the file's corner file where it has the pair's image, else detected in the image.
 //!
 //! Pairs are matched to images by id ([`PairViews::images`]) and images to corner-file entries by
-//! path (both [`normalize`]d), never by position: an image without a board is an error naming its
-//! pair, not a shift of the pairing.
+//! normalized path ([`crate::target::corner_file::known_or_detected`]), never by position: an
+//! image without a board is an error naming its pair, not a shift of the pairing.
 
 use std::path::{Path, PathBuf};
 
@@ -12,7 +12,7 @@ use crate::error::{Error, InputError};
 use crate::handeye::pairs::PoseSet;
 use crate::handeye::reprojection::CornerView;
 use crate::io::pose_pairs::PairViews;
-use crate::target::corner_file::{normalize, read_corner_file};
+use crate::target::corner_file::{known_or_detected, read_corner_file};
 use crate::target::{BoardDetection, BoardSpec, DetectStatus};
 
 /// One pair's corners.
@@ -70,39 +70,25 @@ pub fn corner_views(
         Some(f) => read_corner_file(f, board)?,
         None => Vec::new(),
     };
-    let images: Vec<(&str, &PathBuf, PathBuf)> = set
+    let images: Vec<(&str, &PathBuf)> = set
         .pairs
         .iter()
         .filter_map(|p| {
             let (id, image) = views.images.get_key_value(&p.id)?;
-            Some((id.as_str(), image, normalize(image)))
+            Some((id.as_str(), image))
         })
         .collect();
-    let to_detect: Vec<PathBuf> = images
-        .iter()
-        .filter(|(_, _, key)| !known.iter().any(|d| &d.path == key))
-        .map(|(_, image, _)| (*image).clone())
-        .collect();
-    let detected = if to_detect.is_empty() {
-        Vec::new()
-    } else {
-        detect(&to_detect)
-    };
+    let paths: Vec<PathBuf> = images.iter().map(|(_, image)| (*image).clone()).collect();
+    let found = known_or_detected(&paths, &known, detect);
     let mut failures = Vec::new();
     let mut out = Vec::with_capacity(images.len());
-    for (id, image, key) in images {
-        let (d, from_corner_file) = match known.iter().find(|d| d.path == key) {
-            Some(d) => (d, true),
-            None => match detected.iter().find(|d| &d.path == image) {
-                Some(d) => (d, false),
-                None => {
-                    failures.push(format!(
-                        "pair {id}: {}: the detector returned no result",
-                        image.display()
-                    ));
-                    continue;
-                }
-            },
+    for ((id, image), d) in images.into_iter().zip(found) {
+        let Some((d, from_corner_file)) = d else {
+            failures.push(format!(
+                "pair {id}: {}: the detector returned no result",
+                image.display()
+            ));
+            continue;
         };
         let problem = match &d.status {
             DetectStatus::Unreadable(e) => Some(format!("cannot be read: {}", e.message)),

@@ -40,7 +40,7 @@ use crate::project::file::{
     BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
 };
 use crate::robot::KinematicModel;
-use crate::target::corner_file::normalize;
+use crate::target::corner_file::known_or_detected;
 use crate::target::{
     BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
 };
@@ -477,36 +477,28 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<(Vec<BoardDete
         }
         None => Vec::new(),
     };
-    let keys: Vec<PathBuf> = paths.iter().map(|p| normalize(p)).collect();
-    let missing: Vec<PathBuf> = paths
+    let detect = |missing: &[PathBuf]| {
+        detect_files(
+            missing,
+            &project.board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+            &|_| {},
+        )
+    };
+    paths
         .iter()
-        .zip(&keys)
-        .filter(|(_, k)| !known.iter().any(|d| &d.path == *k))
-        .map(|(p, _)| p.clone())
-        .collect();
-    let detected = detect_files(
-        &missing,
-        &project.board,
-        &CalibTargetsDetector::default(),
-        &DetectOptions::default(),
-        &|_| {},
-    );
-    let mut detected = detected.into_iter();
-    let mut out = Vec::with_capacity(paths.len());
-    let mut from_file = Vec::with_capacity(paths.len());
-    for (p, k) in paths.iter().zip(&keys) {
-        match known.iter().position(|d| &d.path == k) {
-            Some(i) => out.push(BoardDetection {
-                path: p.clone(),
-                ..known[i].clone()
-            }),
-            None => out.push(detected.next().ok_or_else(|| {
-                Error::degenerate("the detections", "the detector returned fewer results than images")
-            })?),
-        }
-        from_file.push(known.iter().any(|d| &d.path == k));
-    }
-    Ok((out, from_file))
+        .zip(known_or_detected(paths, &known, &detect))
+        .map(|(p, d)| {
+            d.ok_or_else(|| {
+                Error::degenerate(
+                    "the detections",
+                    format!("the detector returned no result for {}", p.display()),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>>>()
+        .map(|v| v.into_iter().unzip())
 }
 
 /// Run the project's pipeline (see the module documentation).

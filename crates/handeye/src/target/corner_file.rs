@@ -70,6 +70,45 @@ pub fn corner_file_json(board: &BoardSpec, detections: &[BoardDetection]) -> Val
     json!({"board": board.to_string(), "images": detections.iter().map(detection_json).collect::<Vec<_>>()})
 }
 
+/// The detection of each of `paths`: the corner file's entry where `known` has the path (both
+/// [`normalize`]d; the entry takes the path as given), else `detect`'s result for it, matched by
+/// path (`detect` gets only the paths `known` lacks, and is not called when there are none).
+/// Returns, aligned with `paths`, the detection and whether it came from the corner file, or
+/// `None` where `detect` returned nothing for the path.
+pub fn known_or_detected(
+    paths: &[PathBuf],
+    known: &[BoardDetection],
+    detect: &dyn Fn(&[PathBuf]) -> Vec<BoardDetection>,
+) -> Vec<Option<(BoardDetection, bool)>> {
+    let keys: Vec<PathBuf> = paths.iter().map(|p| normalize(p)).collect();
+    let entry = |k: &PathBuf| known.iter().find(|d| &d.path == k);
+    let missing: Vec<PathBuf> = paths
+        .iter()
+        .zip(&keys)
+        .filter(|(_, k)| entry(k).is_none())
+        .map(|(p, _)| p.clone())
+        .collect();
+    let detected = if missing.is_empty() {
+        Vec::new()
+    } else {
+        detect(&missing)
+    };
+    paths
+        .iter()
+        .zip(&keys)
+        .map(|(p, k)| match entry(k) {
+            Some(d) => Some((
+                BoardDetection {
+                    path: p.clone(),
+                    ..d.clone()
+                },
+                true,
+            )),
+            None => detected.iter().find(|d| &d.path == p).map(|d| (d.clone(), false)),
+        })
+        .collect()
+}
+
 /// Read a corner file for `board`: one [`BoardDetection`] per image, its `path` resolved against
 /// the file's folder and [`normalize`]d. Refuses another board, an image listed twice, and
 /// corners that do not fit the board.
