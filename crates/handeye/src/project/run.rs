@@ -1349,9 +1349,9 @@ fn verify(
                 id: c.name.clone(),
                 base_from_flange: c.base_from_flange?,
                 camera_from_target: c.board_pose.camera_from_board,
-                // As for a pose-pairs file: the weights come from the motions' screw
-                // disagreements, which include the robot's kinematic error that the board pose's
-                // covariance does not.
+                // Not a noise component of the block-diagonal start (as for a pose-pairs file,
+                // its variances come from the residuals, which include the robot's error); the
+                // board pose's covariance enters the stated model as a camera error below.
                 camera_covariance: None,
             })
         })
