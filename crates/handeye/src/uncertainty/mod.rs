@@ -103,14 +103,21 @@ impl<A: Frame, B: Frame, C: Frame> std::ops::Mul<Uncertain<B, C>> for Uncertain<
 /// `exp(δ)·T`, `δ = (ω, v)`: of the rotation error `ω` (rad) and of the translation error
 /// `δt ≈ v − [t]×·ω` (mm), both in the parent frame.
 pub fn frame_sigmas(covariance: &Matrix6<f64>, transform: &Se3) -> (Vector3<f64>, Vector3<f64>) {
+    let (rotation, translation) = frame_covariances(covariance, transform);
+    let sd = |v: f64| v.max(0.0).sqrt();
+    (rotation.diagonal().map(sd), translation.diagonal().map(sd))
+}
+
+/// The 3×3 covariances of the rotation `ω` and of the translation's change `Δt = ω × t + v`
+/// (`Σ_t = [−[t]× I]·Σ·[−[t]× I]ᵀ`), in the parent frame.
+fn frame_covariances(covariance: &Matrix6<f64>, transform: &Se3) -> (Matrix3<f64>, Matrix3<f64>) {
     let mut j = Matrix3x6::zeros();
     j.fixed_view_mut::<3, 3>(0, 0)
         .copy_from(&(-so3::hat(&transform.translation)));
     j.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
-    let sd = |v: f64| v.max(0.0).sqrt();
     (
-        covariance.fixed_view::<3, 3>(0, 0).diagonal().map(sd),
-        (j * covariance * j.transpose()).diagonal().map(sd),
+        covariance.fixed_view::<3, 3>(0, 0).into_owned(),
+        j * covariance * j.transpose(),
     )
 }
 
@@ -143,14 +150,8 @@ impl Region95 {
 /// The 95 % regions of a transform's rotation (rad) and translation (its unit), in the parent
 /// frame, from the 3×3 covariances of `ω` and of `Δt = ω × t + v` (as [`frame_sigmas`]).
 pub fn frame_regions_95(covariance: &Matrix6<f64>, transform: &Se3) -> (Region95, Region95) {
-    let mut j = Matrix3x6::zeros();
-    j.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(-so3::hat(&transform.translation)));
-    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&Matrix3::identity());
-    (
-        Region95::of(&covariance.fixed_view::<3, 3>(0, 0).into_owned()),
-        Region95::of(&(j * covariance * j.transpose())),
-    )
+    let (rotation, translation) = frame_covariances(covariance, transform);
+    (Region95::of(&rotation), Region95::of(&translation))
 }
 
 /// The left-tangent error `log(T · T̂⁻¹)` of a sample `T` around an estimate `T̂`.
