@@ -99,8 +99,9 @@ impl CoarseToFine {
         if data.len() != width * height || scale < 2 {
             return Vec::new();
         }
-        let mut coarse = (data.to_vec(), width, height);
-        for _ in 0..scale.trailing_zeros() {
+        // `scale ≥ 2`: the first halving reads the image itself (no copy of it).
+        let mut coarse = downsample(data, width, height);
+        for _ in 1..scale.trailing_zeros() {
             coarse = downsample(&coarse.0, coarse.1, coarse.2);
         }
         let (cdata, cw, ch) = coarse;
