@@ -8,8 +8,9 @@ use common::{handeye, shared_data};
 
 use std::path::{Path, PathBuf};
 
+use handeye::camera::camera_json;
 use handeye::geometry::{Se3, so3};
-use handeye::io::{LengthUnit, camera_json, transform_to_json};
+use handeye::io::{LengthUnit, transform_to_json};
 use handeye::sim::render::RayMap;
 use handeye::sim::write::{corner_file, render_png};
 use handeye::sim::{Cell, CellSpec, Preset, build};
@@ -396,11 +397,11 @@ fn visp_franka_reprojection_against_the_published_flange_from_camera() {
     let Some(dir) = shared_data("visp-franka-eye-in-hand") else {
         return;
     };
+    use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_file};
     use handeye::camera::board_pose;
-    use handeye::io::pose_pairs::read_visp_pose_vector;
-    use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_file};
+    use handeye::motion::pairs_file::read_visp_pose_vector;
     let camera_file = dir.join("franka_camera.xml");
-    let camera = handeye::io::read_camera_file(&camera_file).expect("camera").camera;
+    let camera = handeye::camera::read_camera_file(&camera_file).expect("camera").camera;
     let spec: BoardSpec = "chessboard:9x6:23.6mm".parse().expect("board");
     let object = spec.object_points().expect("points");
     // The pairs file a user writes: robot poses from ViSP's pose vectors, board poses from our

@@ -8,11 +8,11 @@ use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handeye::geometry::Se3;
-use handeye::handeye::axxb::solve_axxb_unchecked;
-use handeye::handeye::axyb::solve_axyb_unchecked;
-use handeye::handeye::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions};
 use handeye::io::LengthUnit;
-use handeye::io::pose_pairs::import_moveit;
+use handeye::motion::axxb::solve_axxb_unchecked;
+use handeye::motion::axyb::solve_axyb_unchecked;
+use handeye::motion::pairs_file::import_moveit;
+use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions};
 use nalgebra::Vector3;
 
 fn fifty() -> PoseSet {

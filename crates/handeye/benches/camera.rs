@@ -7,8 +7,8 @@
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board, image::read_gray};
 use handeye::camera::{CalibrationOptions, calibrate_detections};
-use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board, image::read_gray};
 
 #[path = "../tests/common/render.rs"]
 mod render;

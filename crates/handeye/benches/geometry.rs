@@ -16,15 +16,8 @@ fn chain(c: &mut Criterion) {
     let camera_from_board: Transform<Camera, Board> = Transform::from_se3(t(&paper::EQ8_CAMERA_FROM_BOARD));
     c.bench_function("static chain (eq. 2 + eq. 4)", |b| {
         b.iter(|| {
-            let tb = handeye::handeye::static_method::tracker_from_board(
-                black_box(&tracker_from_world),
-                black_box(&world_from_board),
-            );
-            handeye::handeye::static_method::flange_from_camera(
-                black_box(&tracker_from_flange),
-                &tb,
-                black_box(&camera_from_board),
-            )
+            let tb = handeye::chain::tracker_from_board(black_box(&tracker_from_world), black_box(&world_from_board));
+            handeye::chain::flange_from_camera(black_box(&tracker_from_flange), &tb, black_box(&camera_from_board))
         })
     });
     c.bench_function("so3 log", |b| {

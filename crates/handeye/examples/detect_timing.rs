@@ -7,17 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board, image::read_gray};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board, image::read_gray};
+use handeye::stats::median;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let repeat: usize = std::env::args().nth(1).map(|s| s.parse()).transpose()?.unwrap_or(15);
@@ -43,7 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 found += 1;
             }
         }
-        per_image.push(median(times));
+        per_image.push(median(&times));
     }
     let mean = per_image.iter().sum::<f64>() / per_image.len().max(1) as f64;
     let (min, max) = per_image
@@ -51,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .fold((f64::INFINITY, 0.0f64), |(a, b), &t| (a.min(t), b.max(t)));
     println!(
         "opencv-left: median {:.2} ms per image, mean {mean:.2} (min {min:.2}, max {max:.2}), found {found}/{}",
-        median(per_image.clone()),
+        median(&per_image),
         paths.len()
     );
     Ok(())

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use handeye::chain;
 use handeye::geometry::{Board, Camera, Flange, Frame, Tracker, Transform, World};
-use handeye::handeye::static_method;
 use handeye::io::{ReadOptions, read_transform_file};
 
 /// Read `a_from_b` from a file, checking that the file says it holds that transform.
@@ -22,9 +22,8 @@ fn main() -> Result<(), handeye::Error> {
     let world_from_board: Transform<World, Board> = load("world_from_board.yaml")?;
     let camera_from_board: Transform<Camera, Board> = load("camera_from_board.json")?;
 
-    let tracker_from_board = static_method::tracker_from_board(&tracker_from_world, &world_from_board);
-    let flange_from_camera =
-        static_method::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
+    let tracker_from_board = chain::tracker_from_board(&tracker_from_world, &world_from_board);
+    let flange_from_camera = chain::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
 
     println!("flange_from_camera (mm):\n{}", flange_from_camera.se3().to_matrix());
     Ok(())

@@ -22,7 +22,7 @@
 //! ## Example
 //! ```
 //! use handeye::geometry::{Se3, Transform};
-//! use handeye::handeye::static_method;
+//! use handeye::chain;
 //! use nalgebra::Vector3;
 //!
 //! let tracker_from_flange = Transform::from_se3(Se3::from_rotvec_translation(
@@ -31,20 +31,22 @@
 //! let world_from_board = Transform::from_se3(Se3::identity());
 //! let camera_from_board = Transform::from_se3(Se3::from_rotvec_translation(
 //!     &Vector3::zeros(), &Vector3::new(0.0, 0.0, 780.0)));
-//! let tracker_from_board = static_method::tracker_from_board(&tracker_from_world, &world_from_board);
+//! let tracker_from_board = chain::tracker_from_board(&tracker_from_world, &world_from_board);
 //! let flange_from_camera =
-//!     static_method::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
+//!     chain::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
 //! // The chain closes: tracker_from_flange · flange_from_camera · camera_from_board = tracker_from_board.
 //! let closed = tracker_from_flange * flange_from_camera * camera_from_board;
 //! assert!((closed.se3().translation - tracker_from_board.se3().translation).norm() < 1e-9);
 //! ```
 
+pub mod board;
 pub mod camera;
+pub mod chain;
 pub mod error;
 pub mod geometry;
-pub mod handeye;
 pub mod io;
 pub mod measure;
+pub mod motion;
 pub mod paper;
 pub mod project;
 #[cfg(feature = "report")]
@@ -53,7 +55,7 @@ pub mod robot;
 #[cfg(feature = "images")]
 pub mod sim;
 pub mod solve;
-pub mod target;
+pub mod stats;
 pub mod uncertainty;
 
 pub use error::{Error, InputError, Result};

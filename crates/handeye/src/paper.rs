@@ -15,12 +15,12 @@
 
 use nalgebra::{Matrix4, Vector3, Vector6};
 
+use crate::chain;
 use crate::error::Error;
 use crate::geometry::{
     Board, Camera, Comparison, DEFAULT_RIGID_TOLERANCE, Flange, Mean, MeanMethod, Se3, Tracker, Transform, World,
     compare, mean, rigid_from_matrix,
 };
-use crate::handeye::static_method;
 
 /// A 4×4 matrix as printed (row-major).
 pub type Printed = [[f64; 4]; 4];
@@ -133,8 +133,8 @@ pub fn reproduce() -> Result<Reproduction, Error> {
     let tracker_from_flange: Transform<Tracker, Flange> = Transform::from_se3(transform(&EQ6_TRACKER_FROM_FLANGE)?);
     let world_from_board: Transform<World, Board> = Transform::from_se3(transform(&EQ7_WORLD_FROM_BOARD)?);
     let camera_from_board: Transform<Camera, Board> = Transform::from_se3(transform(&EQ8_CAMERA_FROM_BOARD)?);
-    let tracker_from_board = static_method::tracker_from_board(&tracker_from_world, &world_from_board);
-    let eq9 = *static_method::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board).se3();
+    let tracker_from_board = chain::tracker_from_board(&tracker_from_world, &world_from_board);
+    let eq9 = *chain::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board).se3();
 
     let estimates: Vec<Se3> = EQ9_11_FLANGE_FROM_CAMERA
         .iter()

@@ -6,11 +6,11 @@
 mod common;
 
 use handeye::geometry::{Se3, so3};
-use handeye::handeye::axxb::solve_axxb_unchecked;
-use handeye::handeye::axyb::solve_axyb_unchecked;
-use handeye::handeye::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions, solve_axxb};
-use handeye::io::pose_pairs::{import_aubo, import_camodocal, import_moveit, read_visp_pose_vector};
 use handeye::io::{LengthUnit, ReadOptions};
+use handeye::motion::axxb::solve_axxb_unchecked;
+use handeye::motion::axyb::solve_axyb_unchecked;
+use handeye::motion::pairs_file::{import_aubo, import_camodocal, import_moveit, read_visp_pose_vector};
+use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions, solve_axxb};
 use nalgebra::Vector3;
 
 fn deviation(estimate: &Se3, reference: &Se3) -> (f64, f64) {
@@ -129,9 +129,9 @@ fn visp_vvs(set: &PoseSet, x0: Se3) -> Se3 {
 /// The board poses from our own detection (calib-targets with the SaddlePoint refiner) and
 /// board-pose fit with ViSP's intrinsics (`franka_camera.xml`), with their covariances.
 fn visp_set_own_detection(dir: &std::path::Path) -> PoseSet {
+    use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
     use handeye::camera::board_pose;
-    use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
-    let camera = handeye::io::read_camera_file(&dir.join("franka_camera.xml"))
+    let camera = handeye::camera::read_camera_file(&dir.join("franka_camera.xml"))
         .expect("camera")
         .camera;
     let spec: BoardSpec = "chessboard:9x6:23.6mm".parse().expect("board");

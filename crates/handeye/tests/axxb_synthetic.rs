@@ -6,8 +6,8 @@ mod common;
 
 use common::gauss3;
 use handeye::geometry::{Se3, so3};
-use handeye::handeye::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, solve_axxb, solve_axyb};
 use handeye::io::LengthUnit;
+use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, solve_axxb, solve_axyb};
 use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -5,8 +5,8 @@ mod common;
 
 use std::collections::BTreeMap;
 
+use handeye::board::BoardSpec;
 use handeye::camera::{CalibrationOptions, PlanarView, calibrate};
-use handeye::target::BoardSpec;
 use nalgebra::Point2;
 use serde_json::Value;
 

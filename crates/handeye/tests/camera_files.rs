@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use handeye::io::{CameraFormat, opencv_yaml_text, read_camera_file};
+use handeye::camera::{CameraFormat, opencv_yaml_text, read_camera_file};
 
 fn golden(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)

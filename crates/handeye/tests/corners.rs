@@ -8,7 +8,7 @@ mod render;
 
 use std::path::Path;
 
-use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board};
+use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board};
 use render::Scene;
 
 /// RMS corner error of our detector over `draws` noise draws; panics if a board is missed.

@@ -7,8 +7,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
 use handeye::camera::{CalibrationOptions, CameraModel, board_pose, calibrate_detections};
-use handeye::target::{BoardSpec, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
 use serde_json::Value;
 
 fn json(path: &Path) -> Value {

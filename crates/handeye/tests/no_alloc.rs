@@ -4,8 +4,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use handeye::chain;
 use handeye::geometry::{Board, Camera, Flange, Se3, Tracker, Transform, World};
-use handeye::handeye::static_method;
 use nalgebra::Vector3;
 
 struct Counting;
@@ -44,8 +44,8 @@ fn static_chain_allocates_nothing() {
     let before = allocations();
     let mut x = 0.0;
     for _ in 0..1000 {
-        let tb = static_method::tracker_from_board(&tracker_from_world, &world_from_board);
-        let fc = static_method::flange_from_camera(&tracker_from_flange, &tb, &camera_from_board);
+        let tb = chain::tracker_from_board(&tracker_from_world, &world_from_board);
+        let fc = chain::flange_from_camera(&tracker_from_flange, &tb, &camera_from_board);
         x += std::hint::black_box(fc).se3().translation.x;
     }
     let after = allocations();

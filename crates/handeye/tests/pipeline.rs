@@ -6,10 +6,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use handeye::board::{CalibTargetsDetector, DetectOptions, detect_file};
 use handeye::geometry::so3;
 use handeye::project::{RunOptions, read_project, results_json, run};
 use handeye::sim::{GROUND_TRUTH_FILE, PROJECT_FILE, Preset, compare_with_truth, simulate};
-use handeye::target::{CalibTargetsDetector, DetectOptions, detect_file};
 use serde_json::Value;
 
 /// The seed-1 cell, simulated once for the tests of this file that only read it.

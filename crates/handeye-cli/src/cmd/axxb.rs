@@ -4,18 +4,19 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::InputError;
+use handeye::board::BoardSpec;
 use handeye::camera::CameraModel;
+use handeye::camera::read_camera_file;
 use handeye::geometry::Se3;
-use handeye::handeye::axxb::solve_axxb_unchecked;
-use handeye::handeye::axyb::{AxybSolution, solve_axyb_unchecked};
-use handeye::handeye::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
-use handeye::handeye::robust::robust_inliers;
-use handeye::handeye::{
+use handeye::io::LengthUnit;
+use handeye::motion::axxb::solve_axxb_unchecked;
+use handeye::motion::axyb::{AxybSolution, solve_axyb_unchecked};
+use handeye::motion::consensus::robust_inliers;
+use handeye::motion::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
+use handeye::motion::views::{PairCorners, corner_views};
+use handeye::motion::{
     AxxbMethod, AxxbOptions, AxybMethod, HandEyeSolution, PoseSet, check_motions, largest_disagreement,
 };
-use handeye::io::pair_views::{PairCorners, corner_views};
-use handeye::io::{LengthUnit, read_camera_file};
-use handeye::target::BoardSpec;
 use serde_json::{Map, Value, json};
 
 use crate::cmd::images::{self, DetectArgs};
@@ -227,7 +228,7 @@ struct CornerInputs {
 
 /// Read the camera and the corners when the selection includes reprojection; `None` when it
 /// does not. `--method reprojection` without its inputs is an error listing what is missing.
-fn corner_inputs(r: &Run, file: &handeye::io::PoseSetFile) -> Result<Option<CornerInputs>, Error> {
+fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<CornerInputs>, Error> {
     let ra = r.reprojection;
     let has_images = !file.views.is_empty();
     match r.selection {

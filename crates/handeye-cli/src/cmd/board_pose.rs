@@ -4,9 +4,10 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::InputError;
+use handeye::board::BoardSpec;
+use handeye::camera::read_camera_file;
 use handeye::camera::{BoardPose, board_pose};
-use handeye::io::{LengthUnit, read_camera_file, transform_to_json, write_atomic};
-use handeye::target::BoardSpec;
+use handeye::io::{LengthUnit, transform_to_json, write_atomic};
 use serde_json::{Map, Value, json};
 
 use crate::cmd::images::{self, DetectArgs};

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::InputError;
-use handeye::target::BoardSpec;
+use handeye::board::BoardSpec;
 use serde_json::json;
 
 use crate::cmd::images::{self, DetectArgs};

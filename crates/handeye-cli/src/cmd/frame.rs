@@ -450,7 +450,7 @@ pub fn registration_report<A: Frame, B: Frame>(
 fn board_points(arg: &str, default_unit: LengthUnit) -> Result<BoardPoints, Error> {
     let kind = arg.split(':').next().unwrap_or_default();
     if kind.eq_ignore_ascii_case("chessboard") || kind.eq_ignore_ascii_case("checkerboard") {
-        let spec: handeye::target::BoardSpec = arg.parse().map_err(|e: handeye::InputError| e.item("--board"))?;
+        let spec: handeye::board::BoardSpec = arg.parse().map_err(|e: handeye::InputError| e.item("--board"))?;
         return Ok(BoardPoints::chessboard(&spec)?);
     }
     Ok(read_board_points(

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::InputError;
-use handeye::target::{BoardDetection, BoardSpec, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
+use handeye::board::{BoardDetection, BoardSpec, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files};
 use image::{Rgb, RgbImage};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -43,7 +43,7 @@ pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Re
         refine_window: if args.no_refine {
             None
         } else {
-            Some(handeye::target::detect::DEFAULT_REFINE_WINDOW)
+            Some(handeye::board::detect::DEFAULT_REFINE_WINDOW)
         },
         ..DetectOptions::default()
     };
@@ -112,12 +112,12 @@ pub fn status_text(d: &BoardDetection) -> String {
 }
 
 /// The per-image JSON of `detect --json` (a corner file's entry).
-pub use handeye::target::detection_json;
+pub use handeye::board::detection_json;
 
 /// Draw the corners (circles, (0, 0) larger), the grid lines and the board axes (x red, y green)
 /// on the image and write it as PNG to `dir/<stem>.png`.
 pub fn write_overlay(dir: &Path, d: &BoardDetection, board: &BoardSpec) -> Result<PathBuf, Error> {
-    let img = handeye::target::image::read_gray(&d.path)?;
+    let img = handeye::board::image::read_gray(&d.path)?;
     let mut rgb: RgbImage = image::DynamicImage::ImageLuma8(img).to_rgb8();
     let at = |c: usize, r: usize| d.corners.iter().find(|k| k.col == c && k.row == r).map(|k| k.position);
     let pt = |p: nalgebra::Point2<f64>| (p.x as f32, p.y as f32);

@@ -4,12 +4,11 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::InputError;
+use handeye::board::BoardSpec;
 use handeye::camera::{CalibrationOptions, DistortionModel, calibrate_detections, parse_fixed};
-use handeye::io::{
-    CameraFormat, LengthUnit, camera_json, opencv_yaml_text, ros_yaml_text, transform_to_json, write_atomic,
-};
+use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, ros_yaml_text};
+use handeye::io::{LengthUnit, transform_to_json, write_atomic};
 use handeye::solve::Loss;
-use handeye::target::BoardSpec;
 use serde_json::{Value, json};
 
 use crate::cmd::images::{self, DetectArgs};

@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::Se3;
-use handeye::handeye::{CheckOptions, Consistency, MotionReport, PoseSet, Setup};
-use handeye::io::{ImportFormat, LengthUnit, PoseSetFile, read_pose_set, transform_to_json};
+use handeye::io::{LengthUnit, transform_to_json};
+use handeye::motion::{CheckOptions, Consistency, MotionReport, PoseSet, Setup};
+use handeye::motion::{ImportFormat, PoseSetFile, read_pose_set};
 use serde_json::{Map, Value, json};
 
 use crate::inputs::Context;

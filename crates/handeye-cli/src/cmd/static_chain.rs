@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use clap::ArgGroup;
 use handeye::Error;
 use handeye::InputError;
+use handeye::chain;
 use handeye::geometry::{Board, Camera, Flange, Tracker, Transform, World};
-use handeye::handeye::static_method;
 use handeye::io::{LengthUnit, transform_to_json};
 use serde_json::{Map, Value, json};
 
@@ -72,7 +72,7 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
             let (t_w, l_w) = load_typed::<Tracker, World>(tw, ctx)?;
             let (w_b, l_b) = load_typed::<World, Board>(wb, ctx)?;
             (
-                static_method::tracker_from_board(&t_w, &w_b),
+                chain::tracker_from_board(&t_w, &w_b),
                 vec![("tracker_from_world", l_w), ("world_from_board", l_b)],
             )
         }
@@ -83,8 +83,7 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
             .into());
         }
     };
-    let flange_from_camera =
-        static_method::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
+    let flange_from_camera = chain::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
 
     let mut all: Vec<(&str, &Loaded)> = vec![("tracker_from_flange", &l_flange), ("camera_from_board", &l_camera)];
     all.extend(board_inputs.iter().map(|(k, l)| (*k, l)));

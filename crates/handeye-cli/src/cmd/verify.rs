@@ -4,9 +4,9 @@
 use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::{Camera, Flange, compare};
-use handeye::handeye::axxb::solve_axxb_unchecked;
-use handeye::handeye::{AxxbMethod, AxxbOptions, Setup, check_motions};
 use handeye::io::transform_to_json;
+use handeye::motion::axxb::solve_axxb_unchecked;
+use handeye::motion::{AxxbMethod, AxxbOptions, Setup, check_motions};
 use serde_json::json;
 
 use crate::cmd::pairs::{PairArgs, print_report, report_json, residuals_json};

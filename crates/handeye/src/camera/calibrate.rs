@@ -259,8 +259,8 @@ pub struct ImageCalibration {
 /// sizes are refused, naming them; fewer than 3 usable views are refused, naming the failures.
 #[cfg(feature = "images")]
 pub fn calibrate_detections(
-    detections: &[crate::target::BoardDetection],
-    board: &crate::target::BoardSpec,
+    detections: &[crate::board::BoardDetection],
+    board: &crate::board::BoardSpec,
     options: &CalibrationOptions,
 ) -> Result<ImageCalibration> {
     use std::collections::BTreeMap;
@@ -269,10 +269,10 @@ pub fn calibrate_detections(
     let mut used = Vec::new();
     for d in detections {
         match &d.status {
-            crate::target::DetectStatus::Found if d.corners.len() >= 4 => used.push(d),
-            crate::target::DetectStatus::Found => skipped.push((d.path.clone(), "too few corners".to_string())),
-            crate::target::DetectStatus::NotFound(why) => skipped.push((d.path.clone(), why.clone())),
-            crate::target::DetectStatus::Unreadable(e) => skipped.push((d.path.clone(), e.message.clone())),
+            crate::board::DetectStatus::Found if d.corners.len() >= 4 => used.push(d),
+            crate::board::DetectStatus::Found => skipped.push((d.path.clone(), "too few corners".to_string())),
+            crate::board::DetectStatus::NotFound(why) => skipped.push((d.path.clone(), why.clone())),
+            crate::board::DetectStatus::Unreadable(e) => skipped.push((d.path.clone(), e.message.clone())),
         }
     }
     let mut sizes: BTreeMap<(u32, u32), Vec<String>> = BTreeMap::new();

@@ -5,7 +5,7 @@
 //! The camera frame has z along the optical axis, x along u, y along v.
 
 pub mod calibrate;
-pub mod homography;
+pub mod file;
 pub mod model;
 pub mod pose;
 pub mod zhang;
@@ -13,6 +13,7 @@ pub mod zhang;
 pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, parse_fixed};
 #[cfg(feature = "images")]
 pub use calibrate::{ImageCalibration, calibrate_detections};
+pub use file::{CameraFile, CameraFormat, camera_json, opencv_yaml_text, read_camera_file, ros_yaml_text};
 pub use model::{CameraModel, DistortionModel};
 pub use pose::{BoardPose, board_pose, pose_sensitivity};
 pub use zhang::{PlanarView, ZhangEstimate, zhang};

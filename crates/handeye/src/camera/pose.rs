@@ -13,10 +13,10 @@
 use nalgebra::{DMatrix, DVector, Matrix6, Point2, Point3, Rotation3, Unit, Vector2, Vector3, Vector6};
 
 use crate::camera::calibrate::project_with_jacobians;
-use crate::camera::homography::fit_homography;
 use crate::camera::model::CameraModel;
 use crate::camera::zhang::pose_from_homography;
 use crate::error::{Error, InputError, Result};
+use crate::geometry::homography::fit_homography;
 use crate::geometry::{Se3, so3};
 use crate::solve::{Options, Problem, ResidualScale, minimize};
 

@@ -13,10 +13,10 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Point2, Point3, Rotation3, Vector3};
 
-use crate::camera::homography::fit_homography;
 use crate::camera::model::{CameraModel, DistortionModel};
 use crate::error::{Error, Result};
 use crate::geometry::Se3;
+use crate::geometry::homography::fit_homography;
 
 /// One view of a planar board: board points (z = 0, mm) and their images (px), matched by index.
 #[derive(Debug, Clone, PartialEq)]

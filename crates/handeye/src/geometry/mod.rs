@@ -9,6 +9,7 @@ pub mod average;
 pub mod compare;
 pub mod euler;
 pub mod frames;
+pub mod homography;
 pub mod quaternion;
 pub mod rigid;
 pub mod rotation;

@@ -30,17 +30,17 @@
 //! # Ok::<(), handeye::Error>(())
 //! ```
 
-pub mod board;
+pub mod board_points;
 pub mod fit;
 pub mod frames;
 pub mod points;
 mod propagate;
 pub mod register;
-pub mod robust;
+pub mod reject;
 
-pub use board::{BoardPoints, read_board_points};
+pub use board_points::{BoardPoints, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
 pub use frames::{BlockFrame, BlockOptions, FaceAngles, FlangeFrame, FlangeOptions, XRef, block_frame, flange_frame};
 pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_points};
 pub use register::{Matching, RegisterOptions, Registration, kabsch, register};
-pub use robust::RobustOptions;
+pub use reject::RobustOptions;

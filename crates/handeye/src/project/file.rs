@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
 
+use crate::board::BoardSpec;
 use crate::camera::{CalibrationOptions, DistortionModel, parse_fixed};
 use crate::error::InputError;
 use crate::geometry::MeanMethod;
 use crate::io::LengthUnit;
 use crate::robot::KinematicAccuracy;
-use crate::target::BoardSpec;
 
 /// A file named in the project, resolved.
 #[derive(Debug, Clone, PartialEq)]

@@ -12,9 +12,10 @@
 use nalgebra::Matrix6;
 use serde_json::{Map, Value, json};
 
+use crate::camera::camera_json;
 use crate::error::Result;
 use crate::geometry::{Mean, Se3};
-use crate::io::{LengthUnit, camera_json, transform_to_json};
+use crate::io::{LengthUnit, transform_to_json};
 use crate::project::run::{Estimate, FitResiduals, Labelling, RunResult, Verification};
 
 /// Points as `[[x, y], …]`.

@@ -25,25 +25,26 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, Matrix6, Point2, Vector2, Vector3};
 
+use crate::board::corner_file::known_or_detected;
+use crate::board::{
+    BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
+};
+use crate::camera::read_camera_file;
 use crate::camera::{BoardPose, CameraModel, board_pose, calibrate_detections, pose_sensitivity};
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{
     Board, Camera, Comparison, Flange, Mean, MeanMethod, Se3, Tracker, Transform, World, compare, mean, so3,
 };
-use crate::handeye::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
-use crate::io::{LengthUnit, ReadOptions, read_camera_file, read_transform_file};
+use crate::io::{LengthUnit, ReadOptions, read_transform_file};
 use crate::measure::{
     BlockOptions, FaceAngles, FitOptions, FlangeOptions, PointReadOptions, PointSet, ProbedPoint, RegisterOptions,
     Registration, block_frame, flange_frame, read_points, register,
 };
+use crate::motion::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
 use crate::project::file::{
     BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
 };
 use crate::robot::KinematicModel;
-use crate::target::corner_file::known_or_detected;
-use crate::target::{
-    BoardDetection, BoardSymmetry, CalibTargetsDetector, DetectOptions, DetectStatus, detect_files, read_corner_file,
-};
 use crate::uncertainty::budget::{Linear, Sources};
 use crate::uncertainty::{PoseErrors, Uncertain};
 
@@ -591,7 +592,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
         }
         BoardSource::Probed(f) => {
             let probed = read_point_ref(project, f, "the probed board points")?;
-            let grid = crate::measure::board::grid_corners(board.cols, board.rows, square);
+            let grid = crate::measure::board_points::grid_corners(board.cols, board.rows, square);
             let r: Registration<Tracker, Board> = register(
                 &grid,
                 &probed.points,
@@ -892,7 +893,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
                 }
             };
             let camera_from_board: Transform<Camera, Board> = Transform::from_se3(pose.camera_from_board);
-            let fc = crate::handeye::static_method::flange_from_camera(
+            let fc = crate::chain::flange_from_camera(
                 &tracker_from_flange.transform,
                 &board_in_world.tracker_from_board.transform,
                 &camera_from_board,
@@ -1033,7 +1034,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
              robot pose belongs to its image",
             check.chi2,
             check.dof,
-            crate::handeye::refine::chi2_quantile_99(check.dof)
+            crate::motion::nonlinear::chi2_quantile_99(check.dof)
         ));
     }
     clock.lap("axxb");
@@ -1220,7 +1221,7 @@ fn angle_deg(a: &Se3, b: &Se3) -> f64 {
 const LABELLING_DISAGREEMENT_DEG: f64 = 20.0;
 
 fn check_labelling(
-    board: &crate::target::BoardSpec,
+    board: &crate::board::BoardSpec,
     square: f64,
     configurations: &[ConfigurationResult],
     board_in_world: &BoardResult,
@@ -1247,7 +1248,7 @@ fn check_labelling(
     let estimate = |c: &ConfigurationResult, turned: bool| -> Se3 {
         let cb: Transform<Camera, Board> = Transform::from_se3(c.board_pose.camera_from_board);
         let cb = if turned { cb * turn } else { cb };
-        *crate::handeye::static_method::flange_from_camera(&c.tracker_from_flange.transform, &tb, &cb).se3()
+        *crate::chain::flange_from_camera(&c.tracker_from_flange.transform, &tb, &cb).se3()
     };
     let plain: Vec<Se3> = configurations.iter().map(|c| estimate(c, false)).collect();
     let mut spread = 0.0_f64;

@@ -512,7 +512,7 @@ fn frames(doc: &Value) -> String {
         }
     }
     let outline: Vec<Vector3<f64>> = match (
-        crate::target::BoardSpec::from_str(doc["board"].as_str().unwrap_or("")),
+        crate::board::BoardSpec::from_str(doc["board"].as_str().unwrap_or("")),
         board,
     ) {
         (Ok(spec), Some(b)) => match spec.square() {

@@ -18,17 +18,17 @@
 //! The configurations look at the board from about 780 mm with the camera's roll kept so that
 //! board x runs to the right of the image and y down: then corner (0, 0) is the corner nearest
 //! the image's top-left, which is how the detector labels the symmetric 9×7-square board
-//! (see [`crate::target::label`]), and the detected corner (0, 0) is the physical one
+//! (see [`crate::board::label`]), and the detected corner (0, 0) is the physical one
 //! `world_from_board` refers to. Each view is checked for this with a margin.
 
 use nalgebra::{Matrix3, Point2, Point3, Rotation3, Vector3, Vector6};
 
+use crate::board::BoardSpec;
 use crate::camera::CameraModel;
 use crate::error::{Error, Result};
 use crate::geometry::{Se3, so3};
 use crate::robot::KinematicModel;
 use crate::sim::noise::{Gaussian, NoiseModel};
-use crate::target::BoardSpec;
 
 /// A named preset of the simulator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

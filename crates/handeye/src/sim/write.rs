@@ -26,13 +26,14 @@ use nalgebra::{Point2, Point3};
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
+use crate::board::{BoardCorner, BoardDetection, DetectStatus, corner_file_json};
+use crate::camera::camera_json;
 use crate::error::{Error, InputError, Result};
 use crate::geometry::Se3;
-use crate::io::{LengthUnit, camera_json, transform_to_json, write_atomic};
+use crate::io::{LengthUnit, transform_to_json, write_atomic};
 use crate::sim::cell::{Cell, View};
 use crate::sim::noise::Gaussian;
 use crate::sim::render::{Pattern, RayMap, render};
-use crate::target::{BoardCorner, BoardDetection, DetectStatus, corner_file_json};
 
 /// The project file's name inside a simulated folder.
 pub const PROJECT_FILE: &str = "project.toml";

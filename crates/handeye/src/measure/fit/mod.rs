@@ -14,7 +14,7 @@
 //! covariance is written in ambient coordinates ([`ParameterCovariance`]): a unit direction has a
 //! rank-2 3×3 block, so the matrix is singular by construction.
 //!
-//! With [`FitOptions::robust`] outliers are rejected first ([`crate::measure::robust`]) and the fit
+//! With [`FitOptions::robust`] outliers are rejected first ([`crate::measure::reject`]) and the fit
 //! and its covariance use the remaining points; [`Fit::rejected`] lists the others.
 //!
 //! Degenerate input (too few points, collinear points for a plane, coplanar points for a sphere,
@@ -32,7 +32,7 @@ pub mod sphere;
 use nalgebra::{DMatrix, Matrix3, Point3, SymmetricEigen, Vector3};
 
 use crate::error::{Error, InputError, Result};
-use crate::measure::robust::{self, RobustOptions};
+use crate::measure::reject::{self, RobustOptions};
 use crate::solve::{self, DenseSolution, Problem, ResidualScale, Termination};
 
 pub use circle::{Circle, Circle2};
@@ -309,7 +309,7 @@ pub fn fit<S: Shape>(points: &[Point3<f64>], options: &FitOptions) -> Result<Fit
     check_finite(points)?;
     enough_points::<S>(points.len())?;
     let inliers = match &options.robust {
-        Some(r) => robust::inliers::<S>(points, sigma, r)?,
+        Some(r) => reject::inliers::<S>(points, sigma, r)?,
         None => vec![true; points.len()],
     };
     // Without rejection every point is used: no copy.

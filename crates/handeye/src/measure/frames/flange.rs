@@ -31,7 +31,7 @@ use crate::measure::fit::{
 };
 use crate::measure::frames::{perturb_plane, plane_tangent_covariance};
 use crate::measure::propagate::propagate;
-use crate::measure::robust;
+use crate::measure::reject;
 use crate::uncertainty::Uncertain;
 
 /// Settings of [`flange_frame`].
@@ -160,7 +160,7 @@ pub fn flange_frame(
     // 3. The circle of the projected cylinder points (outliers judged in the face plane).
     let projected: Vec<Point3<f64>> = cylinder.iter().map(|p| plane.project(p)).collect();
     let cyl_inliers = match &options.fit.robust {
-        Some(r) => robust::inliers::<Circle>(&projected, sigma, r).map_err(|e| rename(e, "the flange circle"))?,
+        Some(r) => reject::inliers::<Circle>(&projected, sigma, r).map_err(|e| rename(e, "the flange circle"))?,
         None => vec![true; cylinder.len()],
     };
     let cyl_used: Vec<Point3<f64>> = select(cylinder, &cyl_inliers);
@@ -172,7 +172,7 @@ pub fn flange_frame(
     let hole = if x_ref.len() >= 3 {
         let inliers = match &options.fit.robust {
             Some(r) => {
-                robust::inliers::<Circle>(&x_ref.iter().map(|p| plane.project(p)).collect::<Vec<_>>(), sigma, r)?
+                reject::inliers::<Circle>(&x_ref.iter().map(|p| plane.project(p)).collect::<Vec<_>>(), sigma, r)?
             }
             None => vec![true; x_ref.len()],
         };

@@ -19,7 +19,7 @@
 //! | target rotation | `Ad_{C_i}·diag(I, 0)·Ad_{C_i}ᵀ` | the camera's view of the target turning about the target origin (pose estimation) |
 //! | flange rotation | `Ad_{F_i}·diag(I, 0)·Ad_{F_i}ᵀ`, `F_i = camera_from_flange_i` | the robot's flange pose turning about the flange (kinematic error) |
 //! | translation | `diag(0, I)` | isotropic position noise (the same in every frame; camera and robot parts cannot be told apart) |
-//! | pose covariance | `Σ_board,i` ([`crate::handeye::PosePair::camera_covariance`]) | the board pose's own covariance from its corners, scaled; used when every pair has one |
+//! | pose covariance | `Σ_board,i` ([`crate::motion::PosePair::camera_covariance`]) | the board pose's own covariance from its corners, scaled; used when every pair has one |
 //!
 //! Rotation noise about the target origin and about the flange differ in the translation they
 //! drag along (the lever arm between the two points), which is what lets the data tell them
@@ -45,11 +45,11 @@ use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, so3};
-use crate::handeye::axxb::{AxxbMethod, AxxbOptions, HandEyeSolution, closed_form};
-use crate::handeye::axyb::{AxybMethod, AxybSolution, solve_axyb_unchecked};
-use crate::handeye::checks::median;
-use crate::handeye::pairs::{Consistency, PoseSet, Setup};
+use crate::motion::axxb::{AxxbMethod, AxxbOptions, HandEyeSolution, closed_form};
+use crate::motion::axyb::{AxybMethod, AxybSolution, solve_axyb_unchecked};
+use crate::motion::pairs::{Consistency, PoseSet, Setup};
 use crate::solve::{self, Options, Problem, ResidualScale};
+use crate::stats::median;
 use crate::uncertainty::PoseErrors;
 
 /// The estimated noise of the stations (1σ per axis), the result of the variance estimation.
@@ -776,8 +776,8 @@ pub fn worst_directions(covariance: &Matrix6<f64>) -> ((f64, Vector3<f64>), (f64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::handeye::pairs::PosePair;
     use crate::io::LengthUnit;
+    use crate::motion::pairs::PosePair;
 
     fn t(w: [f64; 3], p: [f64; 3]) -> Se3 {
         Se3::from_rotvec_translation(&Vector3::from(w), &Vector3::from(p))

@@ -277,7 +277,7 @@ mod tests {
         paths.sort();
         let mut compared = 0;
         for path in &paths {
-            let img = crate::target::image::read_gray(path).unwrap();
+            let img = crate::board::image::read_gray(path).unwrap();
             for (levels, scale) in [(3, 4), (2, 2)] {
                 let cfg = config(levels);
                 let ours = CoarseToFine::new(&cfg).unwrap().corners(

@@ -18,10 +18,10 @@ use std::path::{Component, Path, PathBuf};
 use nalgebra::Point2;
 use serde_json::{Value, json};
 
+use crate::board::detect::{BoardDetection, DetectStatus};
+use crate::board::label::BoardCorner;
+use crate::board::spec::BoardSpec;
 use crate::error::InputError;
-use crate::target::board::BoardSpec;
-use crate::target::detect::{BoardDetection, DetectStatus};
-use crate::target::label::BoardCorner;
 
 /// `path` without `.` components and with `a/../` removed (lexically: the files need not exist).
 pub fn normalize(path: &Path) -> PathBuf {

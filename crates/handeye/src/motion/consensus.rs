@@ -9,9 +9,9 @@
 //! rejected, and the test is repeated once with the solution on the inliers.
 
 use crate::error::{Error, InputError};
-use crate::handeye::axxb::{AxxbMethod, AxxbOptions, closed_form};
-use crate::handeye::checks::median;
-use crate::handeye::pairs::{Consistency, PoseSet};
+use crate::motion::axxb::{AxxbMethod, AxxbOptions, closed_form};
+use crate::motion::pairs::{Consistency, PoseSet};
+use crate::stats::median;
 
 /// The stations kept and the ids rejected.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,8 +108,8 @@ pub fn robust_inliers(set: &PoseSet, options: &AxxbOptions) -> Result<RobustSele
 mod tests {
     use super::*;
     use crate::geometry::Se3;
-    use crate::handeye::pairs::{PosePair, Setup};
     use crate::io::LengthUnit;
+    use crate::motion::pairs::{PosePair, Setup};
     use nalgebra::Vector3;
 
     #[test]

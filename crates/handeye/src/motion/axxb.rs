@@ -41,7 +41,7 @@
 //! rank before it is solved, and a result that is not finite is an error, never a number. Before
 //! any of this, [`check_motions`] refuses data that does not determine X.
 //!
-//! `nonlinear` (see [`crate::handeye::refine`]) refines the best closed form.
+//! `nonlinear` (see [`crate::motion::nonlinear`]) refines the best closed form.
 
 use std::fmt;
 use std::str::FromStr;
@@ -50,11 +50,12 @@ use nalgebra::{Matrix3, Matrix4, Rotation3, SMatrix, SVector, Vector3, Vector4};
 
 use crate::error::{Error, InputError};
 use crate::geometry::{Se3, so3};
-use crate::handeye::checks::{CheckOptions, MotionReport, check_motions, median};
-use crate::handeye::linalg::{
+use crate::motion::checks::{CheckOptions, MotionReport, check_motions};
+use crate::motion::linalg::{
     dual_quat_of, nearest_rotation, quat_left, quat_of, quat_right, rotation_of_quat, solve_spd, sorted_symmetric_eigen,
 };
-use crate::handeye::pairs::{Consistency, Motion, PoseSet};
+use crate::motion::pairs::{Consistency, Motion, PoseSet};
+use crate::stats::median;
 
 /// An AX=XB method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -69,7 +70,7 @@ pub enum AxxbMethod {
     Andreff,
     /// Daniilidis 1999 (dual quaternions).
     Daniilidis,
-    /// Joint nonlinear refinement of the best closed form ([`crate::handeye::refine`]).
+    /// Joint nonlinear refinement of the best closed form ([`crate::motion::nonlinear`]).
     Nonlinear,
 }
 
@@ -158,7 +159,7 @@ pub struct HandEyeSolution {
     /// method gives one (`nonlinear`, `reprojection`).
     pub covariance: Option<nalgebra::Matrix6<f64>>,
     /// The station noise the refinement estimated (`nonlinear`).
-    pub noise: Option<crate::handeye::refine::StationNoise>,
+    pub noise: Option<crate::motion::nonlinear::StationNoise>,
 }
 
 /// Solve AX=XB with one method, after the checks. Returns the solution and the check report.
@@ -180,7 +181,7 @@ pub fn solve_axxb_unchecked(
     options: &AxxbOptions,
 ) -> Result<HandEyeSolution, Error> {
     let x = match method {
-        AxxbMethod::Nonlinear => return crate::handeye::refine::refine_axxb(set, options),
+        AxxbMethod::Nonlinear => return crate::motion::nonlinear::refine_axxb(set, options),
         closed => closed_form(closed, &set.motions(), options.min_rotation_deg, &set.setup.x_name())?,
     };
     let consistency = set.consistency(&x)?;

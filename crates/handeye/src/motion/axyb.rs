@@ -19,7 +19,7 @@
 //!   scaled to a typical station distance; the rotations are projected onto SO(3) and the
 //!   translations re-estimated with them (OpenCV keeps the translations of the unconstrained
 //!   solve, which costs it 43 mm on the ViSP data).
-//! * `nonlinear` — the joint refinement of [`crate::handeye::refine`], from the better of the two.
+//! * `nonlinear` — the joint refinement of [`crate::motion::nonlinear`], from the better of the two.
 
 use std::fmt;
 use std::str::FromStr;
@@ -28,9 +28,10 @@ use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{Error, InputError};
 use crate::geometry::Se3;
-use crate::handeye::checks::{MotionReport, check_motions, median};
-use crate::handeye::linalg::{nearest_rotation, solve_spd, sorted_symmetric_eigen_dyn};
-use crate::handeye::pairs::{Consistency, PoseSet};
+use crate::motion::checks::{MotionReport, check_motions};
+use crate::motion::linalg::{nearest_rotation, solve_spd, sorted_symmetric_eigen_dyn};
+use crate::motion::pairs::{Consistency, PoseSet};
+use crate::stats::median;
 
 /// An AX=YB method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -88,14 +89,14 @@ pub struct AxybSolution {
     /// Covariance of X on the left perturbation `exp(δ)·X` (rad², mm²), for `nonlinear`.
     pub covariance: Option<nalgebra::Matrix6<f64>>,
     /// The station noise the refinement estimated (`nonlinear`).
-    pub noise: Option<crate::handeye::refine::StationNoise>,
+    pub noise: Option<crate::motion::nonlinear::StationNoise>,
 }
 
 /// Solve AX=YB with one method, after the checks of [`check_motions`].
 pub fn solve_axyb(
     set: &PoseSet,
     method: AxybMethod,
-    options: &crate::handeye::axxb::AxxbOptions,
+    options: &crate::motion::axxb::AxxbOptions,
 ) -> Result<(AxybSolution, MotionReport), Error> {
     let report = check_motions(set, &options.checks)?;
     Ok((solve_axyb_unchecked(set, method, options)?, report))
@@ -105,14 +106,14 @@ pub fn solve_axyb(
 pub fn solve_axyb_unchecked(
     set: &PoseSet,
     method: AxybMethod,
-    options: &crate::handeye::axxb::AxxbOptions,
+    options: &crate::motion::axxb::AxxbOptions,
 ) -> Result<AxybSolution, Error> {
     let what = format!("{} and {}", set.setup.x_name(), set.setup.y_name());
     let (x, y) = match method {
         AxybMethod::Shah => shah(set, &what)?,
         AxybMethod::Li => li(set, &what)?,
         AxybMethod::Nonlinear => {
-            let s = crate::handeye::refine::refine_axyb(set, options)?;
+            let s = crate::motion::nonlinear::refine_axyb(set, options)?;
             return Ok(s);
         }
     };

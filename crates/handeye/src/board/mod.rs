@@ -2,13 +2,12 @@
 //! `images`) image decoding, chessboard detection behind an adapter trait, and corner files.
 //!
 //! ```
-//! use handeye::target::BoardSpec;
+//! use handeye::board::BoardSpec;
 //! let board: BoardSpec = "chessboard:9x6:30mm".parse()?;
 //! assert_eq!(board.object_points()?[10].coords, nalgebra::Vector3::new(30.0, 30.0, 0.0));
 //! # Ok::<(), handeye::InputError>(())
 //! ```
 
-pub mod board;
 #[cfg(feature = "images")]
 mod chess;
 #[cfg(feature = "images")]
@@ -18,10 +17,10 @@ pub mod detect;
 #[cfg(feature = "images")]
 pub mod image;
 pub mod label;
+pub mod spec;
 #[cfg(feature = "images")]
-pub mod refine;
+pub mod subpixel;
 
-pub use board::{BoardSpec, BoardSymmetry, parse_length_mm};
 #[cfg(feature = "images")]
 pub use corner_file::{corner_file_json, detection_json, read_corner_file};
 #[cfg(feature = "images")]
@@ -30,3 +29,4 @@ pub use detect::{
     detect_files,
 };
 pub use label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
+pub use spec::{BoardSpec, BoardSymmetry, parse_length_mm};

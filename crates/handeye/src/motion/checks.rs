@@ -7,7 +7,7 @@
 //!   stations − components). With all pairs of 3 stations there are 3 motions but only 2
 //!   independent ones, which determine X when their axes are not parallel.
 //! * **Observability**: how precisely the data can determine X, predicted before solving. The
-//!   station residuals of [`crate::handeye::refine`] are linearized at Park's solution; each
+//!   station residuals of [`crate::motion::nonlinear`] are linearized at Park's solution; each
 //!   station is given isotropic noise `σ_r = σ_θ/√2` (rotation, rad) and `σ_t = σ_d/√2`
 //!   (translation) from the screw-invariant disagreements `σ_θ`, `σ_d` of the motions (a motion
 //!   combines two stations), floored at [`CheckOptions::noise_floor_deg`] and
@@ -35,7 +35,8 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::error::Error;
 use crate::geometry::so3;
-use crate::handeye::pairs::{Motion, PoseSet};
+use crate::motion::pairs::{Motion, PoseSet};
+use crate::stats::median;
 
 /// Thresholds of the checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,21 +169,6 @@ fn axis_angle(r: &nalgebra::Rotation3<f64>) -> (Option<Vector3<f64>>, f64) {
     let w = so3::log(r);
     let a = w.norm();
     if a < 1e-9 { (None, a) } else { (Some(w / a), a) }
-}
-
-/// Median of a slice (0 for an empty one).
-pub(crate) fn median(values: &[f64]) -> f64 {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return 0.0;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Number of edges of a spanning forest of the graph on `n` nodes with the given edges.
@@ -363,7 +349,7 @@ fn observability(
     pitch_noise_mm: f64,
     options: &CheckOptions,
 ) -> Result<Observability, Error> {
-    use crate::handeye::axxb::{AxxbMethod, closed_form};
+    use crate::motion::axxb::{AxxbMethod, closed_form};
     use crate::solve::Problem;
     use nalgebra::{DMatrix, Matrix6};
     let x_name = set.setup.x_name();
@@ -380,7 +366,7 @@ fn observability(
         1.0 / st,
         1.0 / st,
     ));
-    let problem = crate::handeye::refine::Stations::new(set, vec![w; set.pairs.len()]);
+    let problem = crate::motion::nonlinear::Stations::new(set, vec![w; set.pairs.len()]);
     let mut j = DMatrix::zeros(problem.num_residuals(), 12);
     problem.jacobian(&(x, y), &mut j);
     let h = j.transpose() * &j;
@@ -402,7 +388,7 @@ fn observability(
     } else {
         Matrix6::from_diagonal_element(f64::INFINITY)
     };
-    let ((rot, rot_axis), (tr, tr_axis)) = crate::handeye::refine::worst_directions(&covariance);
+    let ((rot, rot_axis), (tr, tr_axis)) = crate::motion::nonlinear::worst_directions(&covariance);
     Ok(Observability {
         station_noise: (sr, st),
         std_rotation_deg: (rot.to_degrees(), rot_axis),
@@ -557,8 +543,8 @@ fn unit_check(set: &PoseSet, motions: &[Motion], warnings: &mut Vec<String>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::handeye::pairs::{PosePair, Setup};
     use crate::io::LengthUnit;
+    use crate::motion::pairs::{PosePair, Setup};
     use nalgebra::Vector3;
 
     fn t(w: [f64; 3], p: [f64; 3]) -> crate::geometry::Se3 {
@@ -693,9 +679,9 @@ mod tests {
         let o = &report.observability;
         assert!(o.std_rotation_deg.0 < 0.2 && o.std_translation_mm.0 < 5.0, "{o:?}");
         // And the data do determine X exactly.
-        let (s, _) = crate::handeye::solve_axxb(
+        let (s, _) = crate::motion::solve_axxb(
             &set_from_robot(&robots),
-            crate::handeye::AxxbMethod::Park,
+            crate::motion::AxxbMethod::Park,
             &Default::default(),
         )
         .unwrap();
@@ -789,7 +775,7 @@ mod tests {
             let report = check_motions(&set, &CheckOptions::default()).unwrap();
             predicted.0 += report.observability.std_rotation_deg.0 / trials as f64;
             predicted.1 += report.observability.std_translation_mm.0 / trials as f64;
-            let s = crate::handeye::refine::refine_axxb(&set, &Default::default()).unwrap();
+            let s = crate::motion::nonlinear::refine_axxb(&set, &Default::default()).unwrap();
             let w = so3::log(&(s.x.rotation * x.rotation.inverse()));
             let d = s.x.translation - x.translation;
             cov_r += w * w.transpose() / trials as f64;

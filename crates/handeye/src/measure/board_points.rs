@@ -1,7 +1,7 @@
 //! Known points of the board (or any plate) in the board frame, to register to probed points.
 //!
 //! [`BoardPoints`] come from a **chessboard spec** (`chessboard:COLSxROWS:SQUARE`, as
-//! [`crate::target::BoardSpec`]: its inner-corner grid, [`BoardPoints::chessboard`]), a **point
+//! [`crate::board::BoardSpec`]: its inner-corner grid, [`BoardPoints::chessboard`]), a **point
 //! file** ([`crate::measure::points`]) listing points of the plate in the board frame, with ids,
 //! or a **JSON/YAML document** ([`read_board_points`]):
 //!
@@ -28,7 +28,7 @@ use crate::io::document::{self, Syntax};
 use crate::measure::points::{PointReadOptions, ProbedPoint, parse_points};
 
 /// The known points of a board (board frame, millimetres), with ids. Not to be confused with
-/// [`crate::target::BoardSpec`], the printed grid that detection looks for: a chessboard spec
+/// [`crate::board::BoardSpec`], the printed grid that detection looks for: a chessboard spec
 /// gives its inner corners through [`BoardPoints::chessboard`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoardPoints {
@@ -38,9 +38,9 @@ pub struct BoardPoints {
 
 impl BoardPoints {
     /// The inner corners of a chessboard spec: corner `(c, r)` at `(c·s, r·s, 0)` with the id
-    /// `c_r`, the board frame of detection ([`crate::target::BoardSpec::object_points`]). Needs
+    /// `c_r`, the board frame of detection ([`crate::board::BoardSpec::object_points`]). Needs
     /// the square size.
-    pub fn chessboard(spec: &crate::target::BoardSpec) -> Result<Self, InputError> {
+    pub fn chessboard(spec: &crate::board::BoardSpec) -> Result<Self, InputError> {
         Ok(Self {
             points: grid_corners(spec.cols, spec.rows, spec.square()?),
         })
@@ -185,7 +185,7 @@ mod tests {
 
     #[test]
     fn chessboard_spec_gives_its_inner_corners() {
-        let spec: crate::target::BoardSpec = "chessboard:3x2:2.5cm".parse().unwrap();
+        let spec: crate::board::BoardSpec = "chessboard:3x2:2.5cm".parse().unwrap();
         let b = BoardPoints::chessboard(&spec).unwrap();
         assert_eq!(b.points.len(), 6);
         let ids: Vec<_> = b.points.iter().map(|p| p.id.as_deref().unwrap()).collect();

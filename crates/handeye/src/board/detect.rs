@@ -10,12 +10,12 @@ use image::GrayImage;
 use nalgebra::Point2;
 use rayon::prelude::*;
 
+use crate::board::chess::CoarseToFine;
+use crate::board::image::{bilinear, read_gray};
+use crate::board::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
+use crate::board::spec::BoardSpec;
+use crate::board::subpixel::{noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
 use crate::error::InputError;
-use crate::target::board::BoardSpec;
-use crate::target::chess::CoarseToFine;
-use crate::target::image::{bilinear, read_gray};
-use crate::target::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
-use crate::target::refine::{noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
 
 /// A detector of a chessboard corner grid, labelled relative to the image (any origin and
 /// orientation: [`label_grid`] makes the labels canonical).
@@ -196,13 +196,13 @@ impl CalibTargetsDetector {
 pub struct DetectOptions {
     /// Accept a grid smaller than the board (labels then relative to the visible part).
     pub allow_partial: bool,
-    /// Re-refine every corner in f64 ([`crate::target::refine`]) with a window of this fraction
+    /// Re-refine every corner in f64 ([`crate::board::subpixel`]) with a window of this fraction
     /// of the distance to the nearest neighbouring corner (half-size clamped to 2.5 px –
     /// [`MAX_REFINE_HALF_WINDOW`]);
     /// `None` keeps the detector's positions.
     pub refine_window: Option<f64>,
     /// Gaussian pre-smoothing of the f64 refinement, px: `None` (the default) chooses it from
-    /// the image's measured noise ([`crate::target::refine::noise_adaptive_smoothing`]), `Some(0.0)`
+    /// the image's measured noise ([`crate::board::subpixel::noise_adaptive_smoothing`]), `Some(0.0)`
     /// never smooths.
     pub refine_smoothing: Option<f64>,
 }
@@ -253,7 +253,7 @@ pub struct BoardDetection {
     /// Every corner of the board is in `corners`.
     pub complete: bool,
     /// The labelling could not be decided from the image (symmetric board): see
-    /// [`crate::target::label`].
+    /// [`crate::board::label`].
     pub ambiguous: bool,
     /// Sharpness: median 10–90 % width of the edges between adjacent corners, px (as OpenCV's
     /// `estimateChessboardSharpness`; about 1–2 px is sharp, above 3 px blurred).
@@ -455,17 +455,17 @@ fn complete_grid(image: &GrayImage, grid: Vec<GridCorner>, board: &BoardSpec) ->
                 return grid;
             }
             let (from, to): (Vec<_>, Vec<_>) = neighbours.iter().copied().unzip();
-            let Some(h) = crate::camera::homography::fit_homography(&from, &to) else {
+            let Some(h) = crate::geometry::homography::fit_homography(&from, &to) else {
                 return grid;
             };
-            let Some(predicted) = crate::camera::homography::apply(&h, &Point2::new(a as f64, b as f64)) else {
+            let Some(predicted) = crate::geometry::homography::apply(&h, &Point2::new(a as f64, b as f64)) else {
                 return grid;
             };
             let spacing = ["x", "y"]
                 .iter()
                 .filter_map(|axis| {
                     let step = if *axis == "x" { (1.0, 0.0) } else { (0.0, 1.0) };
-                    let q = crate::camera::homography::apply(&h, &Point2::new(a as f64 + step.0, b as f64 + step.1))?;
+                    let q = crate::geometry::homography::apply(&h, &Point2::new(a as f64 + step.0, b as f64 + step.1))?;
                     Some((q - predicted).norm())
                 })
                 .fold(f64::INFINITY, f64::min);

@@ -48,9 +48,9 @@ use serde_json::Value;
 
 use crate::error::InputError;
 use crate::geometry::{RotationFormat, Se3, rigid_from_matrix, so3};
-use crate::handeye::pairs::{PosePair, PoseSet, Setup};
 use crate::io::document::{self, Syntax};
 use crate::io::{LengthUnit, ReadOptions, parse_transform_value};
+use crate::motion::pairs::{PosePair, PoseSet, Setup};
 
 /// A pose set read from a file, with the warnings found on the way.
 #[derive(Debug, Clone, PartialEq)]
@@ -200,7 +200,7 @@ fn with_unit_warnings(mut f: PoseSetFile) -> PoseSetFile {
         .iter()
         .map(|p| p.base_from_flange.translation.norm())
         .collect();
-    let r = crate::handeye::checks::median(&reach) / f.set.unit.in_mm();
+    let r = crate::stats::median(&reach) / f.set.unit.in_mm();
     if f.set.unit == LengthUnit::Millimetre && r > 0.0 && r < 5.0 {
         f.warnings.push(format!(
             "{}: the flange is a median {r:.3} mm from the base; if the file is in metres, say \"units\": \"m\"",

@@ -109,7 +109,7 @@ pub struct PosePair {
     /// Covariance of `camera_from_target` where it is known (a board pose from detection, or
     /// given in the pairs file): 6×6 on the left perturbation `C = exp(δ)·Ĉ`, `δ = (ω, v)` in the
     /// camera frame, rad² and mm². `nonlinear` weighs the station with it
-    /// ([`crate::handeye::refine`]).
+    /// ([`crate::motion::nonlinear`]).
     pub camera_covariance: Option<Matrix6<f64>>,
 }
 
@@ -136,7 +136,7 @@ pub struct PoseSet {
     pub pairs: Vec<PosePair>,
     /// The robot's flange pose errors, correlated across stations, when a kinematic model and
     /// its accuracy are known (one entry per pair, in the order of [`PoseSet::pairs`]): the
-    /// `nonlinear` solution's covariance then includes them ([`crate::handeye::refine`]).
+    /// `nonlinear` solution's covariance then includes them ([`crate::motion::nonlinear`]).
     pub robot_errors: Option<PoseErrors>,
     /// The camera's pose errors (`camera_from_target_i`, left, camera frame), correlated across
     /// stations through the intrinsics they share, when the board poses' covariances and the

@@ -32,8 +32,8 @@ use crate::camera::calibrate::project_with_jacobians;
 use crate::camera::{CameraModel, board_pose};
 use crate::error::{Error, InputError};
 use crate::geometry::{Se3, so3};
-use crate::handeye::axxb::HandEyeSolution;
-use crate::handeye::pairs::{PoseSet, Setup};
+use crate::motion::axxb::HandEyeSolution;
+use crate::motion::pairs::{PoseSet, Setup};
 use crate::solve::{Options, ResidualScale, SchurParams, SchurProblem, minimize_schur};
 
 /// The corners seen at one station: board points and their pixels, in the same order.
@@ -442,8 +442,8 @@ fn with_corrections(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::handeye::pairs::PosePair;
     use crate::io::LengthUnit;
+    use crate::motion::pairs::PosePair;
     use crate::solve::{AsDense, check_jacobian};
     use nalgebra::Vector3;
 

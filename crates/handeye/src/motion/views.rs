@@ -2,18 +2,18 @@
 //! from the file's corner file where it has the pair's image, else detected in the image.
 //!
 //! Pairs are matched to images by id ([`PairViews::images`]) and images to corner-file entries by
-//! normalized path ([`crate::target::corner_file::known_or_detected`]), never by position: an
+//! normalized path ([`crate::board::corner_file::known_or_detected`]), never by position: an
 //! image without a board is an error naming its pair, not a shift of the pairing.
 
 use std::path::{Path, PathBuf};
 
+use crate::board::corner_file::{known_or_detected, read_corner_file};
+use crate::board::{BoardDetection, BoardSpec, DetectStatus};
 use crate::camera::CameraModel;
 use crate::error::{Error, InputError};
-use crate::handeye::pairs::PoseSet;
-use crate::handeye::reprojection::CornerView;
-use crate::io::pose_pairs::PairViews;
-use crate::target::corner_file::{known_or_detected, read_corner_file};
-use crate::target::{BoardDetection, BoardSpec, DetectStatus};
+use crate::motion::pairs::PoseSet;
+use crate::motion::pairs_file::PairViews;
+use crate::motion::reprojection::CornerView;
 
 /// One pair's corners.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@
 //! The board frame (README, "Conventions"): origin at inner corner (0, 0), x along the COLS
 //! index, y along the ROWS index, z = x × y (into the board when it faces the camera). Corner
 //! `(c, r)` is at `(c·s, r·s, 0)`. Which physical corner is (0, 0) is fixed by
-//! [`crate::target::label`]: the outer corner square touching it is dark.
+//! [`crate::board::label`]: the outer corner square touching it is dark.
 
 use std::fmt;
 use std::str::FromStr;

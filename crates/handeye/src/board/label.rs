@@ -12,14 +12,14 @@
 //!    neighbour, the inner square between corners (0,0), (1,0), (0,1), (1,1), has the same
 //!    colour, so inner square (c, r) is dark iff c + r is even. Every inner square votes: the
 //!    rotation whose light squares are brightest relative to its dark ones wins.
-//! 4. Where the board's symmetry ([`crate::target::BoardSymmetry`]) leaves several rotations equally good, the
+//! 4. Where the board's symmetry ([`crate::board::BoardSymmetry`]) leaves several rotations equally good, the
 //!    one whose corner (0, 0) is nearest the image's top-left is taken and the labelling is
 //!    flagged [`Labelling::ambiguous`]: such views must not be combined with views taken at
 //!    other camera rolls.
 
 use nalgebra::{Point2, Vector2};
 
-use crate::target::board::BoardSpec;
+use crate::board::spec::BoardSpec;
 
 /// A detected corner with the detector's own (image-relative) grid label.
 #[derive(Debug, Clone, Copy, PartialEq)]
