@@ -1,8 +1,9 @@
 //! Errors of the library.
 //!
-//! Two kinds, told apart by the exit code the command line gives them:
-//! [`Error::Input`] (bad input or usage, exit code 2) and [`Error::Degenerate`] (the data was read
-//! but cannot determine the result, exit code 1). Every message names the file and the item (field,
+//! Three kinds, told apart by the exit code the command line gives them:
+//! [`Error::Input`] (bad input or usage, exit code 2), [`Error::Degenerate`] (the data was read
+//! but cannot determine the result, exit code 1) and [`Error::Inconsistent`] (a result was
+//! computed but the data disagree with it by more than their stated errors explain, exit code 1). Every message names the file and the item (field,
 //! line, pose id) and says what to do.
 
 use std::fmt;
@@ -79,6 +80,7 @@ impl std::error::Error for InputError {}
 
 /// The error type of the library.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// Bad input: unreadable or malformed file, wrong shape, unknown convention. Exit code 2.
     #[error("{0}")]
@@ -92,6 +94,18 @@ pub enum Error {
         /// Why, in terms of the data.
         reason: String,
     },
+    /// A result was computed, but the data disagree with it by more than their stated errors
+    /// explain (a χ² test failed): never returned as an answer unless the caller asked to accept
+    /// inconsistent data. Exit code 1.
+    #[error("{what} is inconsistent: {disagreement}{}", likely_cause.as_ref().map(|c| format!("\n  likely cause: {c}")).unwrap_or_default())]
+    Inconsistent {
+        /// What was tested (the configurations' mean, the AX=XB residuals).
+        what: String,
+        /// What disagrees, in terms of the data (which items, by how much against what).
+        disagreement: String,
+        /// The likely cause and what to check, where it can be named.
+        likely_cause: Option<String>,
+    },
 }
 
 impl Error {
@@ -99,7 +113,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Input(_) => 2,
-            Error::Degenerate { .. } => 1,
+            Error::Degenerate { .. } | Error::Inconsistent { .. } => 1,
         }
     }
 
@@ -108,6 +122,19 @@ impl Error {
         Error::Degenerate {
             what: what.into(),
             reason: reason.into(),
+        }
+    }
+
+    /// Shorthand for an inconsistent-data error.
+    pub fn inconsistent(
+        what: impl Into<String>,
+        disagreement: impl Into<String>,
+        likely_cause: Option<String>,
+    ) -> Self {
+        Error::Inconsistent {
+            what: what.into(),
+            disagreement: disagreement.into(),
+            likely_cause,
         }
     }
 
@@ -161,5 +188,15 @@ mod tests {
     fn exit_codes() {
         assert_eq!(Error::from(InputError::new("x")).exit_code(), 2);
         assert_eq!(Error::degenerate("mean", "inputs cancel").exit_code(), 1);
+        let e = Error::inconsistent(
+            "the mean",
+            "c1 and c2 are 14° apart (predicted σ 0.05°)",
+            Some("the board spec".into()),
+        );
+        assert_eq!(e.exit_code(), 1);
+        assert_eq!(
+            e.to_string(),
+            "the mean is inconsistent: c1 and c2 are 14° apart (predicted σ 0.05°)\n  likely cause: the board spec"
+        );
     }
 }

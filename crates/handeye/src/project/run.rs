@@ -386,6 +386,7 @@ fn in_field(e: Error, project: &Project, f: &FileRef, what: &str) -> Error {
             what: format!("{w} ({what}; {pfile} {}, {})", f.field, f.written),
             reason,
         },
+        other => other,
     }
 }
 

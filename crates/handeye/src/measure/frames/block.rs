@@ -235,6 +235,7 @@ fn face_error(e: Error, k: usize) -> Error {
             reason,
         },
         Error::Input(i) => Error::Input(i.item(format!("{} face", FACE_NAMES[k]))),
+        other => other,
     }
 }
 

@@ -283,6 +283,7 @@ fn rename(e: Error, what: &str) -> Error {
     match e {
         Error::Degenerate { reason, .. } => Error::degenerate(what, reason),
         Error::Input(i) => Error::Input(i.item(what.trim_start_matches("the ").replace(' ', "_"))),
+        other => other,
     }
 }
 
