@@ -5,6 +5,8 @@
 mod cmd;
 mod inputs;
 mod output;
+#[cfg(test)]
+mod reference;
 
 use std::process::ExitCode;
 
@@ -68,7 +70,22 @@ enum Command {
     BoardPose(cmd::board_pose::Args),
 }
 
+/// Exits quietly with 0 when stdout is a closed pipe (`handeye paper | head -1`), as ripgrep does;
+/// every other panic is reported as before. `println!` panics with "failed printing to stdout:
+/// Broken pipe" there, because Rust ignores SIGPIPE.
+fn exit_quietly_on_broken_pipe() {
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info.payload_as_str().unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default_hook(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_broken_pipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -12,7 +12,7 @@ use crate::output;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The project file (TOML; see the README's "Project files").
+    /// The project file (TOML; see docs/formats.md, "Project files").
     project: PathBuf,
     /// Folder for results.json and flange_from_camera.json (default: `results` beside the project file).
     #[arg(long, value_name = "DIR")]
