@@ -11,6 +11,9 @@
 //! and provides the geometry, file formats and checks around it.
 //!
 //! ## Conventions
+//! All of them, with the frames, the board's corner (0, 0) and the exit codes, are in
+//! [`conventions`]; the layers of the modules and which may use which are in `ARCHITECTURE.md`
+//! at the repository's root. In short:
 //! * A transform `a_from_b` maps coordinates in frame b to frame a (`p_a = R·p_b + t`); it is the
 //!   pose of b in a, and `a_from_c = a_from_b · b_from_c`. [`geometry::Transform`] carries the two
 //!   frames in its type, so a product with mismatched frames does not compile.
@@ -38,6 +41,9 @@
 //! let closed = tracker_from_flange * flange_from_camera * camera_from_board;
 //! assert!((closed.se3().translation - tracker_from_board.se3().translation).norm() < 1e-9);
 //! ```
+
+#[doc = include_str!("../../../docs/conventions.md")]
+pub mod conventions {}
 
 pub mod board;
 pub mod camera;

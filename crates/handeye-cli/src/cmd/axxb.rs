@@ -262,7 +262,7 @@ fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<
         return Err(
             InputError::new(format!("--method reprojection needs:\n  {}", missing.join("\n  ")))
                 .file(&file.path)
-                .help("the pairs file's format is in the README (section Pose pairs)")
+                .help("the pairs file's format is in docs/formats.md (section Pose-pairs files)")
                 .into(),
         );
     };

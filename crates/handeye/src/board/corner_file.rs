@@ -12,6 +12,8 @@
 //! to the corner file's folder. `found: false` records an image without a board (`reason` says
 //! why). Other keys of `detect --json` (`sharpness_px`, `noise_sigma`, `ambiguous`,
 //! `corner_count`) are read when present.
+//!
+//! The format for users: `docs/formats.md#corner-files`.
 
 use std::path::{Component, Path, PathBuf};
 

@@ -3,10 +3,12 @@
 //! `COLS × ROWS` are **inner** corners (a board of 10×7 squares is `chessboard:9x6`). `SQUARE` is
 //! the side of a square, in millimetres by default or with a unit: `30`, `30mm`, `3cm`, `0.03m`.
 //!
-//! The board frame (README, "Conventions"): origin at inner corner (0, 0), x along the COLS
+//! The board frame (`docs/conventions.md`): origin at inner corner (0, 0), x along the COLS
 //! index, y along the ROWS index, z = x × y (into the board when it faces the camera). Corner
 //! `(c, r)` is at `(c·s, r·s, 0)`. Which physical corner is (0, 0) is fixed by
 //! [`crate::board::label`]: the outer corner square touching it is dark.
+//!
+//! The format for users: `docs/formats.md#board-specs`.
 
 use std::fmt;
 use std::str::FromStr;

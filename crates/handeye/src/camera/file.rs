@@ -18,6 +18,8 @@
 //!   `<model>` of `<type>` `perspectiveProjWithDistortion` (px, py, u0, v0, kud: `kud` is
 //!   OpenCV's `k1`) or `perspectiveProjWithoutDistortion` (px, py, u0, v0); the model with
 //!   distortion is preferred when both are present. `kdu` (the inverse mapping) is not used.
+//!
+//! The format for users: `docs/formats.md#camera-files`.
 
 use std::path::Path;
 
@@ -95,8 +97,7 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
         names.iter().find_map(|n| v.get(*n).map(|x| (*n, x)))
     }
     let field = |names: &[&'static str]| find(&v, names);
-    let help =
-        "a camera file needs camera_matrix (or K) and distortion_coefficients (or D); see the README, \"Camera files\"";
+    let help = "a camera file needs camera_matrix (or K) and distortion_coefficients (or D); see docs/formats.md, \"Camera files\"";
     let (k_name, k_value) = field(&["camera_matrix", "K", "k", "cameraMatrix"])
         .ok_or_else(|| InputError::new("no camera matrix").item("camera_matrix").help(help))?;
     let k = matrix(k_value, 3, 3).map_err(|e| e.item(k_name))?;

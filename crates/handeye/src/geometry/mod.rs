@@ -1,7 +1,7 @@
 //! Geometry core: rotations, rigid transforms, typed frames, every rotation convention, rigidity
 //! checks, averaging and comparison.
 //!
-//! Conventions (also in the README): transforms are `a_from_b` (map coordinates in b to a),
+//! Conventions (also in `docs/conventions.md`): transforms are `a_from_b` (map coordinates in b to a),
 //! lengths in millimetres, angles in radians; degrees only where a name says `_deg` or a vendor
 //! format uses them.
 

@@ -16,6 +16,8 @@
 //! map from name to transform (`{"tracker_from_flange": {…}, "tracker_from_world": {…}}`, with an
 //! optional top-level `units` for all), or as a list under `transforms` (each with an optional
 //! `name`). A name of the form `a_from_b` implies `parent` a and `child` b.
+//!
+//! The format for users: `docs/formats.md#transform-files`.
 
 use std::path::{Path, PathBuf};
 

@@ -14,8 +14,10 @@
 //! ```
 //!
 //! Grid corner `(i, j)` (i along the first index, j along the second) is at `(i·s, j·s, 0)`,
-//! the board-frame convention of the README (origin at an inner corner, z = x × y into the
+//! the board-frame convention of `docs/conventions.md` (origin at an inner corner, z = x × y into the
 //! board), and has the id `i_j` (`0_0`, `7_5`, …), which probed points name to be matched.
+//!
+//! The format for users: `docs/formats.md#point-files`.
 
 use std::path::Path;
 

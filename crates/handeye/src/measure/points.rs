@@ -16,6 +16,8 @@
 //!
 //! Lines starting with `#` are comments; `# units: m` (or `mm`) anywhere states the unit. Every
 //! error names the file and the line.
+//!
+//! The format for users: `docs/formats.md#point-files`.
 
 use std::collections::HashMap;
 use std::fmt;

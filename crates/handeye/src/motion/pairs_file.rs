@@ -37,6 +37,8 @@
 //!
 //! **Importers** ([`ImportFormat`]): MoveIt Calibration's `pose_samples.json`, camodocal's
 //! `TransformPairsInput.yml`, a ViSP folder of pose vectors, the fishros/AUBO Euler CSV.
+//!
+//! The format for users: `docs/formats.md#pose-pairs-files`.
 
 use std::collections::BTreeMap;
 use std::fmt;

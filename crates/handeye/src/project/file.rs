@@ -1,7 +1,7 @@
 //! The calibration project file (TOML): parsing, with every error naming the project file and
 //! the field (`configurations.c2.image`), and paths resolved relative to the project file.
 //!
-//! See the README's "Project files" section for the format, field by field.
+//! The format, field by field, for users: `docs/formats.md#project-files`.
 
 use std::path::{Path, PathBuf};
 
@@ -292,7 +292,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
                 Some(span) => format!("line {}", text[..span.start.min(text.len())].lines().count().max(1)),
                 None => "the file".to_string(),
             })
-            .help("see the README's \"Project files\" for the format")
+            .help("see docs/formats.md, \"Project files\", for the format")
     })?;
     let root = serde_json::to_value(table)
         .map_err(|e| InputError::new(format!("cannot read the TOML values: {e}")).file(path))?;

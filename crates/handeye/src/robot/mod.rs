@@ -14,6 +14,8 @@
 //! ```
 //! `angles` applies to `alpha` and `offset` (default `deg`); `units` to `a`, `d` and the base and
 //! tool translations (default `mm`); `coupled_to.joint` is 1-based.
+//!
+//! The format for users: `docs/formats.md#robot-model-files`.
 
 pub mod dh;
 pub mod models;
