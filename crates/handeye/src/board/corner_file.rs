@@ -120,22 +120,7 @@ pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetec
             .help("a corner file is the output of `handeye detect --json`")
     })?;
     let err = |item: String, message: String| InputError::new(message).file(path).item(item);
-    if let Some(spec) = doc.get("board") {
-        let spec = spec
-            .as_str()
-            .ok_or_else(|| err("board".into(), "expected a board spec string".into()))?;
-        let theirs: BoardSpec = spec.parse().map_err(|mut e: InputError| {
-            e.item = None; // the parser names the command-line flag
-            e.file(path).item("board")
-        })?;
-        if (theirs.cols, theirs.rows) != (board.cols, board.rows) {
-            return Err(err(
-                "board".into(),
-                format!("the corners are of the board {theirs}, the project's board is {board}"),
-            )
-            .help("detect again with the project's board, or correct the board spec"));
-        }
-    }
+    check_board(&doc, board, path)?;
     let images = doc
         .get("images")
         .and_then(Value::as_array)
@@ -143,128 +128,168 @@ pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetec
     let dir = path.parent().unwrap_or(Path::new(""));
     let mut out: Vec<BoardDetection> = Vec::with_capacity(images.len());
     for (i, v) in images.iter().enumerate() {
-        let at = |k: &str| format!("images[{i}].{k}");
-        let p = v
-            .get("path")
-            .and_then(Value::as_str)
-            .ok_or_else(|| err(at("path"), "missing the image's `path`".into()))?;
-        let resolved = normalize(&dir.join(p));
-        if out.iter().any(|d| d.path == resolved) {
-            return Err(err(at("path"), format!("`{p}` is listed twice")).help("give each image once"));
+        let d = read_image_entry(v, &format!("images[{i}]"), dir, board).map_err(|e| e.file(path))?;
+        if out.iter().any(|o| o.path == d.path) {
+            let p = v.get("path").and_then(Value::as_str).unwrap_or_default();
+            return Err(err(format!("images[{i}].path"), format!("`{p}` is listed twice")).help("give each image once"));
         }
-        let found = v
-            .get("found")
-            .and_then(Value::as_bool)
-            .ok_or_else(|| err(at("found"), "missing `found` (true or false)".into()))?;
-        let dim = |k: &str| -> Result<u32, InputError> {
-            v.get(k)
-                .and_then(Value::as_u64)
-                .and_then(|x| u32::try_from(x).ok())
-                .filter(|x| *x > 0)
-                .ok_or_else(|| err(at(k), format!("missing or invalid `{k}` (the image's size in pixels)")))
-        };
-        let (width, height) = (dim("width")?, dim("height")?);
-        let mut d = BoardDetection {
-            path: resolved,
-            status: DetectStatus::Found,
-            width,
-            height,
-            corners: Vec::new(),
-            complete: false,
-            ambiguous: v.get("ambiguous").and_then(Value::as_bool).unwrap_or(false),
-            sharpness_px: v.get("sharpness_px").and_then(Value::as_f64),
-            noise_sigma: v.get("noise_sigma").and_then(Value::as_f64),
-            detected_corners: 0,
-        };
-        if !found {
-            let why = v
-                .get("reason")
-                .and_then(Value::as_str)
-                .unwrap_or("not found (corner file)");
-            d.status = DetectStatus::NotFound(why.to_string());
-            out.push(d);
-            continue;
-        }
-        let corners = v
-            .get("corners")
-            .and_then(Value::as_array)
-            .ok_or_else(|| err(at("corners"), "missing the `corners` list".into()))?;
-        let mut positions = Vec::with_capacity(corners.len());
-        for (k, c) in corners.iter().enumerate() {
-            let xy = c
-                .as_array()
-                .filter(|a| a.len() == 2)
-                .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]))
-                .filter(|a| a.iter().all(|x| x.is_finite()))
-                .ok_or_else(|| {
-                    err(
-                        format!("images[{i}].corners[{k}]"),
-                        "expected [u, v], two finite numbers".into(),
-                    )
-                })?;
-            positions.push(Point2::new(xy[0], xy[1]));
-        }
-        let n = board.cols * board.rows;
-        let labels: Vec<(usize, usize)> = match v.get("labels") {
-            Some(l) => {
-                let l = l
-                    .as_array()
-                    .ok_or_else(|| err(at("labels"), "expected a list of [col, row]".into()))?;
-                let mut labels = Vec::with_capacity(l.len());
-                for (k, c) in l.iter().enumerate() {
-                    let cr = c
-                        .as_array()
-                        .filter(|a| a.len() == 2)
-                        .and_then(|a| Some((a[0].as_u64()? as usize, a[1].as_u64()? as usize)))
-                        .filter(|(c, r)| *c < board.cols && *r < board.rows)
-                        .ok_or_else(|| {
-                            err(
-                                format!("images[{i}].labels[{k}]"),
-                                format!("expected [col, row] within the {}×{} corners", board.cols, board.rows),
-                            )
-                        })?;
-                    if labels.contains(&cr) {
-                        return Err(err(
-                            format!("images[{i}].labels[{k}]"),
-                            format!("corner {cr:?} is listed twice"),
-                        ));
-                    }
-                    labels.push(cr);
-                }
-                if labels.len() != positions.len() {
-                    return Err(err(
-                        at("labels"),
-                        format!("{} labels for {} corners", labels.len(), positions.len()),
-                    ));
-                }
-                labels
-            }
-            None if positions.len() == n => (0..n).map(|k| (k % board.cols, k / board.cols)).collect(),
-            None => {
-                return Err(err(
-                    at("corners"),
-                    format!(
-                        "{} corners without `labels`; the board {board} has {n}",
-                        positions.len()
-                    ),
-                )
-                .help("a partial board needs `labels` ([col, row] of each corner)"));
-            }
-        };
-        d.complete = labels.len() == n;
-        d.detected_corners = positions.len();
-        d.corners = labels
-            .into_iter()
-            .zip(positions)
-            .map(|((col, row), position)| BoardCorner {
-                col,
-                row,
-                position,
-                covariance: None,
-            })
-            .collect();
-        d.corners.sort_by_key(|c| (c.row, c.col));
         out.push(d);
+    }
+    Ok(out)
+}
+
+/// Refuse a corner file whose `board` (when given) has another grid than `board`.
+fn check_board(doc: &Value, board: &BoardSpec, path: &Path) -> Result<(), InputError> {
+    let Some(spec) = doc.get("board") else { return Ok(()) };
+    let err = |message: String| InputError::new(message).file(path).item("board");
+    let spec = spec
+        .as_str()
+        .ok_or_else(|| err("expected a board spec string".into()))?;
+    let theirs: BoardSpec = spec.parse().map_err(|mut e: InputError| {
+        e.item = None; // the parser names the command-line flag
+        e.file(path).item("board")
+    })?;
+    if (theirs.cols, theirs.rows) != (board.cols, board.rows) {
+        return Err(err(format!(
+            "the corners are of the board {theirs}, the project's board is {board}"
+        ))
+        .help("detect again with the project's board, or correct the board spec"));
+    }
+    Ok(())
+}
+
+/// One entry of `images` (item `at`, e.g. `images[3]`): path, `found`, size, and for a found
+/// board its corners with their labels.
+fn read_image_entry(v: &Value, at: &str, dir: &Path, board: &BoardSpec) -> Result<BoardDetection, InputError> {
+    let field = |k: &str| format!("{at}.{k}");
+    let err = |item: String, message: String| InputError::new(message).item(item);
+    let p = v
+        .get("path")
+        .and_then(Value::as_str)
+        .ok_or_else(|| err(field("path"), "missing the image's `path`".into()))?;
+    let found = v
+        .get("found")
+        .and_then(Value::as_bool)
+        .ok_or_else(|| err(field("found"), "missing `found` (true or false)".into()))?;
+    let dim = |k: &str| -> Result<u32, InputError> {
+        v.get(k)
+            .and_then(Value::as_u64)
+            .and_then(|x| u32::try_from(x).ok())
+            .filter(|x| *x > 0)
+            .ok_or_else(|| {
+                err(
+                    field(k),
+                    format!("missing or invalid `{k}` (the image's size in pixels)"),
+                )
+            })
+    };
+    let (width, height) = (dim("width")?, dim("height")?);
+    let mut d = BoardDetection {
+        path: normalize(&dir.join(p)),
+        status: DetectStatus::Found,
+        width,
+        height,
+        corners: Vec::new(),
+        complete: false,
+        ambiguous: v.get("ambiguous").and_then(Value::as_bool).unwrap_or(false),
+        sharpness_px: v.get("sharpness_px").and_then(Value::as_f64),
+        noise_sigma: v.get("noise_sigma").and_then(Value::as_f64),
+        detected_corners: 0,
+    };
+    if !found {
+        let why = v
+            .get("reason")
+            .and_then(Value::as_str)
+            .unwrap_or("not found (corner file)");
+        d.status = DetectStatus::NotFound(why.to_string());
+        return Ok(d);
+    }
+    let corners = v
+        .get("corners")
+        .and_then(Value::as_array)
+        .ok_or_else(|| err(field("corners"), "missing the `corners` list".into()))?;
+    let positions = read_positions(corners, at)?;
+    let labels = read_labels(v.get("labels"), positions.len(), at, board)?;
+    d.complete = labels.len() == board.cols * board.rows;
+    d.detected_corners = positions.len();
+    d.corners = labels
+        .into_iter()
+        .zip(positions)
+        .map(|((col, row), position)| BoardCorner {
+            col,
+            row,
+            position,
+            covariance: None,
+        })
+        .collect();
+    d.corners.sort_by_key(|c| (c.row, c.col));
+    Ok(d)
+}
+
+/// The `corners` list `[[u, v], …]` of entry `at`: two finite numbers each (px).
+fn read_positions(corners: &[Value], at: &str) -> Result<Vec<Point2<f64>>, InputError> {
+    let mut positions = Vec::with_capacity(corners.len());
+    for (k, c) in corners.iter().enumerate() {
+        let xy = c
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .and_then(|a| Some([a[0].as_f64()?, a[1].as_f64()?]))
+            .filter(|a| a.iter().all(|x| x.is_finite()))
+            .ok_or_else(|| InputError::new("expected [u, v], two finite numbers").item(format!("{at}.corners[{k}]")))?;
+        positions.push(Point2::new(xy[0], xy[1]));
+    }
+    Ok(positions)
+}
+
+/// The `[col, row]` label of each of `count` corners of entry `at`: from `labels`, each within the
+/// board and given once, or, without `labels`, row-major for a complete board (refused otherwise).
+fn read_labels(
+    labels: Option<&Value>,
+    count: usize,
+    at: &str,
+    board: &BoardSpec,
+) -> Result<Vec<(usize, usize)>, InputError> {
+    let n = board.cols * board.rows;
+    let err = |item: String, message: String| InputError::new(message).item(item);
+    let Some(l) = labels else {
+        if count == n {
+            return Ok((0..n).map(|k| (k % board.cols, k / board.cols)).collect());
+        }
+        return Err(err(
+            format!("{at}.corners"),
+            format!("{count} corners without `labels`; the board {board} has {n}"),
+        )
+        .help("a partial board needs `labels` ([col, row] of each corner)"));
+    };
+    let l = l
+        .as_array()
+        .ok_or_else(|| err(format!("{at}.labels"), "expected a list of [col, row]".into()))?;
+    let mut out = Vec::with_capacity(l.len());
+    for (k, c) in l.iter().enumerate() {
+        let cr = c
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .and_then(|a| Some((a[0].as_u64()? as usize, a[1].as_u64()? as usize)))
+            .filter(|(c, r)| *c < board.cols && *r < board.rows)
+            .ok_or_else(|| {
+                err(
+                    format!("{at}.labels[{k}]"),
+                    format!("expected [col, row] within the {}×{} corners", board.cols, board.rows),
+                )
+            })?;
+        if out.contains(&cr) {
+            return Err(err(
+                format!("{at}.labels[{k}]"),
+                format!("corner {cr:?} is listed twice"),
+            ));
+        }
+        out.push(cr);
+    }
+    if out.len() != count {
+        return Err(err(
+            format!("{at}.labels"),
+            format!("{} labels for {count} corners", out.len()),
+        ));
     }
     Ok(out)
 }

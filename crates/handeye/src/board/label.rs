@@ -150,6 +150,40 @@ pub fn label_grid(
     sample: impl Fn(f64, f64) -> Option<f64>,
     allow_partial: bool,
 ) -> Result<Labelling, LabelError> {
+    check_grid(grid, board)?;
+    let (mut pts, na, nb) = right_handed(grid, board)?;
+    let (na, nb) = crop_to_board(&mut pts, na, nb, board)?;
+    let complete_grid = pts.len() == board.corner_count();
+    let candidates = fitting_rotations(&pts, na, nb, board, allow_partial)?;
+    let squares = square_greys(&pts, na, nb, &sample);
+    let scored: Vec<(Rotation, f64)> = candidates.iter().map(|r| (*r, colour_score(r, &squares))).collect();
+    let best = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    // Rotations the colours cannot tell from the best one (exact symmetry gives equal scores).
+    let tolerance = (0.05 * best.abs()).max(2.0);
+    let mut tied: Vec<(Rotation, f64)> = scored.iter().filter(|s| s.1 >= best - tolerance).copied().collect();
+    // A symmetric board's twin labellings score exactly alike (the same squares in the same
+    // colour classes), so they are always tied.
+    // (A partial grid's labels are relative to its visible part anyway: not flagged.)
+    let ambiguous = complete_grid && tied.len() > 1;
+    // 4. Image-based choice among the tied: corner (0, 0) nearest the image's top-left.
+    let origin_key = |rot: &Rotation| -> f64 {
+        pts.iter()
+            .find(|p| rot.map(p.0, p.1) == (0, 0))
+            .map(|p| p.2.x + p.2.y)
+            .unwrap_or(f64::INFINITY)
+    };
+    tied.sort_by(|x, y| origin_key(&x.0).total_cmp(&origin_key(&y.0)));
+    let (rot, contrast) = tied[0];
+    Ok(Labelling {
+        corners: board_corners(&pts, &rot),
+        complete: complete_grid,
+        ambiguous,
+        colour_contrast: contrast,
+    })
+}
+
+/// Refuse grids with fewer than 4 corners or a non-finite position.
+fn check_grid(grid: &[GridCorner], board: &BoardSpec) -> Result<(), LabelError> {
     if grid.len() < 4 {
         return Err(LabelError::Partial {
             extent: (0, 0),
@@ -163,6 +197,13 @@ pub fn label_grid(
     {
         return Err(LabelError::Invalid("a corner position is not finite".into()));
     }
+    Ok(())
+}
+
+/// 1. Handedness: the detector's corners with labels from 0, transposed where the sign of
+/// `(p(a+1,b) − p(a,b)) × (p(a,b+1) − p(a,b))` (image y down) says the grid is left-handed;
+/// returns the corners in a right-handed `(a, b)` system and its extent.
+fn right_handed(grid: &[GridCorner], board: &BoardSpec) -> Result<(Vec<Labelled>, i32, i32), LabelError> {
     // Normalize the detector's labels to start at 0.
     let i0 = grid.iter().map(|c| c.i).min().unwrap_or(0);
     let j0 = grid.iter().map(|c| c.j).min().unwrap_or(0);
@@ -193,8 +234,6 @@ pub fn label_grid(
             cells[(b * na + a) as usize]
         }
     };
-
-    // 1. Handedness: the sign of (p(a+1,b) − p(a,b)) × (p(a,b+1) − p(a,b)), image y down.
     let mut handed = 0.0;
     for b in 0..nb {
         for a in 0..na {
@@ -210,7 +249,6 @@ pub fn label_grid(
         ));
     }
     let transpose = handed < 0.0;
-    // Detector corners in a right-handed (a, b) system.
     let mut pts: Vec<Labelled> = Vec::with_capacity(grid.len());
     for b in 0..nb {
         for a in 0..na {
@@ -220,58 +258,60 @@ pub fn label_grid(
             }
         }
     }
-    let (mut na, mut nb) = if transpose { (nb, na) } else { (na, nb) };
-    let (cols, rows) = (board.cols as i32, board.rows as i32);
-    // A grid larger than the board (a spurious corner next to it): keep the one fully populated
-    // board-sized window, if there is exactly one.
-    if !((na, nb) == (cols, rows) || (na, nb) == (rows, cols)) && pts.len() > board.corner_count() {
-        let mut full = Vec::new();
-        for (wa, wb) in [(cols, rows), (rows, cols)] {
-            if wa > na || wb > nb || (wa == rows && wb == cols && cols == rows && !full.is_empty()) {
-                continue;
-            }
-            for ob in 0..=nb - wb {
-                for oa in 0..=na - wa {
-                    let inside = pts
-                        .iter()
-                        .filter(|p| p.0 >= oa && p.0 < oa + wa && p.1 >= ob && p.1 < ob + wb)
-                        .count();
-                    if inside == board.corner_count() {
-                        full.push((oa, ob, wa, wb));
-                    }
-                }
-            }
-        }
-        match full.as_slice() {
-            [(oa, ob, wa, wb)] => {
-                pts.retain(|p| p.0 >= *oa && p.0 < oa + wa && p.1 >= *ob && p.1 < ob + wb);
-                for p in &mut pts {
-                    p.0 -= oa;
-                    p.1 -= ob;
-                }
-                (na, nb) = (*wa, *wb);
-            }
-            [] => {}
-            _ => {
-                return Err(LabelError::WrongSize {
-                    extent: (na as usize, nb as usize),
-                });
-            }
-        }
-    }
-    let mut lookup: Vec<Option<Point2<f64>>> = vec![None; (na * nb) as usize];
-    for p in &pts {
-        lookup[(p.1 * na + p.0) as usize] = Some(p.2);
-    }
-    let get = |a: i32, b: i32| -> Option<Point2<f64>> {
-        if a < 0 || b < 0 || a >= na || b >= nb {
-            None
-        } else {
-            lookup[(b * na + a) as usize]
-        }
-    };
+    Ok(if transpose { (pts, nb, na) } else { (pts, na, nb) })
+}
 
-    // 2. Rotations that fit the board.
+/// A grid larger than the board (a spurious corner next to it): keep the one fully populated
+/// board-sized window, if there is exactly one (relabelled from 0); returns the new extent.
+/// Several such windows are refused as a wrong size.
+fn crop_to_board(pts: &mut Vec<Labelled>, na: i32, nb: i32, board: &BoardSpec) -> Result<(i32, i32), LabelError> {
+    let (cols, rows) = (board.cols as i32, board.rows as i32);
+    if (na, nb) == (cols, rows) || (na, nb) == (rows, cols) || pts.len() <= board.corner_count() {
+        return Ok((na, nb));
+    }
+    let mut full = Vec::new();
+    for (wa, wb) in [(cols, rows), (rows, cols)] {
+        if wa > na || wb > nb || (wa == rows && wb == cols && cols == rows && !full.is_empty()) {
+            continue;
+        }
+        for ob in 0..=nb - wb {
+            for oa in 0..=na - wa {
+                let inside = pts
+                    .iter()
+                    .filter(|p| p.0 >= oa && p.0 < oa + wa && p.1 >= ob && p.1 < ob + wb)
+                    .count();
+                if inside == board.corner_count() {
+                    full.push((oa, ob, wa, wb));
+                }
+            }
+        }
+    }
+    match full.as_slice() {
+        [(oa, ob, wa, wb)] => {
+            pts.retain(|p| p.0 >= *oa && p.0 < oa + wa && p.1 >= *ob && p.1 < ob + wb);
+            for p in pts.iter_mut() {
+                p.0 -= oa;
+                p.1 -= ob;
+            }
+            Ok((*wa, *wb))
+        }
+        [] => Ok((na, nb)),
+        _ => Err(LabelError::WrongSize {
+            extent: (na as usize, nb as usize),
+        }),
+    }
+}
+
+/// 2. The in-plane rotations of the `na × nb` grid that fit the board (for a partial grid with
+/// `allow_partial`: that fit inside it); none is refused as partial or as a wrong size.
+fn fitting_rotations(
+    pts: &[Labelled],
+    na: i32,
+    nb: i32,
+    board: &BoardSpec,
+    allow_partial: bool,
+) -> Result<Vec<Rotation>, LabelError> {
+    let (cols, rows) = (board.cols as i32, board.rows as i32);
     let complete_grid = pts.len() == board.corner_count();
     let candidates: Vec<Rotation> = (0..4u8)
         .map(|k| Rotation {
@@ -288,14 +328,15 @@ pub fn label_grid(
             }
         })
         .collect();
+    let partial = || LabelError::Partial {
+        extent: (na as usize, nb as usize),
+        found: pts.len(),
+        expected: board.corner_count(),
+    };
     if candidates.is_empty() {
         let fits = |(c, r): (i32, i32)| (c <= cols && r <= rows) || (r <= cols && c <= rows);
         return Err(if fits((na, nb)) {
-            LabelError::Partial {
-                extent: (na as usize, nb as usize),
-                found: pts.len(),
-                expected: board.corner_count(),
-            }
+            partial()
         } else {
             LabelError::WrongSize {
                 extent: (na as usize, nb as usize),
@@ -303,72 +344,71 @@ pub fn label_grid(
         });
     }
     if !complete_grid && !allow_partial {
-        return Err(LabelError::Partial {
-            extent: (na as usize, nb as usize),
-            found: pts.len(),
-            expected: board.corner_count(),
-        });
+        return Err(partial());
     }
+    Ok(candidates)
+}
 
-    // 3. Colour of every inner square: the grey level at the crossing of its diagonals.
+/// 3. The grey level of every inner square `(a, b)` (detector coordinates) whose four corners
+/// were found, sampled at the crossing of its diagonals.
+fn square_greys(pts: &[Labelled], na: i32, nb: i32, sample: &impl Fn(f64, f64) -> Option<f64>) -> Vec<(i32, i32, f64)> {
+    let mut lookup: Vec<Option<Point2<f64>>> = vec![None; (na * nb) as usize];
+    for p in pts {
+        lookup[(p.1 * na + p.0) as usize] = Some(p.2);
+    }
+    let get = |a: i32, b: i32| -> Option<Point2<f64>> {
+        if a < 0 || b < 0 || a >= na || b >= nb {
+            None
+        } else {
+            lookup[(b * na + a) as usize]
+        }
+    };
     let mut squares: Vec<(i32, i32, f64)> = Vec::new();
     for b in 0..nb - 1 {
         for a in 0..na - 1 {
             if let (Some(p00), Some(p10), Some(p01), Some(p11)) =
                 (get(a, b), get(a + 1, b), get(a, b + 1), get(a + 1, b + 1))
                 && let Some(centre) = diagonal_crossing(p00, p11, p10, p01)
-                && let Some(g) = mean_grey(&sample, centre, (p11 - p00).norm().min((p10 - p01).norm()) / 8.0)
+                && let Some(g) = mean_grey(sample, centre, (p11 - p00).norm().min((p10 - p01).norm()) / 8.0)
             {
                 squares.push((a, b, g));
             }
         }
     }
-    // Score of a rotation: mean(light) − mean(dark), inner square (c, r) dark iff c + r even.
-    let score = |rot: &Rotation| -> f64 {
-        let (mut light, mut nl, mut dark, mut nd) = (0.0, 0usize, 0.0, 0usize);
-        for &(a, b, g) in &squares {
-            // A square's board index is that of its corner with the smallest (col, row).
-            let corners = [
-                rot.map(a, b),
-                rot.map(a + 1, b),
-                rot.map(a, b + 1),
-                rot.map(a + 1, b + 1),
-            ];
-            let c = corners.iter().map(|p| p.0).min().unwrap_or(0);
-            let r = corners.iter().map(|p| p.1).min().unwrap_or(0);
-            if (c + r) % 2 == 0 {
-                dark += g;
-                nd += 1;
-            } else {
-                light += g;
-                nl += 1;
-            }
-        }
-        if nl == 0 || nd == 0 {
-            0.0
-        } else {
-            light / nl as f64 - dark / nd as f64
-        }
-    };
-    let scored: Vec<(Rotation, f64)> = candidates.iter().map(|r| (*r, score(r))).collect();
-    let best = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
-    // Rotations the colours cannot tell from the best one (exact symmetry gives equal scores).
-    let tolerance = (0.05 * best.abs()).max(2.0);
-    let mut tied: Vec<(Rotation, f64)> = scored.iter().filter(|s| s.1 >= best - tolerance).copied().collect();
-    // A symmetric board's twin labellings score exactly alike (the same squares in the same
-    // colour classes), so they are always tied.
-    // (A partial grid's labels are relative to its visible part anyway: not flagged.)
-    let ambiguous = complete_grid && tied.len() > 1;
-    // 4. Image-based choice among the tied: corner (0, 0) nearest the image's top-left.
-    let origin_key = |rot: &Rotation| -> f64 {
-        pts.iter()
-            .find(|p| rot.map(p.0, p.1) == (0, 0))
-            .map(|p| p.2.x + p.2.y)
-            .unwrap_or(f64::INFINITY)
-    };
-    tied.sort_by(|x, y| origin_key(&x.0).total_cmp(&origin_key(&y.0)));
-    let (rot, contrast) = tied[0];
+    squares
+}
 
+/// Score of a rotation: mean(light) − mean(dark) grey level, inner square (c, r) dark iff
+/// c + r is even (0 when either class is empty).
+fn colour_score(rot: &Rotation, squares: &[(i32, i32, f64)]) -> f64 {
+    let (mut light, mut nl, mut dark, mut nd) = (0.0, 0usize, 0.0, 0usize);
+    for &(a, b, g) in squares {
+        // A square's board index is that of its corner with the smallest (col, row).
+        let corners = [
+            rot.map(a, b),
+            rot.map(a + 1, b),
+            rot.map(a, b + 1),
+            rot.map(a + 1, b + 1),
+        ];
+        let c = corners.iter().map(|p| p.0).min().unwrap_or(0);
+        let r = corners.iter().map(|p| p.1).min().unwrap_or(0);
+        if (c + r) % 2 == 0 {
+            dark += g;
+            nd += 1;
+        } else {
+            light += g;
+            nl += 1;
+        }
+    }
+    if nl == 0 || nd == 0 {
+        0.0
+    } else {
+        light / nl as f64 - dark / nd as f64
+    }
+}
+
+/// The corners in board coordinates under `rot`, sorted row-major.
+fn board_corners(pts: &[Labelled], rot: &Rotation) -> Vec<BoardCorner> {
     let mut corners: Vec<BoardCorner> = pts
         .iter()
         .map(|&(a, b, p, cov)| {
@@ -382,12 +422,7 @@ pub fn label_grid(
         })
         .collect();
     corners.sort_by_key(|c| (c.row, c.col));
-    Ok(Labelling {
-        corners,
-        complete: complete_grid,
-        ambiguous,
-        colour_contrast: contrast,
-    })
+    corners
 }
 
 /// The crossing of the segments `p → q` and `r → s` (the diagonals of a cell): the projective
