@@ -200,7 +200,7 @@ fn check_grid(grid: &[GridCorner], board: &BoardSpec) -> Result<(), LabelError> 
     Ok(())
 }
 
-/// 1. Handedness: the detector's corners with labels from 0, transposed where the sign of
+/// Step 1, handedness: the detector's corners with labels from 0, transposed where the sign of
 /// `(p(a+1,b) − p(a,b)) × (p(a,b+1) − p(a,b))` (image y down) says the grid is left-handed;
 /// returns the corners in a right-handed `(a, b)` system and its extent.
 fn right_handed(grid: &[GridCorner], board: &BoardSpec) -> Result<(Vec<Labelled>, i32, i32), LabelError> {
@@ -302,7 +302,7 @@ fn crop_to_board(pts: &mut Vec<Labelled>, na: i32, nb: i32, board: &BoardSpec) -
     }
 }
 
-/// 2. The in-plane rotations of the `na × nb` grid that fit the board (for a partial grid with
+/// Step 2: the in-plane rotations of the `na × nb` grid that fit the board (for a partial grid with
 /// `allow_partial`: that fit inside it); none is refused as partial or as a wrong size.
 fn fitting_rotations(
     pts: &[Labelled],
@@ -349,7 +349,7 @@ fn fitting_rotations(
     Ok(candidates)
 }
 
-/// 3. The grey level of every inner square `(a, b)` (detector coordinates) whose four corners
+/// Step 3: the grey level of every inner square `(a, b)` (detector coordinates) whose four corners
 /// were found, sampled at the crossing of its diagonals.
 fn square_greys(pts: &[Labelled], na: i32, nb: i32, sample: &impl Fn(f64, f64) -> Option<f64>) -> Vec<(i32, i32, f64)> {
     let mut lookup: Vec<Option<Point2<f64>>> = vec![None; (na * nb) as usize];
