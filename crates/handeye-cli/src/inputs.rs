@@ -158,3 +158,111 @@ pub fn points_output_unit(requested: Option<LengthUnit>, sets: &[&handeye::measu
         LengthUnit::Millimetre
     }
 }
+
+/// Every file a project names (its own file included), for protecting inputs from outputs and
+/// for `--confine`.
+pub fn project_inputs(p: &handeye::project::Project) -> Vec<std::path::PathBuf> {
+    project_file_refs(p)
+        .into_iter()
+        .map(|f| f.path.clone())
+        .chain([p.path.clone()])
+        .collect()
+}
+
+/// Every file reference of a project.
+pub fn project_file_refs(p: &handeye::project::Project) -> Vec<&handeye::project::FileRef> {
+    use handeye::project::{BoardSource, CameraSource, FlangePose, FlangeSource, RobotPose, WorldSource};
+    let mut refs: Vec<&handeye::project::FileRef> = Vec::new();
+    match &p.camera {
+        CameraSource::Images { images, .. } => refs.extend(images),
+        CameraSource::File(f) => refs.push(f),
+    }
+    match &p.world {
+        WorldSource::Probed {
+            primary,
+            secondary,
+            tertiary,
+        } => refs.extend([primary, secondary, tertiary]),
+        WorldSource::Given(f) => refs.push(f),
+    }
+    match &p.board_in_world {
+        BoardSource::Given(f) | BoardSource::Probed(f) => refs.push(f),
+    }
+    match &p.flange {
+        FlangeSource::Probed {
+            face,
+            cylinder,
+            x_ref,
+            markers,
+        } => refs.extend([face, cylinder, x_ref, markers]),
+        FlangeSource::MarkersInFlange(f) => refs.push(f),
+        FlangeSource::None => {}
+    }
+    for c in &p.configurations {
+        refs.push(&c.image);
+        match &c.flange {
+            FlangePose::Markers(f) | FlangePose::Given(f) => refs.push(f),
+        }
+        if let Some(RobotPose::BaseFromFlange(f)) = &c.robot {
+            refs.push(f);
+        }
+    }
+    refs.extend(&p.detections);
+    refs
+}
+
+/// `--confine`: refuse (exit 2) a project whose files are not inside the project's folder
+/// (after resolving `..` and symbolic links), naming the field. Without it a project may name any
+/// file the user can read.
+pub fn confine(p: &handeye::project::Project) -> Result<(), Error> {
+    let root = p
+        .dir
+        .canonicalize()
+        .map_err(|e| InputError::new(format!("cannot resolve the project's folder: {e}")).file(&p.dir))?;
+    for f in project_file_refs(p) {
+        let inside = resolved(&f.path).is_some_and(|c| c.starts_with(&root));
+        if !inside {
+            return Err(InputError::new(format!(
+                "`{}` is outside the project's folder {}",
+                f.display(),
+                root.display()
+            ))
+            .file(&p.path)
+            .item(f.field.clone())
+            .help("--confine accepts only files inside the project's folder; copy the file there or drop --confine")
+            .into());
+        }
+    }
+    Ok(())
+}
+
+/// `path` with `..` and symbolic links resolved; for a file that does not exist (an image whose
+/// corners come from a corner file), its folder resolved and its name appended.
+fn resolved(path: &std::path::Path) -> Option<std::path::PathBuf> {
+    if let Ok(c) = path.canonicalize() {
+        return Some(c);
+    }
+    let name = path.file_name()?;
+    Some(resolved(path.parent()?)?.join(name))
+}
+
+/// Refuse (exit 2) a project that gives two configurations the same image (the same file, by
+/// its resolved path): each configuration is one view of the board.
+pub fn check_distinct_images(p: &handeye::project::Project) -> Result<(), Error> {
+    let mut seen: std::collections::HashMap<std::path::PathBuf, &str> = std::collections::HashMap::new();
+    for c in &p.configurations {
+        let key = resolved(&c.image.path).unwrap_or_else(|| c.image.path.clone());
+        if let Some(first) = seen.insert(key, &c.name) {
+            return Err(InputError::new(format!(
+                "configurations `{first}` and `{}` name the same image `{}`",
+                c.name,
+                c.image.display()
+            ))
+            .file(&p.path)
+            .item(format!("configurations.{}.image", c.name))
+            .help("each configuration needs its own image of the board")
+            .into());
+        }
+    }
+    Ok(())
+}

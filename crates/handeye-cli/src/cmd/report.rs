@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use handeye::io::write_atomic;
+use handeye::io::OutputSet;
 use handeye::report::{ReportOptions, report_html};
 use handeye::{Error, InputError};
 use serde_json::Value;
@@ -21,15 +21,14 @@ pub struct Args {
     images: Option<PathBuf>,
 }
 
-/// Write the report of `doc` to `out`; image paths are relative to `image_root`.
-pub fn write_report(doc: &Value, image_root: Option<&Path>, out: &Path) -> Result<(), Error> {
-    let html = report_html(
+/// The report of `doc` as HTML text; image paths are relative to `image_root`.
+pub fn report_text(doc: &Value, image_root: Option<&Path>) -> Result<String, Error> {
+    Ok(report_html(
         doc,
         &ReportOptions {
             image_root: image_root.map(Path::to_path_buf),
         },
-    )?;
-    write_atomic(out, html.as_bytes())
+    )?)
 }
 
 /// The folder the images of `doc` (read from `results`) are relative to.
@@ -48,14 +47,13 @@ fn guess_image_root(doc: &Value, results: &Path) -> Option<PathBuf> {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
-    let text = std::fs::read_to_string(&args.results).map_err(|e| {
-        Error::from(
-            InputError::new(format!("cannot read the results file: {e}"))
-                .file(&args.results)
-                .help("pass the results.json written by `handeye run`"),
-        )
-    })?;
-    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+    let mut outputs = OutputSet::new();
+    outputs.protect(&args.results);
+    outputs.add(&args.out, Vec::new());
+    outputs.check()?;
+    let text = handeye::io::document::read_text(&args.results)
+        .map_err(|e| Error::from(e.help("pass the results.json written by `handeye run`")))?;
+    let doc: Value = handeye::io::document::parse_json_strict(&text).map_err(|e| {
         Error::from(
             InputError::new(format!("not JSON: {e}"))
                 .file(&args.results)
@@ -67,10 +65,14 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Some(d) => Some(d.clone()),
         None => guess_image_root(&doc, &args.results),
     };
-    write_report(&doc, root.as_deref(), &args.out).map_err(|e| match e {
+    let html = report_text(&doc, root.as_deref()).map_err(|e| match e {
         Error::Input(ie) if ie.file.is_none() => Error::Input(ie.file(&args.results)),
         other => other,
     })?;
+    let mut outputs = OutputSet::new();
+    outputs.protect(&args.results);
+    outputs.add(&args.out, html);
+    outputs.commit()?;
     println!("report: {}", args.out.display());
     Ok(())
 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use handeye::Error;
-use handeye::io::{LengthUnit, write_atomic};
+use handeye::io::{LengthUnit, OutputSet};
 use handeye::project::{Labelling, RunOptions, RunResult, Timing, Verification, read_project, results_json, run};
 use serde_json::Value;
 
@@ -29,6 +29,24 @@ pub struct Args {
     /// Also write the report (one self-contained HTML page; see `handeye report`).
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// Refuse a project that names files outside its own folder (by default a project may name
+    /// any file you can read).
+    #[arg(long)]
+    confine: bool,
+}
+
+/// Where `execute` writes, and how it reads.
+#[derive(Default)]
+pub struct Settings<'a> {
+    /// The folder for results.json and flange_from_camera.json (default: `results` beside the
+    /// project file).
+    pub out: Option<&'a Path>,
+    /// Leave out what fails instead of stopping.
+    pub skip_bad: bool,
+    /// Also write the report here.
+    pub report: Option<&'a Path>,
+    /// Refuse project files outside the project's folder.
+    pub confine: bool,
 }
 
 /// What a run produced.
@@ -40,35 +58,61 @@ pub struct Outcome {
     pub timings: Vec<Timing>,
 }
 
-/// Read the project, run it, write results.json and flange_from_camera.json into `out`.
-pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Outcome, Error> {
+/// Read the project, run it, write results.json and flange_from_camera.json into `out` (and the
+/// report to `report`), all together or none: every output is checked before the first is
+/// written, and none may be an input of the project.
+pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
+    let Settings {
+        out,
+        skip_bad,
+        report,
+        confine,
+    } = *settings;
     let read_start = std::time::Instant::now();
     let p = read_project(project)?;
+    if confine {
+        crate::inputs::confine(&p)?;
+    }
+    crate::inputs::check_distinct_images(&p)?;
     let read_seconds = read_start.elapsed().as_secs_f64();
-    let result = run(&p, &RunOptions { skip_bad })?;
-    let write_start = std::time::Instant::now();
-    let document = results_json(&result)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => p.dir.join("results"),
     };
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        Error::from(
-            handeye::InputError::new(format!("cannot create the output folder: {e}"))
-                .file(&dir)
-                .help("pass a writable folder with --out"),
-        )
-    })?;
     let results_file = dir.join("results.json");
     let transform_file = dir.join("flange_from_camera.json");
-    write_atomic(&results_file, output::json_text(&document).as_bytes())?;
-    output::write_transform(
-        &transform_file,
-        "flange",
-        "camera",
+    let mut outputs = OutputSet::new();
+    outputs.folder(&dir);
+    for input in crate::inputs::project_inputs(&p) {
+        outputs.protect(input);
+    }
+    // Checked before the computation, so that a wrong output path costs no run.
+    outputs.add(&results_file, Vec::new());
+    outputs.add(&transform_file, Vec::new());
+    if let Some(r) = report {
+        outputs.add(r, Vec::new());
+    }
+    outputs.check()?;
+    let result = run(&p, &RunOptions { skip_bad })?;
+    let write_start = std::time::Instant::now();
+    let document = results_json(&result)?;
+    let mut outputs = OutputSet::new();
+    outputs.folder(&dir);
+    for input in crate::inputs::project_inputs(&p) {
+        outputs.protect(input);
+    }
+    outputs.add(&results_file, output::json_text(&document));
+    let transform = handeye::io::transform_to_json(
+        Some("flange"),
+        Some("camera"),
         &result.static_result.mean.mean,
         LengthUnit::Millimetre,
     )?;
+    outputs.add(&transform_file, output::json_text(&transform));
+    if let Some(r) = report {
+        outputs.add(r, crate::cmd::report::report_text(&document, result.project.parent())?);
+    }
+    outputs.commit()?;
     let mut timings = vec![Timing {
         stage: "read project",
         seconds: read_seconds,
@@ -88,12 +132,17 @@ pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Out
 }
 
 pub fn run_command(args: &Args) -> Result<(), Error> {
-    let o = execute(&args.project, args.out.as_deref(), args.skip_bad)?;
+    let o = execute(
+        &args.project,
+        &Settings {
+            out: args.out.as_deref(),
+            skip_bad: args.skip_bad,
+            report: args.report.as_deref(),
+            confine: args.confine,
+        },
+    )?;
     for w in &o.result.warnings {
         eprintln!("warning: {w}");
-    }
-    if let Some(r) = &args.report {
-        crate::cmd::report::write_report(&o.document, o.result.project.parent(), r)?;
     }
     if args.json {
         print!("{}", output::json_text(&o.document));

@@ -16,7 +16,7 @@ use handeye::sim::{
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
-use crate::cmd::run::{execute, summary_text, timings_text};
+use crate::cmd::run::{Settings, execute, summary_text, timings_text};
 use crate::output;
 
 #[derive(clap::Args)]
@@ -155,14 +155,18 @@ fn views_text(views: Views) -> String {
     }
 }
 
+/// A setting as JSON; with no solved trial its error statistics are `null` (there are none),
+/// never NaN.
 fn setting_json(s: &SettingSummary) -> serde_json::Value {
+    let solved = s.solved > 0;
+    let when_solved = |v: serde_json::Value| if solved { v } else { serde_json::Value::Null };
     json!({
         "name": s.name, "route": s.route, "configurations": s.configurations,
         "solved": s.solved, "refused": s.refused, "refusal": s.refusal,
-        "rotation_deg": {"median": s.rotation_deg.median, "p95": s.rotation_deg.p95},
-        "translation_mm": {"median": s.translation_mm.median, "p95": s.translation_mm.p95},
-        "empirical_sigma_rotation_deg": s.empirical_sigma_rotation_deg,
-        "empirical_sigma_translation_mm": s.empirical_sigma_translation_mm,
+        "rotation_deg": when_solved(json!({"median": s.rotation_deg.median, "p95": s.rotation_deg.p95})),
+        "translation_mm": when_solved(json!({"median": s.translation_mm.median, "p95": s.translation_mm.p95})),
+        "empirical_sigma_rotation_deg": when_solved(json!(s.empirical_sigma_rotation_deg)),
+        "empirical_sigma_translation_mm": when_solved(json!(s.empirical_sigma_translation_mm)),
         "predicted_sigma_rotation_deg": s.predicted_sigma_rotation_deg,
         "predicted_sigma_translation_mm": s.predicted_sigma_translation_mm,
     })
@@ -207,21 +211,26 @@ fn monte_carlo_text(r: &MonteCarloReport, seconds: f64) -> String {
             (Some(a), Some(b)) => format!("{}; {}", v3(a, 3), v3(b, 2)),
             _ => "—".into(),
         };
-        s += &format!(
-            "{:<26} {:>9} {:>9.3} {:>9.3} {:>9.3} {:>9.3}   {:<28} {}\n",
-            x.name,
-            format!("{}/{}", x.solved, x.solved + x.refused),
-            x.rotation_deg.median,
-            x.rotation_deg.p95,
-            x.translation_mm.median,
-            x.translation_mm.p95,
-            format!(
-                "{}; {}",
-                v3(x.empirical_sigma_rotation_deg, 3),
-                v3(x.empirical_sigma_translation_mm, 2)
-            ),
-            predicted
-        );
+        let solved = format!("{}/{}", x.solved, x.solved + x.refused);
+        if x.solved == 0 {
+            s += &format!("{:<26} {:>9} {:>19} {:>19}   {:<28} —\n", x.name, solved, "—", "—", "—");
+        } else {
+            s += &format!(
+                "{:<26} {:>9} {:>9.3} {:>9.3} {:>9.3} {:>9.3}   {:<28} {}\n",
+                x.name,
+                solved,
+                x.rotation_deg.median,
+                x.rotation_deg.p95,
+                x.translation_mm.median,
+                x.translation_mm.p95,
+                format!(
+                    "{}; {}",
+                    v3(x.empirical_sigma_rotation_deg, 3),
+                    v3(x.empirical_sigma_translation_mm, 2)
+                ),
+                predicted
+            );
+        }
         if let Some(why) = &x.refusal {
             s += &format!("  {} refused, e.g.: {why}\n", x.refused);
         }
@@ -328,11 +337,14 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
         );
         println!("  then:        handeye run {}\n", dir.join(PROJECT_FILE).display());
     }
-    let o = execute(&written.project, None, false)?;
+    let o = execute(
+        &written.project,
+        &Settings {
+            report: args.report.as_deref(),
+            ..Settings::default()
+        },
+    )?;
     let truth = compare_with_truth(&o.result, &dir.join(GROUND_TRUTH_FILE))?;
-    if let Some(r) = &args.report {
-        crate::cmd::report::write_report(&o.document, o.result.project.parent(), r)?;
-    }
     let total = started.elapsed().as_secs_f64();
     if args.json {
         let doc = json!({

@@ -11,7 +11,7 @@ pub mod document;
 pub mod transform_file;
 pub mod units;
 
-pub use atomic::write_atomic;
+pub use atomic::{OutputSet, write_atomic};
 pub use transform_file::{
     ReadOptions, TransformFile, TransformRecord, parse_transform_value, read_transform_file, transform_to_json,
     transform_to_json_as,

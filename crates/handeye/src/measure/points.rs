@@ -270,7 +270,8 @@ fn declared_unit(text: &str) -> Result<Option<LengthUnit>, InputError> {
 }
 
 /// CSV rows, one physical line each (quoted fields may hold commas, not line breaks), so that
-/// line numbers count comment and blank lines.
+/// line numbers count comment and blank lines. Linear in the file's size: a line without quotes
+/// is split directly, only a quoted line goes through the CSV parser.
 fn csv_rows(text: &str) -> Result<Vec<(usize, Vec<String>)>, InputError> {
     let mut rows = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -278,24 +279,31 @@ fn csv_rows(text: &str) -> Result<Vec<(usize, Vec<String>)>, InputError> {
         if trimmed.is_empty() || trimmed.starts_with('#') {
             continue;
         }
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(false)
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .from_reader(trimmed.as_bytes());
-        let mut record = csv::StringRecord::new();
-        match reader.read_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => continue,
-            Err(e) => return Err(InputError::new(format!("invalid CSV: {e}")).item(format!("line {}", i + 1))),
-        }
-        let fields: Vec<String> = record.iter().map(str::to_string).collect();
+        let fields = if trimmed.contains('"') {
+            quoted_csv_fields(trimmed).map_err(|e| e.item(format!("line {}", i + 1)))?
+        } else {
+            trimmed.split(',').map(|f| f.trim().to_string()).collect()
+        };
         if fields.iter().all(String::is_empty) {
             continue;
         }
         rows.push((i + 1, fields));
     }
     Ok(rows)
+}
+
+/// The fields of one CSV line with quotes, by the CSV parser.
+fn quoted_csv_fields(line: &str) -> Result<Vec<String>, InputError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(line.as_bytes());
+    let mut record = csv::StringRecord::new();
+    match reader.read_record(&mut record) {
+        Ok(_) => Ok(record.iter().map(str::to_string).collect()),
+        Err(e) => Err(InputError::new(format!("invalid CSV: {e}"))),
+    }
 }
 
 fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
@@ -314,10 +322,15 @@ fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
 fn number_at(field: &str, line: usize, column: &str) -> Result<f64, InputError> {
     match field.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(InputError::new(format!("{column} is not finite (`{field}`)")).item(format!("line {line}"))),
-        Err(_) => Err(InputError::new(format!("{column} is not a number: `{field}`"))
-            .item(format!("line {line}"))
-            .help("coordinates are plain decimal numbers (a decimal point, not a comma)")),
+        Ok(_) => Err(
+            InputError::new(format!("{column} is not finite ({})", document::excerpt(field)))
+                .item(format!("line {line}")),
+        ),
+        Err(_) => Err(
+            InputError::new(format!("{column} is not a number: {}", document::excerpt(field)))
+                .item(format!("line {line}"))
+                .help("coordinates are plain decimal numbers (a decimal point, not a comma)"),
+        ),
     }
 }
 
@@ -327,7 +340,7 @@ fn nist_points(rows: &[(usize, Vec<String>)]) -> Result<Vec<ProbedPoint>, InputE
     };
     let count = match first.as_slice() {
         [n] => n.parse::<usize>().map_err(|_| {
-            InputError::new(format!("expected the number of points, found `{n}`"))
+            InputError::new(format!("expected the number of points, found {}", document::excerpt(n)))
                 .item(format!("line {count_line}"))
                 .help("a NIST .ds file starts with a line holding the number of points")
         })?,
@@ -484,9 +497,11 @@ fn check_unique_ids(points: &[ProbedPoint]) -> Result<(), InputError> {
         if let Some(id) = &p.id
             && let Some(first) = seen.insert(id, p.line)
         {
-            return Err(InputError::new(format!("the id `{id}` is also on line {first}"))
-                .item(format!("line {}", p.line))
-                .help("ids name points uniquely; use the `label` column for groups"));
+            return Err(
+                InputError::new(format!("the id {} is also on line {first}", document::excerpt(id)))
+                    .item(format!("line {}", p.line))
+                    .help("ids name points uniquely; use the `label` column for groups"),
+            );
         }
     }
     Ok(())

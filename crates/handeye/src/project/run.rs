@@ -737,6 +737,11 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
             let mut usable: Vec<BoardDetection> = Vec::new();
             for (f, d) in intrinsics_images.iter().zip(intr_det) {
                 match &d.status {
+                    DetectStatus::Unreadable(e) if options.skip_bad => skipped.push(Skipped {
+                        configuration: "intrinsics".into(),
+                        file: f.display(),
+                        reason: format!("the image cannot be read: {}", e.message),
+                    }),
                     DetectStatus::Unreadable(e) => {
                         return Err(in_field(e.clone().into(), project, f, "an intrinsics image"));
                     }

@@ -27,6 +27,10 @@ pub fn palette(i: usize) -> RGBColor {
     ][i % 9]
 }
 
+/// The largest magnitude an axis reaches (a quarter of `f64::MAX`, so that spans and padding
+/// stay finite); larger values are drawn at the edge.
+const PLOT_MAX: f64 = f64::MAX / 4.0;
+
 /// Something drawn in an x–y chart.
 pub enum Item {
     /// Markers: filled or hollow circles, or crosses.
@@ -136,6 +140,8 @@ impl Chart {
             if !r.0.is_finite() {
                 return (-1.0, 1.0);
             }
+            // A span that overflows (values near ±1.7e308) made plotters' tick search loop.
+            let r = (r.0.clamp(-PLOT_MAX, PLOT_MAX), r.1.clamp(-PLOT_MAX, PLOT_MAX));
             let span = r.1 - r.0;
             let p = if span > 0.0 {
                 0.08 * span
@@ -331,7 +337,7 @@ pub fn hbars(title: &str, x_label: &str, labels: &[String], values: &[f64], flag
     let h = 60 + 18 * labels.len() as u32;
     let result = (|| -> Result<(), String> {
         let max = values.iter().copied().filter(|v| v.is_finite()).fold(0.0_f64, f64::max);
-        let max = if max > 0.0 { max * 1.12 } else { 1.0 };
+        let max = if max > 0.0 { max.min(PLOT_MAX) * 1.12 } else { 1.0 };
         let root = SVGBackend::with_string(&mut buf, (620, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let n = labels.len();
@@ -446,6 +452,24 @@ mod tests {
         assert_eq!(s.matches("<svg").count(), 1);
         assert!(s.contains("residuals"));
         assert!(!s.contains("NaN"));
+    }
+
+    #[test]
+    fn huge_values_do_not_stall_the_charts() {
+        // A results.json with a residual of 1.7e308 made `report` loop for minutes.
+        let started = std::time::Instant::now();
+        let s = hbars("RMS", "px", &["a".into(), "b".into()], &[1.7e308, 0.2], &[false, false]);
+        assert!(s.starts_with("<svg"));
+        let mut c = Chart::new("residuals", "x (px)", "y (px)", (300, 240));
+        c.items.push(Item::Points {
+            pts: vec![(-1.7e308, 1.0), (1.7e308, -1.7e308)],
+            color: BLUE_,
+            radius: 2,
+            marker: Marker::Dot,
+            label: None,
+        });
+        assert!(c.svg().starts_with("<svg"));
+        assert!(started.elapsed().as_secs_f64() < 10.0, "{:?}", started.elapsed());
     }
 
     #[test]

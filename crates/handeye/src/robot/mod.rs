@@ -204,9 +204,10 @@ pub fn read_joint_table(path: &Path, degrees: bool) -> Result<Vec<(String, Vec<f
     parse_joint_table(&text, degrees).map_err(|e| e.file(path))
 }
 
-/// Parse the text of a joint table (see [`read_joint_table`]).
+/// Parse the text of a joint table (see [`read_joint_table`]); linear in the number of rows.
 pub fn parse_joint_table(text: &str, degrees: bool) -> Result<Vec<(String, Vec<f64>)>, InputError> {
     let mut rows = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -226,7 +227,11 @@ pub fn parse_joint_table(text: &str, degrees: bool) -> Result<Vec<(String, Vec<f
         let mut q = Vec::with_capacity(values.len());
         for (k, f) in values.iter().enumerate() {
             let v: f64 = f.parse().map_err(|_| {
-                InputError::new(format!("`{f}` is not a number")).item(format!("line {}, value {}", n + 1, k + 1))
+                InputError::new(format!("{} is not a number", document::excerpt(f))).item(format!(
+                    "line {}, value {}",
+                    n + 1,
+                    k + 1
+                ))
             })?;
             if !v.is_finite() {
                 return Err(InputError::new(format!("{v} is not finite")).item(format!("line {}", n + 1)));
@@ -236,8 +241,11 @@ pub fn parse_joint_table(text: &str, degrees: bool) -> Result<Vec<(String, Vec<f
         if q.is_empty() {
             return Err(InputError::new("no joint values").item(format!("line {}", n + 1)));
         }
-        if rows.iter().any(|(i, _): &(String, Vec<f64>)| *i == id) {
-            return Err(InputError::new(format!("the id `{id}` is used twice")).item(format!("line {}", n + 1)));
+        if !seen.insert(id.clone()) {
+            return Err(
+                InputError::new(format!("the id {} is used twice", document::excerpt(&id)))
+                    .item(format!("line {}", n + 1)),
+            );
         }
         rows.push((id, q));
     }
@@ -286,5 +294,18 @@ mod tests {
                 .message
                 .contains("`x`")
         );
+        let e = parse_joint_table("a, 1\nb, 2\na, 3\n", false).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("line 3"));
+        assert!(e.message.contains("`a` is used twice"), "{e}");
+    }
+
+    #[test]
+    fn joint_tables_read_in_linear_time() {
+        // 100 000 rows took 27 s when every id was compared with every earlier one.
+        let text: String = (0..100_000).map(|i| format!("p{i}, 1, 2, 3, 4, 5, 6\n")).collect();
+        let started = std::time::Instant::now();
+        let rows = parse_joint_table(&text, true).unwrap();
+        assert_eq!(rows.len(), 100_000);
+        assert!(started.elapsed().as_secs_f64() < 5.0, "{:?}", started.elapsed());
     }
 }

@@ -128,11 +128,11 @@ pub struct SettingSummary {
     pub refused: usize,
     /// The first refusal's reason, if any.
     pub refusal: Option<String>,
-    /// Rotation error, deg.
+    /// Rotation error, deg (NaN when no trial was solved: `solved` is 0).
     pub rotation_deg: Percentiles,
-    /// Translation error, mm.
+    /// Translation error, mm (NaN when no trial was solved).
     pub translation_mm: Percentiles,
-    /// Per-axis RMS error: rotation (deg), translation (mm).
+    /// Per-axis RMS error: rotation (deg), translation (mm) (0 when no trial was solved).
     pub empirical_sigma_rotation_deg: [f64; 3],
     /// Per-axis RMS translation error, mm.
     pub empirical_sigma_translation_mm: [f64; 3],
@@ -232,23 +232,43 @@ fn rms3(v: impl Iterator<Item = Vector3<f64>>) -> [f64; 3] {
     [m.x, m.y, m.z]
 }
 
-/// Run the study; `progress` is called after every finished trial with the number done.
-pub fn monte_carlo(options: &MonteCarloOptions, progress: &(dyn Fn(usize) + Sync)) -> Result<MonteCarloReport> {
-    if options.trials == 0 {
-        return Err(crate::error::InputError::new("no trials asked for")
-            .item("--trials")
-            .help("give at least 1 trial (200 for σ to about 5 %)")
-            .into());
+/// The most trials of one study (100 000: hours of computing, a few hundred MB of results).
+pub const MAX_TRIALS: usize = 100_000;
+
+/// The most stations of one simulated cell (500; AX=XB's cost grows with the square of the
+/// station count, and the paper's question is answered by 3 to 30).
+pub const MAX_STATIONS: usize = 500;
+
+/// Check the trial and station counts: 1 to [`MAX_TRIALS`] trials, 2 to [`MAX_STATIONS`]
+/// stations (exit 2 otherwise).
+fn check_counts(options: &MonteCarloOptions) -> Result<()> {
+    if options.trials == 0 || options.trials > MAX_TRIALS {
+        return Err(crate::error::InputError::new(format!(
+            "{} trials asked for; a study has 1 to {MAX_TRIALS}",
+            options.trials
+        ))
+        .item("--trials")
+        .help("give at least 1 trial (200 for σ to about 5 %)")
+        .into());
     }
+    if let Some(n) = options.stations.iter().find(|&&n| !(2..=MAX_STATIONS).contains(&n)) {
+        return Err(crate::error::InputError::new(format!(
+            "a cell of {n} configurations asked for; a cell has 2 to {MAX_STATIONS}"
+        ))
+        .item("--stations")
+        .into());
+    }
+    Ok(())
+}
+
+/// Run the study; `progress` is called after every finished trial with the number done.
+/// Refused: the counts [`check_counts`] refuses.
+pub fn monte_carlo(options: &MonteCarloOptions, progress: &(dyn Fn(usize) + Sync)) -> Result<MonteCarloReport> {
+    check_counts(options)?;
     let scratch = options.scratch.clone().unwrap_or_else(std::env::temp_dir);
     let mut counts: Vec<usize> = std::iter::once(3).chain(options.stations.iter().copied()).collect();
     counts.sort_unstable();
     counts.dedup();
-    if counts.iter().any(|n| *n < 2) {
-        return Err(crate::error::InputError::new("a cell needs at least 2 configurations")
-            .item("--stations")
-            .into());
-    }
     let done = std::sync::atomic::AtomicUsize::new(0);
     let trials: Vec<Trial> = (0..options.trials as u64)
         .into_par_iter()
@@ -339,6 +359,28 @@ pub fn monte_carlo(options: &MonteCarloOptions, progress: &(dyn Fn(usize) + Sync
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counts_are_limited() {
+        let too_many = MonteCarloOptions {
+            trials: 1_000_000_000,
+            ..MonteCarloOptions::default()
+        };
+        let e = monte_carlo(&too_many, &|_| {}).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("1 to 100000"), "{e}");
+        let huge_cell = MonteCarloOptions {
+            trials: 1,
+            stations: vec![3, 100_000],
+            ..MonteCarloOptions::default()
+        };
+        assert!(
+            monte_carlo(&huge_cell, &|_| {})
+                .unwrap_err()
+                .to_string()
+                .contains("100000 configurations")
+        );
+    }
 
     #[test]
     fn the_static_route_beats_axxb_with_three_stations_and_runs_are_reproducible() {

@@ -30,7 +30,7 @@ use crate::board::{BoardCorner, BoardDetection, DetectStatus, corner_file_json};
 use crate::camera::camera_json;
 use crate::error::{Error, InputError, Result};
 use crate::geometry::Se3;
-use crate::io::{LengthUnit, transform_to_json, write_atomic};
+use crate::io::{LengthUnit, OutputSet, transform_to_json};
 use crate::sim::cell::{Cell, View};
 use crate::sim::noise::Gaussian;
 use crate::sim::render::{Pattern, RayMap, render};
@@ -378,9 +378,10 @@ pub fn write_project_with(cell: &Cell, dir: &Path, views: Views) -> Result<Writt
         Views::Rendered => &["intrinsics", "images"],
         Views::Corners { .. } => &[],
     };
+    let mut outputs = OutputSet::new();
+    outputs.folder(dir);
     for sub in image_folders.iter().chain(&["probe", "tracker", "robot"]) {
-        let d = dir.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| io_error(&d, "create the folder", e))?;
+        outputs.folder(dir.join(sub));
     }
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let started = std::time::Instant::now();
@@ -465,13 +466,17 @@ pub fn write_project_with(cell: &Cell, dir: &Path, views: Views) -> Result<Writt
     given["comment"] = json!("the board's pose on the block, measured directly (nominal)");
     files.push(text("world_from_board.json", json_pretty(&given)));
     files.push(text(GROUND_TRUTH_FILE, json_pretty(&ground_truth_json(cell)?)));
-    for (name, bytes) in &files {
-        write_atomic(&dir.join(name), bytes)?;
+    let mut names = Vec::with_capacity(files.len());
+    for (name, bytes) in files {
+        outputs.add(dir.join(&name), bytes);
+        names.push(name);
     }
+    // All files or none: a full disk leaves no folder behind.
+    outputs.commit()?;
     Ok(Written {
         project: dir.join(PROJECT_FILE),
         ground_truth: dir.join(GROUND_TRUTH_FILE),
-        files: files.into_iter().map(|(n, _)| n).collect(),
+        files: names,
         render_seconds,
     })
 }
