@@ -174,6 +174,7 @@ fn skip_bad_quotes_no_content_of_a_special_file() {
         .arg(cell.join("project.toml"))
         .arg("--skip-bad")
         .arg("--json")
+        .env_clear() // the environment then starts with this variable
         .env("HANDEYE_SECRET_FOR_TEST", "s3cr3t-value")
         .assert();
     let out = a.get_output();

@@ -33,12 +33,12 @@ pub struct Args {
     /// pipeline instead of writing one folder: errors against the truth per setting.
     #[arg(long, value_name = "N")]
     trials: Option<usize>,
-    /// With --trials: the station counts of the AX=XB settings.
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = [3usize, 10, 30], requires = "trials")]
-    stations: Vec<usize>,
+    /// With --trials: the station counts of the AX=XB settings (default 3,10,30).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    stations: Option<Vec<usize>>,
     /// With --trials: render and detect every image (seconds per trial) instead of corner files
     /// with the rendered images' corner noise (milliseconds per trial).
-    #[arg(long, requires = "trials", conflicts_with = "corners")]
+    #[arg(long, conflicts_with = "corners")]
     render: bool,
     /// The seed: the same seed gives the same files.
     #[arg(long, default_value_t = DEFAULT_SEED)]
@@ -60,6 +60,16 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
     let started = std::time::Instant::now();
     if let Some(trials) = args.trials {
         return run_trials(args, preset, trials);
+    }
+    for (given, flag) in [(args.render, "--render"), (args.stations.is_some(), "--stations")] {
+        if given {
+            return Err(
+                handeye::InputError::new(format!("{flag} applies only to a Monte Carlo study"))
+                    .item(flag)
+                    .help("add --trials N, or leave the flag out")
+                    .into(),
+            );
+        }
     }
     let Some(out) = &args.out else {
         return Err(handeye::InputError::new("no folder given")
@@ -121,7 +131,7 @@ fn run_trials(args: &Args, preset: Preset, trials: usize) -> Result<(), Error> {
         trials,
         seed: args.seed,
         views,
-        stations: args.stations.clone(),
+        stations: args.stations.clone().unwrap_or_else(|| vec![3, 10, 30]),
         scratch: None,
     };
     let bar = if std::io::stderr().is_terminal() {

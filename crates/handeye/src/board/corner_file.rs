@@ -114,7 +114,7 @@ pub fn known_or_detected(
 /// corners that do not fit the board.
 pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetection>, InputError> {
     let text = crate::io::document::read_text(path)?;
-    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+    let doc: Value = crate::io::document::parse_json_strict(&text).map_err(|e| {
         InputError::new(format!("not a valid JSON file: {e}"))
             .file(path)
             .help("a corner file is the output of `handeye detect --json`")

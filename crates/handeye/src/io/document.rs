@@ -41,8 +41,8 @@ pub const MAX_TEXT_BYTES: u64 = 256 * 1024 * 1024;
 
 /// Read a text input file to a string, naming it in the error. Refused (exit 2): anything that
 /// is not a regular file (after following symbolic links: devices, FIFOs, sockets, folders),
-/// files over [`MAX_TEXT_BYTES`], and text that is not UTF-8. A leading UTF-8 byte-order mark is
-/// removed.
+/// files over [`MAX_TEXT_BYTES`], binary files (a NUL byte: `/proc/self/environ`) and text that
+/// is not UTF-8, each without quoting the content. A leading UTF-8 byte-order mark is removed.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
     use std::io::Read;
     let file = std::fs::File::open(path).map_err(|e| open_error(path, e))?;
@@ -69,6 +69,11 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
         .map_err(|e| open_error(path, e))?;
     if bytes.len() as u64 > MAX_TEXT_BYTES {
         return Err(too_big());
+    }
+    if bytes.contains(&0) {
+        return Err(InputError::new("not a text file (it contains NUL bytes)")
+            .file(path)
+            .help("give the path of a text file"));
     }
     let mut text = String::from_utf8(bytes).map_err(|e| {
         InputError::new(format!(
@@ -133,7 +138,12 @@ pub fn parse(text: &str, syntax: Syntax, path: &Path) -> Result<Value, InputErro
         Syntax::Yaml => {
             let body = strip_opencv_directive(text);
             // `.nan`/`.inf` become null in the tree and are refused where a number is expected.
-            serde_saphyr::from_str::<Value>(body).map_err(|e| InputError::new(format!("invalid YAML: {e}")).file(path))
+            // The parser's message quotes the offending line: keep its first line only.
+            serde_saphyr::from_str::<Value>(body).map_err(|e| {
+                let message = e.to_string();
+                let first = message.lines().next().unwrap_or_default();
+                InputError::new(format!("invalid YAML: {first}")).file(path)
+            })
         }
     }
 }
@@ -410,6 +420,21 @@ mod tests {
         f.set_len(MAX_TEXT_BYTES + 1).unwrap(); // sparse: no disk used
         let e = read_text(&p).unwrap_err();
         assert!(e.message.contains("larger than the limit of 256 MiB"), "{e}");
+    }
+
+    #[test]
+    fn a_binary_file_is_refused_without_quoting_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("environ");
+        std::fs::write(&p, b"SECRET=1\0HOME=/root\0").unwrap();
+        let e = read_text(&p).unwrap_err().to_string();
+        assert!(e.contains("NUL bytes") && !e.contains("SECRET"), "{e}");
+    }
+
+    #[test]
+    fn yaml_errors_do_not_quote_the_line() {
+        let e = parse("a: [1, 2\nsecret: x: y\n", Syntax::Yaml, Path::new("t.yaml")).unwrap_err();
+        assert!(!e.to_string().contains("secret"), "{e}");
     }
 
     #[test]

@@ -55,7 +55,7 @@ fn error(what: impl Into<String>, estimate: &Se3, truth: &Se3) -> TruthError {
 /// Compare a run with the ground truth file of the simulated folder it ran on.
 pub fn compare_with_truth(result: &RunResult, ground_truth: &Path) -> Result<TruthReport> {
     let text = crate::io::document::read_text(ground_truth)?;
-    let truth: Value = serde_json::from_str(&text)
+    let truth: Value = crate::io::document::parse_json_strict(&text)
         .map_err(|e| InputError::new(format!("not a ground truth file: {e}")).file(ground_truth))?;
     let get = |key: &str| transform(&truth[key], key, ground_truth);
     let fc = get("flange_from_camera")?;
