@@ -72,6 +72,23 @@ fn detect_keys_results_by_path_and_reports_bad_images() {
 }
 
 #[test]
+fn a_truncated_jpeg_is_refused_not_decoded_half_grey() {
+    let Some(dir) = shared_data("opencv-left") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    let cut = tmp.path().join("left01-14k.jpg");
+    let bytes = std::fs::read(dir.join("left01.jpg")).unwrap();
+    std::fs::write(&cut, &bytes[..14_000]).unwrap();
+    let out = handeye()
+        .args(["detect", "--board", "chessboard:9x6"])
+        .arg(&cut)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("left01-14k.jpg") && stderr.contains("truncated"), "{stderr}");
+}
+
+#[test]
 fn intrinsics_then_board_pose_then_static() {
     let Some(dir) = shared_data("opencv-left") else { return };
     let tmp = tempfile::tempdir().unwrap();

@@ -29,8 +29,14 @@ pub fn decode_gray(bytes: &[u8]) -> Result<GrayImage, InputError> {
         let reader = ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| e.to_string())?;
-        if reader.format().is_none() {
-            return Err("the file is not an image in a known format".to_string());
+        match reader.format() {
+            None => return Err("the file is not an image in a known format".to_string()),
+            Some(image::ImageFormat::Jpeg) if !jpeg_is_complete(bytes) => {
+                return Err("the JPEG file is truncated (its last scan has no end-of-image marker): \
+                     the decoder would fill the missing part with grey"
+                    .to_string());
+            }
+            Some(_) => {}
         }
         reader.decode().map_err(|e| e.to_string())
     })
@@ -40,6 +46,16 @@ pub fn decode_gray(bytes: &[u8]) -> Result<GrayImage, InputError> {
         return Err(InputError::new("the image is empty (0 pixels)").help(help));
     }
     Ok(to_gray8(decoded))
+}
+
+/// `true` if a JPEG stream has an end-of-image marker (`FF D9`) after the start of its last scan
+/// (`FF DA`). Inside a scan `FF` is always followed by `00` or a restart marker, so the marker
+/// cannot occur by chance; an embedded thumbnail's end marker comes before the main scans, and
+/// data after the end marker (camera trailers) is allowed.
+fn jpeg_is_complete(bytes: &[u8]) -> bool {
+    let last_scan = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA]);
+    let last_end = bytes.windows(2).rposition(|w| w == [0xFF, 0xD9]);
+    matches!((last_scan, last_end), (Some(s), Some(e)) if e > s)
 }
 
 fn to_gray8(img: DynamicImage) -> GrayImage {
@@ -124,12 +140,29 @@ mod tests {
             *b ^= 0x5a;
         }
         assert!(decode_gray(&garbled).is_err());
-        // A truncated JPEG either fails or decodes to the right size: never a panic.
+        // A truncated JPEG fails (the decoder would fill the rest with grey): never a panic.
         for cut in [10, jpg.len() / 3, jpg.len() - 2] {
-            if let Ok(d) = decode_gray(&jpg[..cut]) {
-                assert_eq!(d.dimensions(), (64, 48));
-            }
+            assert!(decode_gray(&jpg[..cut]).is_err(), "cut at {cut}");
         }
+        // Data after the end-of-image marker (camera trailers) is allowed.
+        let mut trailer = jpg.clone();
+        trailer.extend_from_slice(b"trailer");
+        assert_eq!(decode_gray(&trailer).unwrap().dimensions(), (64, 48));
+    }
+
+    #[test]
+    fn a_truncated_jpeg_file_is_refused_naming_the_file() {
+        let g = GrayImage::from_fn(320, 240, |x, y| Luma([((x / 8 + y / 8) % 2 * 200) as u8]));
+        let jpg = encode(DynamicImage::ImageLuma8(g), image::ImageFormat::Jpeg);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("cut.jpg");
+        std::fs::write(&path, &jpg[..jpg.len() / 2]).unwrap();
+        let e = read_gray(&path).unwrap_err();
+        assert_eq!(e.file.as_deref(), Some(path.as_path()));
+        assert!(e.message.contains("truncated"), "{e}");
+        let whole = dir.path().join("whole.jpg");
+        std::fs::write(&whole, &jpg).unwrap();
+        assert_eq!(read_gray(&whole).unwrap().dimensions(), (320, 240));
     }
 
     #[test]

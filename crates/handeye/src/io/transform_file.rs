@@ -178,6 +178,55 @@ const KNOWN_KEYS: [&str; 15] = [
     "id",
 ];
 
+/// Largest length accepted from a file, mm (10 km: no robot cell is larger, and products and
+/// squares of such lengths stay far from overflow).
+pub const MAX_LENGTH_MM: f64 = 1e7;
+
+/// Largest angle magnitude accepted from a file, rad (about 159 turns: larger values are not
+/// angles anyone meant).
+pub const MAX_ANGLE_RAD: f64 = 1e3;
+
+/// Refuse a length (mm) outside ±[`MAX_LENGTH_MM`]; `shown` is the value as written, in `unit`.
+pub fn check_length_mm(value_mm: f64, shown: f64, unit: LengthUnit) -> Result<(), InputError> {
+    if value_mm.is_finite() && value_mm.abs() <= MAX_LENGTH_MM {
+        return Ok(());
+    }
+    Err(InputError::new(format!(
+        "{} {unit} is not a plausible length (at most 1e7 mm = 10 km in magnitude)",
+        compact(shown)
+    ))
+    .help("check the number and its unit"))
+}
+
+/// Refuse an angle (rad) outside ±[`MAX_ANGLE_RAD`]; `shown` is the value as written.
+pub fn check_angle_rad(value_rad: f64, shown: f64) -> Result<(), InputError> {
+    if value_rad.is_finite() && value_rad.abs() <= MAX_ANGLE_RAD {
+        return Ok(());
+    }
+    Err(InputError::new(format!(
+        "{} is not a plausible angle (at most {MAX_ANGLE_RAD} rad in magnitude)",
+        compact(shown)
+    ))
+    .help("check the number and its unit (radians or degrees)"))
+}
+
+/// A number for a message: exponent form when very large or small (`1e308`, not 309 digits).
+fn compact(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Refuse a translation (in `unit`) with a component outside ±[`MAX_LENGTH_MM`].
+fn check_translation(t: &Vector3<f64>, unit: LengthUnit) -> Result<(), InputError> {
+    for (i, v) in t.iter().enumerate() {
+        check_length_mm(v * unit.in_mm(), *v, unit).map_err(|e| e.item(format!("[{i}]")))?;
+    }
+    Ok(())
+}
+
 fn is_transform(v: &Value) -> bool {
     v.as_object()
         .is_some_and(|o| o.contains_key("matrix") || ROTATION_KEYS.iter().any(|k| o.contains_key(*k)))
@@ -375,6 +424,8 @@ fn parse_record_inner(
     }
     if let Some(v) = obj.get("rotvec") {
         let w = document::numbers(v, 3).map_err(|e| e.item("rotvec"))?;
+        let w_norm = Vector3::new(w[0], w[1], w[2]).norm();
+        check_angle_rad(w_norm, w_norm).map_err(|e| e.item("rotvec"))?;
         rotations.push((
             "rotvec",
             RotationFormat::Rotvec,
@@ -420,6 +471,9 @@ fn parse_record_inner(
             .help("give the rotation once, or make the representations agree (check the quaternion order and the angle unit)"));
         }
     }
+    for (key, t) in &translations {
+        check_translation(t, unit).map_err(|e| e.item(*key))?;
+    }
     let Some(&(t_key, translation)) = translations.first() else {
         return Err(InputError::new("no translation")
             .help("give `translation: [x, y, z]` (write [0, 0, 0] for a pure rotation) or a 4×4 `matrix`"));
@@ -432,6 +486,11 @@ fn parse_record_inner(
                     .help("give the translation once, or make them agree"),
             );
         }
+    }
+    if rotation.matrix().iter().any(|x| !x.is_finite()) {
+        return Err(InputError::new("the rotation is not finite")
+            .item(primary_key)
+            .help("check the rotation's numbers"));
     }
     Ok(TransformRecord {
         item,
@@ -476,6 +535,9 @@ fn parse_euler(v: &Value) -> Result<(RotationFormat, Rotation3<f64>), InputError
         (Some(_), Some(_)) => return Err(InputError::new("give `angles_deg` or `angles_rad`, not both")),
         (None, None) => return Err(InputError::new("missing `angles_deg` (or `angles_rad`)")),
     };
+    for (i, a) in angles.iter().enumerate() {
+        check_angle_rad(*a, *a).map_err(|e| e.item(format!("angles[{i}]")))?;
+    }
     Ok((
         RotationFormat::EulerDeg(seq),
         seq.to_rotation([angles[0], angles[1], angles[2]]),
@@ -917,6 +979,33 @@ mod tests {
         assert!(f.warnings[0].contains("units\": \"m"), "{:?}", f.warnings);
         let f = parse(r#"{"units": "m", "translation": [-262.9, -320.8, 2351], "rotvec": [0,0,0]}"#).unwrap();
         assert!(f.warnings[0].contains("implausible"), "{:?}", f.warnings);
+    }
+
+    #[test]
+    fn huge_rotations_and_translations_are_refused_naming_the_field() {
+        let cases = [
+            (r#"{"translation": [0, 0, 0], "rotvec": [1e308, 0, 0]}"#, "rotvec"),
+            (r#"{"translation": [1.7e308, 0, 0], "rotvec": [0, 0, 0]}"#, "translation"),
+            (r#"{"units": "m", "translation": [0, -2e4, 0], "rotvec": [0, 0, 0]}"#, "translation"),
+            (
+                r#"{"matrix": [[1,0,0,-1.7e308],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#,
+                "matrix",
+            ),
+            (
+                r#"{"translation": [0, 0, 0], "euler": {"sequence": "xyz", "angles_deg": [0, 1e300, 0]}}"#,
+                "euler",
+            ),
+            (r#"{"a_from_b": {"translation": [0, 0, 0], "rotvec": [0, 0, -1e308]}}"#, "a_from_b"),
+        ];
+        for (text, field) in cases {
+            let e = parse(text).unwrap_err();
+            assert!(e.item.as_deref().is_some_and(|i| i.starts_with(field)), "{text}: {e}");
+            assert!(e.to_string().contains("plausible"), "{e}");
+            assert_eq!(e.file.as_deref(), Some(Path::new("t.json")));
+        }
+        // The largest plausible values are still read.
+        let f = parse(r#"{"translation": [1e7, -1e7, 0], "rotvec": [0, 0, 999]}"#).unwrap();
+        assert_eq!(f.records[0].se3.translation.x, 1e7);
     }
 
     #[test]

@@ -15,7 +15,8 @@
 //!   then N lines `x y z`.
 //!
 //! Lines starting with `#` are comments; `# units: m` (or `mm`) anywhere states the unit. Every
-//! error names the file and the line.
+//! error names the file and the line. Coordinates beyond ±10 km
+//! ([`crate::io::transform_file::MAX_LENGTH_MM`]) are refused.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -26,6 +27,7 @@ use nalgebra::Point3;
 use crate::error::InputError;
 use crate::io::LengthUnit;
 use crate::io::document;
+use crate::io::transform_file::check_length_mm;
 
 /// The syntax of a point file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -215,6 +217,7 @@ pub fn parse_points(text: &str, path: &Path, options: &PointReadOptions) -> Resu
             .help("write one point per line: x,y,z (CSV) or x y z"));
     }
     for p in &mut points {
+        check_coordinates(p, unit).map_err(|e| e.file(path))?;
         p.position *= scale;
     }
     check_unique_ids(&points).map_err(|e| e.file(path))?;
@@ -309,6 +312,18 @@ fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
             Some((i + 1, line.split_whitespace().map(str::to_string).collect()))
         })
         .collect()
+}
+
+/// Refuse a point (still in the file's `unit`) with a coordinate beyond the plausible range.
+fn check_coordinates(p: &ProbedPoint, unit: LengthUnit) -> Result<(), InputError> {
+    for (v, axis) in p.position.iter().zip(["x", "y", "z"]) {
+        check_length_mm(v * unit.in_mm(), *v, unit)
+            .map_err(|mut e| {
+                e.message = format!("{axis}: {}", e.message);
+                e.item(format!("line {}", p.line))
+            })?;
+    }
+    Ok(())
 }
 
 fn number_at(field: &str, line: usize, column: &str) -> Result<f64, InputError> {
@@ -586,6 +601,11 @@ mod tests {
 
         let e = parse("1 2 nan\n", "nan.txt").unwrap_err();
         assert!(e.message.contains("not finite"), "{e}");
+
+        let e = parse("1 2 3\n1e308 0 0\n", "huge.txt").unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("line 2"));
+        assert!(e.message.contains("x: 1e308 mm is not a plausible length"), "{e}");
+        assert_eq!(e.file.as_deref(), Some(Path::new("huge.txt")));
 
         let e = parse("# units: m\n# units: mm\n1 2 3\n", "u.txt").unwrap_err();
         assert!(e.message.contains("two units"), "{e}");

@@ -13,7 +13,9 @@
 //!  "source": "where the numbers come from"}
 //! ```
 //! `angles` applies to `alpha` and `offset` (default `deg`); `units` to `a`, `d` and the base and
-//! tool translations (default `mm`); `coupled_to.joint` is 1-based.
+//! tool translations (default `mm`); `coupled_to.joint` is 1-based. Lengths beyond ±10 km
+//! ([`crate::io::transform_file::MAX_LENGTH_MM`]), angles beyond ±1000 rad and coupling
+//! factors beyond ±1000 are refused, naming the file and the field.
 
 pub mod dh;
 pub mod models;
@@ -28,6 +30,7 @@ pub use models::{BUILTIN_NAMES, builtin};
 use crate::error::InputError;
 use crate::geometry::Se3;
 use crate::io::document::{self, Syntax};
+use crate::io::transform_file::{check_angle_rad, check_length_mm};
 use crate::io::{LengthUnit, ReadOptions, parse_transform_value};
 
 /// A built-in model by name, or a model file by path.
@@ -163,14 +166,32 @@ pub fn parse_model(root: &Value) -> Result<KinematicModel, InputError> {
                     ))
                     .item(&item));
                 }
-                Some((k as usize - 1, factor.unwrap_or(1.0)))
+                let factor = factor.unwrap_or(1.0);
+                if factor.abs() > 1e3 {
+                    return Err(InputError::new(format!(
+                        "coupling factor {factor} is not plausible (at most 1000 in magnitude)"
+                    ))
+                    .item("coupled_to.factor")
+                    .item(&item));
+                }
+                Some((k as usize - 1, factor))
             }
         };
+        let length = |k: &str| -> Result<f64, InputError> {
+            let v = num(k, None)?;
+            check_length_mm(v * unit.in_mm(), v, unit).map_err(|e| e.item(k).item(&item))?;
+            Ok(v * unit.in_mm())
+        };
+        let angle = |k: &str, default: Option<f64>| -> Result<f64, InputError> {
+            let v = num(k, default)?;
+            check_angle_rad(v * ang, v).map_err(|e| e.item(k).item(&item))?;
+            Ok(v * ang)
+        };
         joints.push(Joint {
-            a: num("a", None)? * unit.in_mm(),
-            alpha: num("alpha", None)? * ang,
-            d: num("d", None)? * unit.in_mm(),
-            offset: num("offset", Some(0.0))? * ang,
+            a: length("a")?,
+            alpha: angle("alpha", None)?,
+            d: length("d")?,
+            offset: angle("offset", Some(0.0))?,
             direction,
             coupling,
         });
@@ -228,10 +249,9 @@ pub fn parse_joint_table(text: &str, degrees: bool) -> Result<Vec<(String, Vec<f
             let v: f64 = f.parse().map_err(|_| {
                 InputError::new(format!("`{f}` is not a number")).item(format!("line {}, value {}", n + 1, k + 1))
             })?;
-            if !v.is_finite() {
-                return Err(InputError::new(format!("{v} is not finite")).item(format!("line {}", n + 1)));
-            }
-            q.push(if degrees { v.to_radians() } else { v });
+            let q_rad = if degrees { v.to_radians() } else { v };
+            check_angle_rad(q_rad, v).map_err(|e| e.item(format!("line {}, value {}", n + 1, k + 1)))?;
+            q.push(q_rad);
         }
         if q.is_empty() {
             return Err(InputError::new("no joint values").item(format!("line {}", n + 1)));
@@ -272,6 +292,33 @@ mod tests {
         assert!(e.message.contains("missing `d`"));
         let e = parse_model(&serde_json::json!({"joints": []})).unwrap_err();
         assert!(e.help.unwrap().contains("standard"));
+    }
+
+    #[test]
+    fn huge_lengths_angles_and_base_are_refused_naming_the_field() {
+        let model = |joint: serde_json::Value, base: serde_json::Value| {
+            serde_json::json!({"convention": "standard", "joints": [joint], "base": base})
+        };
+        let ok_base = serde_json::json!({"translation": [0, 0, 0], "rotvec": [0, 0, 0]});
+        let cases = [
+            (model(serde_json::json!({"a": 1e308, "alpha": 0, "d": 0}), ok_base.clone()), "joints[0].a"),
+            (model(serde_json::json!({"a": 0, "alpha": 0, "d": -1e308}), ok_base.clone()), "joints[0].d"),
+            (model(serde_json::json!({"a": 0, "alpha": 1e300, "d": 0}), ok_base.clone()), "joints[0].alpha"),
+            (
+                model(
+                    serde_json::json!({"a": 0, "alpha": 0, "d": 0}),
+                    serde_json::json!({"translation": [0, 0, 0], "rotvec": [1e308, 0, 0]}),
+                ),
+                "base.rotvec",
+            ),
+        ];
+        for (m, field) in cases {
+            let e = parse_model(&m).unwrap_err();
+            assert_eq!(e.item.as_deref(), Some(field), "{e}");
+            assert!(e.message.contains("plausible"), "{e}");
+        }
+        let e = parse_joint_table("home 0 1e308\n", false).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("line 1, value 2"), "{e}");
     }
 
     #[test]

@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::measure::fit::moments::Moments;
-use crate::measure::fit::{
+use crate::measure::fit::{FLAT_RATIO, 
     ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit, solver_covariance,
     sorted_eigen,
 };
@@ -315,7 +315,7 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
     let extent = (values[0].max(0.0) / n as f64).sqrt();
     let across = (values[1].max(0.0) / n as f64).sqrt();
     let off = (values[2].max(0.0) / n as f64).sqrt();
-    if extent == 0.0 || across <= 1e-9 * extent || off <= 1e-9 * extent {
+    if extent == 0.0 || across <= FLAT_RATIO * extent || off <= FLAT_RATIO * extent {
         return Err(Error::degenerate(
             "the cone",
             "the points are collinear or coplanar: they do not determine a cone",

@@ -25,7 +25,7 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use crate::error::{Error, Result};
 use crate::measure::fit::moments::Moments;
 use crate::measure::fit::plane::canonical_sign;
-use crate::measure::fit::{
+use crate::measure::fit::{FLAT_RATIO, 
     ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit, solver_covariance,
     sorted_eigen,
 };
@@ -249,10 +249,20 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
     let (values, vectors) = sorted_eigen(&s);
     let extent = (values[0].max(0.0) / n as f64).sqrt();
     let across = (values[1].max(0.0) / n as f64).sqrt();
-    if extent == 0.0 || across <= 1e-9 * extent {
+    let off = (values[2].max(0.0) / n as f64).sqrt();
+    if extent == 0.0 || across <= FLAT_RATIO * extent {
         return Err(Error::degenerate(
             "the cylinder",
             "the points are collinear: they do not determine a cylinder",
+        ));
+    }
+    if off <= FLAT_RATIO * extent {
+        return Err(Error::degenerate(
+            "the cylinder",
+            format!(
+                "the points lie on one plane (they spread {off:.1e} mm off it): points in one plane do not \
+                 determine a cylinder's axis; probe along the cylinder too (for a circle of points, use `fit circle`)"
+            ),
         ));
     }
     let principal = [
@@ -261,6 +271,27 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
         vectors.column(2).into_owned(),
     ];
     Ok((c, points.iter().map(|p| p - c).collect(), principal))
+}
+
+/// Smallest ratio of the radius to the RMS residual for a cylinder to be told from a line:
+/// points scattered about a line with isotropic noise σ fit a "cylinder" of radius ≈ 1.25σ
+/// with RMS ≈ 0.66σ (the Rayleigh distribution's mean and standard deviation), a ratio ≈ 1.9.
+const MIN_RADIUS_OVER_RMS: f64 = 3.0;
+
+/// Refuse a radius within [`MIN_RADIUS_OVER_RMS`] RMS residuals: the points are a line within
+/// their noise.
+fn check_not_a_line(radius: f64, rms: f64) -> Result<()> {
+    if radius > MIN_RADIUS_OVER_RMS * rms {
+        return Ok(());
+    }
+    Err(Error::degenerate(
+        "the cylinder",
+        format!(
+            "the fitted radius {radius:.4} mm is within {MIN_RADIUS_OVER_RMS} times the RMS residual \
+             {rms:.4} mm: the points lie along a line within their noise, not around an axis; probe around \
+             the cylinder"
+        ),
+    ))
 }
 
 fn cost(q: &[Vector3<f64>], s: &State) -> f64 {
@@ -328,6 +359,7 @@ impl Shape for Cylinder {
         };
         debug_assert!((cost(&q, &solution.params) - 2.0 * solution.cost).abs() <= 1e-9 * (1.0 + solution.cost));
         let state = solution.params.clone();
+        check_not_a_line(state.r, (2.0 * solution.cost / q.len() as f64).sqrt())?;
         let cylinder = to_cylinder(&c, &state);
         let covariance = if with_covariance {
             solver_covariance(&solution, sigma, CYLINDER_PARAMETERS.to_vec())?.map(|mut c| {
@@ -492,6 +524,35 @@ mod tests {
         let mean = chi2 / trials as f64;
         eprintln!("{}: mean χ² = {mean:.3}", module_path!());
         assert!((mean - 5.0).abs() < 0.6, "mean χ² = {mean}");
+    }
+
+    #[test]
+    fn collinear_and_coplanar_points_are_refused_with_the_reason() {
+        // Exactly collinear in decimal, not in binary: rounding spreads them about 1e-8 mm.
+        let line: Vec<Point3<f64>> = (0..20)
+            .map(|i| Point3::new(0.1 * i as f64 + 100.3, 0.7 * i as f64 - 20.1, 0.3 * i as f64 + 5.7))
+            .collect();
+        let e = fit::<Cylinder>(&line, &FitOptions::default()).unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(e.to_string().contains("collinear"), "{e}");
+        // A line within noise is not a thin cylinder.
+        let mut r = rng(2);
+        let noisy: Vec<Point3<f64>> = (0..20)
+            .map(|_| {
+                let t = uniform(&mut r, 0.0, 100.0);
+                Point3::new(t, 2.0 * t, 3.0) + noise(&mut r, 0.01)
+            })
+            .collect();
+        let e = fit::<Cylinder>(&noisy, &FitOptions::default()).unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(e.to_string().contains("along a line within their noise"), "{e}");
+        // 20 points of one plane.
+        let flat: Vec<Point3<f64>> = (0..20)
+            .map(|_| Point3::new(uniform(&mut r, 0.0, 50.0), uniform(&mut r, 0.0, 50.0), 5.0))
+            .collect();
+        let e = fit::<Cylinder>(&flat, &FitOptions::default()).unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(e.to_string().contains("lie on one plane"), "{e}");
     }
 
     #[test]

@@ -32,6 +32,7 @@ pub mod sphere;
 use nalgebra::{DMatrix, Matrix3, Point3, SymmetricEigen, Vector3};
 
 use crate::error::{Error, InputError, Result};
+use crate::io::transform_file::MAX_LENGTH_MM;
 use crate::measure::reject::{self, RobustOptions};
 use crate::solve::{self, DenseSolution, Problem, ResidualScale, Termination};
 
@@ -192,6 +193,12 @@ pub(crate) fn solver_covariance<X>(
         dof: c.dof,
     }))
 }
+
+/// Spreads (RMS, along a principal axis of the points) below this fraction of the largest are
+/// rounding, not data: the scatter's eigenvalues are accurate to about `ε·λ₁`, i.e. spreads to
+/// about `√ε ≈ 1.5e-8` of the largest, so exactly collinear or coplanar points computed in
+/// floating point show spreads of that order.
+pub(crate) const FLAT_RATIO: f64 = 1e-6;
 
 /// Default of [`FitOptions::min_arc_deg`]: circles and cylinders whose points cover a shorter
 /// arc around the axis are refused.
@@ -385,12 +392,18 @@ pub(crate) fn finish<S: Shape>(
     }
 }
 
-/// Refuse non-finite coordinates (points read from files are already checked).
+/// Refuse non-finite coordinates and coordinates beyond ±[`MAX_LENGTH_MM`] (10 km), whose
+/// squares would overflow the scatter sums (points read from files are already checked).
 pub(crate) fn check_finite(points: &[Point3<f64>]) -> Result<()> {
-    match points.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
-        Some(i) => Err(InputError::new("a coordinate is not finite")
-            .item(format!("point {}", i + 1))
-            .into()),
+    let bad = |v: &f64| !(v.is_finite() && v.abs() <= MAX_LENGTH_MM);
+    match points.iter().position(|p| p.iter().any(bad)) {
+        Some(i) => Err(InputError::new(format!(
+            "a coordinate is not finite or beyond ±1e7 mm (10 km): {:?}",
+            points[i].coords.as_slice()
+        ))
+        .item(format!("point {}", i + 1))
+        .help("check the points' numbers and unit")
+        .into()),
         None => Ok(()),
     }
 }

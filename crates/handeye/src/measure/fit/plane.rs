@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, Point3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::measure::fit::{ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen};
+use crate::measure::fit::{FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen};
 
 /// A plane through `point` with unit `normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -125,7 +125,7 @@ pub(crate) fn fit_closed_form(points: &[Point3<f64>]) -> Result<ClosedForm> {
     if along == 0.0 {
         return Err(Error::degenerate("the plane", "all points are the same point"));
     }
-    if across <= 1e-9 * along || across <= 3.0 * off {
+    if across <= FLAT_RATIO * along || across <= 3.0 * off {
         return Err(Error::degenerate(
             "the plane",
             format!(
@@ -217,6 +217,13 @@ mod tests {
     fn collinear_points_are_refused_with_the_reason() {
         let pts: Vec<Point3<f64>> = (0..10).map(|i| Point3::new(i as f64, 2.0 * i as f64, 3.0)).collect();
         let e = fit::<Plane>(&pts, &FitOptions::default()).unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(e.to_string().contains("collinear"), "{e}");
+        // Collinear in decimal, not in binary: rounding spreads them about 1e-8 mm off the line.
+        let rounded: Vec<Point3<f64>> = (0..20)
+            .map(|i| Point3::new(0.1 * i as f64 + 100.3, 0.7 * i as f64 - 20.1, 0.3 * i as f64 + 5.7))
+            .collect();
+        let e = fit::<Plane>(&rounded, &FitOptions::default()).unwrap_err();
         assert_eq!(e.exit_code(), 1);
         assert!(e.to_string().contains("collinear"), "{e}");
         let e = fit::<Plane>(&pts[..2], &FitOptions::default()).unwrap_err();

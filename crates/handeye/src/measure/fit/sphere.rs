@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::measure::fit::{
+use crate::measure::fit::{FLAT_RATIO, 
     ParameterCovariance, Shape, Sigma, centroid_scatter, solve_fit, solver_covariance, sorted_eigen,
 };
 use crate::solve::Problem;
@@ -92,7 +92,7 @@ fn check_points(points: &[Point3<f64>]) -> Result<(Point3<f64>, Vec<Vector3<f64>
     let (values, _) = sorted_eigen(&s);
     let extent = (values[0].max(0.0) / n as f64).sqrt();
     let off = (values[2].max(0.0) / n as f64).sqrt();
-    if off <= 1e-9 * extent {
+    if off <= FLAT_RATIO * extent {
         return Err(Error::degenerate(
             "the sphere",
             "the points lie on one plane: a circle of points lies on infinitely many spheres; probe points off \
