@@ -74,6 +74,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let object = args.board.object_points()?;
     let camera_file = read_camera_file(&args.camera)?;
     let camera = camera_file.camera;
+    if let Some(w) = handeye::camera::square_size_warning(&args.board) {
+        eprintln!("warning: {w}");
+    }
     let results = images::detect_all(&args.images, &args.board, &args.detect)?;
     images::warn_ambiguous(&results, &args.board);
     let mut failures: Vec<String> = Vec::new();
@@ -134,6 +137,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
                         pose.alternative.map(|a| a.1).unwrap_or(f64::NAN),
                         pose.rms_px
                     );
+                }
+                if let Some(w) = handeye::camera::reprojection_warning(&pose) {
+                    eprintln!("warning: {}: {w}", d.path.display());
                 }
                 let mut e = pose_json(&pose, args.units)?;
                 e["path"] = json!(d.path.display().to_string());

@@ -43,6 +43,12 @@ pub struct FitArgs {
     /// Smallest arc (degrees) the points of a circle or cylinder must cover around its axis.
     #[arg(long, value_name = "DEG", default_value_t = handeye::measure::fit::DEFAULT_MIN_ARC_DEG)]
     pub min_arc: f64,
+    /// The points are the centres of the probe's ball tip of this radius (mm): each fitted
+    /// surface is moved by it against its outward normal (towards the material: a plane away
+    /// from the probe's side, a sphere, cylinder, circle or cone towards its axis). For a bore
+    /// or hole probed from inside, give it negative.
+    #[arg(long, value_name = "MM", default_value_t = 0.0, allow_negative_numbers = true)]
+    pub tip_radius: f64,
     /// Unit of point files that do not say (`# units: m`).
     #[arg(long, value_name = "mm|m", default_value = "mm")]
     pub input_units: LengthUnit,
@@ -61,7 +67,47 @@ impl FitArgs {
                 ..RobustOptions::default()
             }),
             min_arc_deg: self.min_arc,
+            tip_radius: self.tip_radius,
+            ..FitOptions::default()
         }
+    }
+}
+
+/// A direction `X,Y,Z` given on the command line as `flag`.
+pub fn parse_direction(text: &str, flag: &str) -> Result<nalgebra::Vector3<f64>, Error> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| handeye::InputError::new(format!("`{text}` is not a direction X,Y,Z")).item(flag))?;
+    match v.as_slice() {
+        [x, y, z] => Ok(nalgebra::Vector3::new(*x, *y, *z)),
+        _ => Err(handeye::InputError::new(format!("`{text}` is not a direction X,Y,Z (three numbers)"))
+            .item(flag)
+            .into()),
+    }
+}
+
+/// Library errors about option fields, renamed to the command-line flags.
+pub fn with_flag_names(e: Error) -> Error {
+    match e {
+        Error::Input(mut i) => {
+            let flag = match i.item.as_deref() {
+                Some("tip_radius") => Some("--tip-radius"),
+                Some("outward") => Some("--outward"),
+                Some("sigma") => Some("--sigma"),
+                Some("min_arc_deg") => Some("--min-arc"),
+                Some("min_face_angle_deg") => Some("--min-face-angle"),
+                Some("min_xref_fraction") => Some("--min-xref-fraction"),
+                Some("threshold") => Some("--threshold"),
+                _ => None,
+            };
+            if let Some(f) = flag {
+                i.item = Some(f.to_string());
+            }
+            Error::Input(i)
+        }
+        other => other,
     }
 }
 
@@ -73,6 +119,10 @@ pub struct Args {
     points: String,
     #[command(flatten)]
     fit: FitArgs,
+    /// For a plane: a direction X,Y,Z out of the material, towards the probe's side; the normal
+    /// is turned to it (needed with --tip-radius).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    outward: Option<String>,
     /// Also list every point's residual.
     #[arg(long)]
     residuals: bool,
@@ -82,9 +132,18 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
+    run_fit(args).map_err(with_flag_names)
+}
+
+fn run_fit(args: &Args) -> Result<(), Error> {
     let set = load_points(&args.points, args.fit.input_units)?;
     let unit = points_output_unit(args.fit.units, &[&set]);
-    let options = args.fit.options();
+    let mut options = args.fit.options();
+    options.outward = args
+        .outward
+        .as_deref()
+        .map(|o| parse_direction(o, "--outward"))
+        .transpose()?;
     let positions = set.positions();
     let (name, params, report) = match args.shape {
         ShapeKind::Plane => {

@@ -59,6 +59,16 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Some(c) => return Err(InputError::new(format!("--huber must be a positive number of pixels, got {c}")).into()),
         None => Loss::Squared,
     };
+    if let Some(max) = args.max_rms
+        && !(max.is_finite() && max > 0.0)
+    {
+        return Err(InputError::new(format!("--max-rms must be a positive number of pixels, got {max}"))
+            .item("--max-rms")
+            .into());
+    }
+    if let Some(w) = handeye::camera::square_size_warning(&args.board) {
+        eprintln!("warning: {w}");
+    }
     let format = match (args.format, &args.out) {
         (Some(f), _) => Some(f),
         (None, Some(p)) => Some(match p.extension().and_then(|e| e.to_str()) {

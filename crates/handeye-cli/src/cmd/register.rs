@@ -44,6 +44,15 @@ pub fn run(a: &Args) -> Result<(), Error> {
             .into());
         }
     }
+    if a.parent == a.child {
+        return Err(handeye::InputError::new(format!(
+            "--parent and --child are both `{}`: a frame registered to itself is the identity",
+            a.parent
+        ))
+        .item("--child")
+        .help("name the body's frame with --child (e.g. flange, block)")
+        .into());
+    }
     let reference = load_points(&a.reference, a.register.input_units)?;
     let measured = load_points(&a.measured, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&reference, &measured]);

@@ -87,9 +87,13 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
     if text.trim_start().starts_with('<') {
         return parse_visp(text);
     }
-    let v = document::parse(text, Syntax::of(path, text), path)?;
+    let syntax = Syntax::of(path, text);
+    let v = document::parse(text, syntax, path)?;
     if !v.is_object() {
         return Err(InputError::new("a camera file must be a mapping of fields"));
+    }
+    if syntax == Syntax::Json {
+        check_json_fields(&v)?;
     }
     fn find<'v>(v: &'v Value, names: &[&'static str]) -> Option<(&'static str, &'v Value)> {
         names.iter().find_map(|n| v.get(*n).map(|x| (*n, x)))
@@ -155,11 +159,18 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
     let h = size(&["image_height", "height"])?;
     camera.image_size = match (w, h, v.get("image_size")) {
         (Some(w), Some(h), _) => Some((w, h)),
-        (None, None, Some(s)) => {
-            let wh = document::numbers(s, 2).map_err(|e| e.item("image_size"))?;
-            Some((wh[0] as u32, wh[1] as u32))
+        (None, None, Some(s)) if !s.is_null() => Some(image_size_pair(s).map_err(|e| e.item("image_size"))?),
+        (None, None, _) => None,
+        (Some(_), None, _) => {
+            return Err(InputError::new("the image width is given without the image height")
+                .item("image_height")
+                .help("give both image_width and image_height (pixels), or neither"));
         }
-        _ => None,
+        (None, Some(_), _) => {
+            return Err(InputError::new("the image height is given without the image width")
+                .item("image_width")
+                .help("give both image_width and image_height (pixels), or neither"));
+        }
     };
     camera.validate()?;
     let rms_px = field(&["avg_reprojection_error", "rms_px", "rms"]).and_then(|(_, x)| x.as_f64());
@@ -175,6 +186,74 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
         CameraFormat::OpenCv
     };
     Ok(CameraFile { camera, rms_px, format })
+}
+
+/// The fields a JSON camera file may have: ours (what `camera_json` writes and `handeye
+/// intrinsics --json` prints) and those of a `sensor_msgs/CameraInfo` message dump.
+const JSON_FIELDS: [&str; 38] = [
+    "image_width",
+    "image_height",
+    "image_size",
+    "camera_matrix",
+    "cameraMatrix",
+    "distortion_model",
+    "dist_coeffs",
+    "distortion_coefficients",
+    "distCoeffs",
+    "rms_px",
+    "rms",
+    "avg_reprojection_error",
+    "camera_name",
+    "std_dev",
+    "per_view",
+    "not_used",
+    "iterations",
+    "converged",
+    "comment",
+    "source",
+    "header",
+    "width",
+    "height",
+    "K",
+    "k",
+    "D",
+    "d",
+    "R",
+    "r",
+    "P",
+    "p",
+    "binning_x",
+    "binning_y",
+    "roi",
+    "rectification_matrix",
+    "projection_matrix",
+    "command",
+    "version",
+];
+
+/// Refuse a field of a JSON camera file that is not in [`JSON_FIELDS`] (a misspelt field
+/// would otherwise be ignored; YAML files carry many tool-specific fields and are not checked).
+fn check_json_fields(v: &Value) -> Result<(), InputError> {
+    let Some(obj) = v.as_object() else { return Ok(()) };
+    match obj.keys().find(|k| !JSON_FIELDS.contains(&k.as_str())) {
+        None => Ok(()),
+        Some(k) => Err(InputError::new(format!("unknown field `{k}`")).item(k.as_str()).help(
+            "a JSON camera file has image_width, image_height, camera_matrix, distortion_model, dist_coeffs \
+             and rms_px (or the fields of a ROS CameraInfo message); check the spelling",
+        )),
+    }
+}
+
+/// `[width, height]` in pixels, each a whole number between 1 and 2²⁰.
+fn image_size_pair(v: &Value) -> Result<(u32, u32), InputError> {
+    let wh = document::numbers(v, 2)?;
+    match wh.iter().all(|x| x.fract() == 0.0 && *x >= 1.0 && *x < (1u32 << 20) as f64) {
+        true => Ok((wh[0] as u32, wh[1] as u32)),
+        false => Err(InputError::new(format!(
+            "expected [width, height] as positive whole numbers of pixels, found [{}, {}]",
+            wh[0], wh[1]
+        ))),
+    }
 }
 
 /// A matrix given as `{rows, cols, data}` (OpenCV, ROS), a list of rows, or a flat list.
@@ -250,6 +329,20 @@ fn parse_visp(text: &str) -> Result<CameraFile, InputError> {
         }
     }
     xml.push_str(rest);
+    let cameras = xml.matches("<camera>").count();
+    if cameras > 1 {
+        let names: Vec<&str> = xml
+            .split("<camera>")
+            .skip(1)
+            .map(|c| xml_tag(c, "name").unwrap_or("(no name)"))
+            .collect();
+        return Err(InputError::new(format!(
+            "the file holds {cameras} <camera> elements ({}): which one is meant is not known",
+            names.join(", ")
+        ))
+        .item("camera")
+        .help("keep the one camera to use in the file (ViSP selects by name and image size)"));
+    }
     let camera = xml_tag(&xml, "camera").ok_or_else(|| {
         InputError::new("no <camera> element").help("a ViSP camera file has <root><camera>…</camera></root>")
     })?;
@@ -516,12 +609,46 @@ mod tests {
     }
 
     #[test]
+    fn json_with_an_unknown_field_or_half_an_image_size_is_refused() {
+        let good = r#"{"image_width": 640, "image_height": 480, "camera_matrix": [[600, 0, 320], [0, 600, 240], [0, 0, 1]], "distortion_model": "plumb_bob", "dist_coeffs": [0, 0, 0, 0, 0], "rms_px": 0.2}"#;
+        assert_eq!(
+            parse_camera(good, Path::new("c.json")).unwrap().camera.image_size,
+            Some((640, 480))
+        );
+        let e = parse_camera(&good.replace("\"rms_px\"", "\"rms_pix\""), Path::new("c.json")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("rms_pix"), "{e}");
+        assert!(e.message.contains("unknown field"), "{e}");
+        let e = parse_camera(&good.replace("\"image_height\": 480, ", ""), Path::new("c.json")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("image_height"), "{e}");
+        let e = parse_camera(&good.replace("\"image_width\": 640, ", ""), Path::new("c.json")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("image_width"), "{e}");
+        // Implausible values are refused naming the parameter (and, read from a file, the file).
+        let e = parse_camera(&good.replace("[0, 0, 0, 0, 0]", "[1e10, 0, 0, 0, 0]"), Path::new("c.json")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("k1"), "{e}");
+        let e = parse_camera(&good.replace("[[600,", "[[1e308,"), Path::new("c.json")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("fx"), "{e}");
+        assert!(e.message.contains("not plausible"), "{e}");
+        // YAML (OpenCV and ROS files carry tool-specific fields) is not checked for unknown fields.
+        let yaml = "image_width: 640\nimage_height: 480\ncalibration_time: now\ncamera_matrix: [[600, 0, 320], [0, 600, 240], [0, 0, 1]]\ndist_coeffs: []\n";
+        assert!(parse_camera(yaml, Path::new("c.yaml")).is_ok());
+        let e = parse_camera(&yaml.replace("image_height: 480\n", ""), Path::new("c.yaml")).unwrap_err();
+        assert_eq!(e.item.as_deref(), Some("image_height"), "{e}");
+    }
+
+    #[test]
     fn reads_visp_xml() {
         let xml = "<?xml version=\"1.0\"?>\n<root><!-- a <camera> in a comment -->\n<camera><name>Camera</name><image_width>640</image_width><image_height>480</image_height>\n<model><type>perspectiveProjWithoutDistortion</type><px>600</px><py>601</py><u0>320</u0><v0>240</v0></model>\n<model><type>perspectiveProjWithDistortion</type><px>602</px><py>603</py><u0>321</u0><v0>241</v0><kud>-0.2</kud><kdu>0.21</kdu></model></camera></root>";
         let c = parse_camera(xml, Path::new("cam.xml")).unwrap();
         assert_eq!(c.format, CameraFormat::Visp);
         assert_eq!((c.camera.fx, c.camera.cy, c.camera.distortion[0]), (602.0, 241.0, -0.2));
         assert_eq!(c.camera.image_size, Some((640, 480)));
+        // Two cameras: refused, naming them.
+        let two = xml.replace(
+            "</camera></root>",
+            "</camera><camera><name>Other</name><model><type>perspectiveProjWithoutDistortion</type><px>1</px><py>1</py><u0>1</u0><v0>1</v0></model></camera></root>",
+        );
+        let e = parse_camera(&two, Path::new("cam.xml")).unwrap_err();
+        assert!(e.message.contains("2 <camera> elements (Camera, Other)"), "{e}");
         let broken = xml.replace("<py>603</py>", "");
         let e = parse_camera(&broken, Path::new("cam.xml")).unwrap_err();
         assert_eq!(e.item.as_deref(), Some("camera.model.py"));

@@ -15,5 +15,5 @@ pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, pars
 pub use calibrate::{ImageCalibration, calibrate_detections};
 pub use file::{CameraFile, CameraFormat, camera_json, opencv_yaml_text, read_camera_file, ros_yaml_text};
 pub use model::{CameraModel, DistortionModel};
-pub use pose::{BoardPose, board_pose, pose_sensitivity};
+pub use pose::{BoardPose, board_pose, pose_sensitivity, reprojection_warning, square_size_warning};
 pub use zhang::{PlanarView, ZhangEstimate, zhang};

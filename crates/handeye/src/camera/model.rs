@@ -72,6 +72,12 @@ impl DistortionModel {
     }
 }
 
+/// Largest focal length or principal-point coordinate accepted, px (no sensor is 10⁷ px wide).
+pub const MAX_PIXELS: f64 = 1e7;
+
+/// Largest distortion coefficient magnitude accepted (real lenses stay within a few hundred).
+pub const MAX_DISTORTION: f64 = 1e6;
+
 /// A calibrated pinhole camera with OpenCV distortion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraModel {
@@ -128,17 +134,36 @@ impl CameraModel {
         Matrix3::new(self.fx, 0.0, self.cx, 0.0, self.fy, self.cy, 0.0, 0.0, 1.0)
     }
 
-    /// Check that every value is finite and the focal lengths positive.
+    /// Check that every value is finite and plausible: focal lengths in (0, [`MAX_PIXELS`]],
+    /// `|cx|`, `|cy|` ≤ [`MAX_PIXELS`], every distortion coefficient within
+    /// ±[`MAX_DISTORTION`]. The error names the parameter (`fx`, `k1`, …).
     pub fn validate(&self) -> Result<(), InputError> {
-        let all = [self.fx, self.fy, self.cx, self.cy].into_iter().chain(self.distortion);
-        if all.clone().any(|v| !v.is_finite()) {
-            return Err(InputError::new("the camera has a non-finite parameter"));
+        let names = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+        let pixels = [("fx", self.fx), ("fy", self.fy), ("cx", self.cx), ("cy", self.cy)];
+        let coefficients = names.iter().zip(self.distortion).map(|(n, v)| (*n, v));
+        if let Some((n, v)) = pixels.iter().copied().chain(coefficients).find(|(_, v)| !v.is_finite()) {
+            return Err(InputError::new(format!("the camera has a non-finite parameter: {n} = {v}")).item(n));
         }
         if self.fx <= 0.0 || self.fy <= 0.0 {
             return Err(InputError::new(format!(
                 "the focal lengths must be positive, got fx = {}, fy = {}",
                 self.fx, self.fy
             )));
+        }
+        if let Some((n, v)) = pixels.iter().find(|(_, v)| v.abs() > MAX_PIXELS) {
+            return Err(InputError::new(format!(
+                "{n} = {v:e} px is not plausible (at most {MAX_PIXELS:e} px in magnitude)"
+            ))
+            .item(*n)
+            .help("check the camera matrix: it is in pixels, row-major [fx 0 cx; 0 fy cy; 0 0 1]"));
+        }
+        let mut coefficients = names.iter().zip(self.distortion);
+        if let Some((n, v)) = coefficients.find(|(_, v)| v.abs() > MAX_DISTORTION) {
+            return Err(InputError::new(format!(
+                "distortion coefficient {n} = {v:e} is not plausible (at most {MAX_DISTORTION:e} in magnitude)"
+            ))
+            .item(*n)
+            .help("check the order of the coefficients (OpenCV: k1 k2 p1 p2 k3 k4 k5 k6)"));
         }
         Ok(())
     }

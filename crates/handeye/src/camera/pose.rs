@@ -40,6 +40,46 @@ pub struct BoardPose {
     pub ambiguous: bool,
 }
 
+/// A board pose whose RMS reprojection error exceeds this (px) is warned about: with a right
+/// camera file and board spec, corners reproject to a fraction of a pixel.
+pub const PLAUSIBLE_RMS_PX: f64 = 5.0;
+
+/// Printed board squares outside this range (mm) are warned about as a likely unit mistake.
+pub const PLAUSIBLE_SQUARE_MM: (f64, f64) = (1.0, 1000.0);
+
+/// A warning when a board pose reprojects worse than [`PLAUSIBLE_RMS_PX`].
+pub fn reprojection_warning(pose: &BoardPose) -> Option<String> {
+    (pose.rms_px > PLAUSIBLE_RMS_PX).then(|| {
+        format!(
+            "RMS reprojection error {:.1} px is implausibly large for a calibrated camera (above {PLAUSIBLE_RMS_PX} px): \
+             check the camera file (distortion coefficients, image size) and the board spec",
+            pose.rms_px
+        )
+    })
+}
+
+/// A warning when the board's square side is outside [`PLAUSIBLE_SQUARE_MM`] (as transform
+/// files warn on implausible translations): most often metres written as millimetres.
+pub fn square_size_warning(board: &crate::board::BoardSpec) -> Option<String> {
+    let s = board.square_mm?;
+    let (lo, hi) = PLAUSIBLE_SQUARE_MM;
+    if s < lo {
+        Some(format!(
+            "a square of {s} mm is implausibly small for a printed board; if the side is in metres, write it \
+             with its unit (chessboard:{}x{}:{s}m)",
+            board.cols, board.rows
+        ))
+    } else if s > hi {
+        Some(format!(
+            "a square of {s} mm is implausibly large for a board; check the unit of the square side \
+             (chessboard:{}x{}:30mm)",
+            board.cols, board.rows
+        ))
+    } else {
+        None
+    }
+}
+
 impl BoardPose {
     /// Standard deviations of `(ω_x, ω_y, ω_z)` in degrees and `(v_x, v_y, v_z)` in mm.
     pub fn std_devs(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
@@ -242,6 +282,17 @@ pub fn board_pose(camera: &CameraModel, object: &[Point3<f64>], image: &[Point2<
 mod tests {
     use super::*;
     use crate::camera::zhang::tests::synthetic_views;
+
+    #[test]
+    fn implausible_square_sizes_are_warned() {
+        let spec = |t: &str| t.parse::<crate::board::BoardSpec>().unwrap();
+        let w = square_size_warning(&spec("chessboard:9x6:0.0236")).unwrap();
+        assert!(w.contains("0.0236 mm") && w.contains("chessboard:9x6:0.0236m"), "{w}");
+        assert!(square_size_warning(&spec("chessboard:9x6:23.6mm")).is_none());
+        assert!(square_size_warning(&spec("chessboard:9x6:0.0236m")).is_none());
+        assert!(square_size_warning(&spec("chessboard:9x6:2360")).unwrap().contains("large"));
+        assert!(square_size_warning(&spec("chessboard:9x6")).is_none());
+    }
 
     #[test]
     fn a_longer_focal_length_moves_a_fronto_parallel_board_away() {

@@ -362,6 +362,14 @@ fn combine(
 }
 
 impl Shape for Circle {
+    /// The radius less the tip radius (a section of a boss or pin probed from outside).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Circle {
+            radius: crate::measure::fit::compensated_radius("circle", self.radius, tip_radius)?,
+            ..*self
+        })
+    }
+
     const NAME: &'static str = "circle";
     const MIN_POINTS: usize = 3;
     const NUM_PARAMS: usize = 6;

@@ -330,6 +330,16 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
 }
 
 impl Shape for Cone {
+    /// The surface moved towards the axis by the tip radius: `distance` (orthogonal, from the
+    /// axis point) less the tip radius, the half angle unchanged (the apex moves along the axis
+    /// towards the opening by `r / sin ψ`).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Cone {
+            distance: crate::measure::fit::compensated_radius("cone", self.distance, tip_radius)?,
+            ..*self
+        })
+    }
+
     const NAME: &'static str = "cone";
     const MIN_POINTS: usize = 7;
     const MIN_POINTS_REASON: &'static str = " (6 points lie exactly on several different cones)";

@@ -399,6 +399,14 @@ impl Shape for Cylinder {
     fn arc_coverage(&self, points: &[Point3<f64>]) -> Option<f64> {
         Some(self.coverage(points))
     }
+
+    /// The radius less the tip radius (a boss or pin probed from outside).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Cylinder {
+            radius: crate::measure::fit::compensated_radius("cylinder", self.radius, tip_radius)?,
+            ..*self
+        })
+    }
 }
 
 #[cfg(test)]

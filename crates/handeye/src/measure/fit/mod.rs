@@ -214,6 +214,16 @@ pub struct FitOptions {
     /// Smallest arc (degrees) the points of a circle or cylinder must cover around its axis
     /// (default [`DEFAULT_MIN_ARC_DEG`]); the centre of a shorter arc is barely determined.
     pub min_arc_deg: f64,
+    /// Radius (mm) of the probe's ball tip when the points are the ball's centres, as trackers
+    /// report them (0: the points are on the surface). The fit is made to the centres and the
+    /// surface is then moved by the radius **against its outward normal**, towards the material
+    /// ([`Shape::compensate_tip`]): a plane towards the side opposite [`FitOptions::outward`],
+    /// a sphere, cylinder, circle or cone towards its axis or centre (a boss, a ball, a pin
+    /// probed from outside). For a bore or a hole probed from inside, give a negative radius.
+    pub tip_radius: f64,
+    /// For a plane: a direction (roughly) out of the material, towards the side the probe was
+    /// on. The plane's normal is turned to it, and a tip radius needs it.
+    pub outward: Option<Vector3<f64>>,
 }
 
 impl Default for FitOptions {
@@ -222,8 +232,54 @@ impl Default for FitOptions {
             sigma: None,
             robust: None,
             min_arc_deg: DEFAULT_MIN_ARC_DEG,
+            tip_radius: 0.0,
+            outward: None,
         }
     }
+}
+
+/// Largest probe tip radius accepted, mm.
+pub const MAX_TIP_RADIUS_MM: f64 = 100.0;
+
+/// Refuse a tip radius that is not finite or beyond ±[`MAX_TIP_RADIUS_MM`].
+pub fn check_tip_radius(radius: f64) -> Result<()> {
+    if radius.is_finite() && radius.abs() <= MAX_TIP_RADIUS_MM {
+        return Ok(());
+    }
+    Err(InputError::new(format!(
+        "the probe tip radius must be a finite length of at most {MAX_TIP_RADIUS_MM} mm, got {radius}"
+    ))
+    .item("tip_radius")
+    .into())
+}
+
+/// The surface's outward side for [`FitOptions::outward`]: a finite, non-zero direction.
+fn check_outward(outward: &Vector3<f64>) -> Result<Vector3<f64>> {
+    let n = outward.norm();
+    if n.is_finite() && n > 0.0 {
+        return Ok(outward / n);
+    }
+    Err(InputError::new(format!(
+        "the outward direction must be a finite non-zero vector, got {:?}",
+        outward.as_slice()
+    ))
+    .item("outward")
+    .into())
+}
+
+/// A radius moved by the tip compensation, refused when it does not stay positive.
+pub(crate) fn compensated_radius(what: &str, radius: f64, tip_radius: f64) -> Result<f64> {
+    let r = radius - tip_radius;
+    if r > 0.0 {
+        return Ok(r);
+    }
+    Err(Error::degenerate(
+        format!("the {what}"),
+        format!(
+            "the ball centres lie on a {what} of radius {radius:.4} mm, not more than the tip radius {tip_radius} mm: \
+             for a bore or a hole probed from inside give the tip radius as a negative number"
+        ),
+    ))
 }
 
 impl FitOptions {
@@ -307,12 +363,33 @@ pub trait Shape: Sized + Clone {
     fn arc_coverage(&self, _points: &[Point3<f64>]) -> Option<f64> {
         None
     }
+
+    /// The surface of a shape fitted to ball centres: moved by `tip_radius` against its outward
+    /// normal (see [`FitOptions::tip_radius`]; `outward` orients a plane). The default refuses:
+    /// a line is not a surface.
+    fn compensate_tip(&self, _tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Err(InputError::new(format!(
+            "a {} is not a surface: the probe's tip radius cannot be compensated",
+            Self::NAME
+        ))
+        .item("tip_radius")
+        .help("fit the surfaces the edge lies on, or leave the tip radius out")
+        .into())
+    }
+
+    /// For a plane: the normal turned towards `outward`. Other shapes are returned unchanged.
+    fn orient(&self, _outward: &Vector3<f64>) -> Result<Self> {
+        Ok(self.clone())
+    }
 }
 
-/// Fit a shape to points (millimetres): see the module documentation.
+/// Fit a shape to points (millimetres): see the module documentation. With a tip radius
+/// ([`FitOptions::tip_radius`]) the residuals, RMS and covariance are those of the ball centres
+/// against the surface through them; the returned shape is the compensated surface.
 pub fn fit<S: Shape>(points: &[Point3<f64>], options: &FitOptions) -> Result<Fit<S>> {
     let sigma = Sigma::from_option(options.sigma);
     sigma.validate()?;
+    check_tip_radius(options.tip_radius)?;
     check_finite(points)?;
     enough_points::<S>(points.len())?;
     let inliers = match &options.robust {
@@ -339,7 +416,17 @@ pub fn fit<S: Shape>(points: &[Point3<f64>], options: &FitOptions) -> Result<Fit
     };
     let (shape, covariance) = S::refine(&used, start.as_ref(), sigma, true)?;
     check_arc(&shape, &used, options.min_arc_deg)?;
-    Ok(finish(shape, points, inliers, covariance))
+    let shape = match options.outward {
+        Some(o) => shape.orient(&check_outward(&o)?)?,
+        None => shape,
+    };
+    let mut result = finish(shape, points, inliers, covariance);
+    if options.tip_radius != 0.0 {
+        // Residuals and covariance stay those of the ball centres (a constant offset changes
+        // neither); only the surface moves.
+        result.shape = result.shape.compensate_tip(options.tip_radius, options.outward.as_ref())?;
+    }
+    Ok(result)
 }
 
 /// Refuse a circle or cylinder whose points cover less than `min_arc_deg` around its axis.
@@ -587,6 +674,79 @@ mod tests {
         let (u, v) = (Vector3::x(), Vector3::y());
         assert!((arc_coverage(&pts(170.0, 190.0, 7), &c, &u, &v).to_degrees() - 20.0).abs() < 1e-9);
         assert!((arc_coverage(&pts(0.0, 350.0, 36), &c, &u, &v).to_degrees() - 350.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn tip_radius_moves_each_surface_against_its_outward_normal() {
+        use std::f64::consts::TAU;
+        let r = 3.0;
+        let opts = |outward: Option<Vector3<f64>>| FitOptions {
+            tip_radius: r,
+            outward,
+            ..FitOptions::default()
+        };
+        let grid = |f: &dyn Fn(f64, f64) -> Point3<f64>| -> Vec<Point3<f64>> {
+            (0..8).flat_map(|i| (0..5).map(move |j| (i, j))).map(|(i, j)| f(i as f64 / 8.0, j as f64 / 4.0)).collect()
+        };
+        // Plane z = 10, the probe above it (outward +z): ball centres at z = 13.
+        let pts = grid(&|u, v| Point3::new(100.0 * u, 60.0 * v, 10.0 + r));
+        let p = fit::<Plane>(&pts, &opts(Some(Vector3::new(0.1, 0.0, 1.0)))).unwrap().shape;
+        assert!((p.normal - Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12, "{p:?}");
+        // The probe below it (outward −z): ball centres at z = 7, the normal turned to −z.
+        let pts = grid(&|u, v| Point3::new(100.0 * u, 60.0 * v, 10.0 - r));
+        let p = fit::<Plane>(&pts, &opts(Some(-Vector3::z()))).unwrap().shape;
+        assert!((p.normal + Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12, "{p:?}");
+        // Without an outward side a plane cannot be compensated (exit 2).
+        assert_eq!(fit::<Plane>(&pts, &opts(None)).unwrap_err().exit_code(), 2);
+        // Sphere of radius 20 probed from outside: centres on radius 23.
+        let c = Point3::new(5.0, -7.0, 30.0);
+        let pts = grid(&|u, v| {
+            let (t, z) = (TAU * u, 0.9 * (2.0 * v - 1.0));
+            c + Vector3::new(t.cos() * (1.0 - z * z).sqrt(), t.sin() * (1.0 - z * z).sqrt(), z) * (20.0 + r)
+        });
+        let sph = fit::<Sphere>(&pts, &opts(None)).unwrap().shape;
+        assert!((sph.radius - 20.0).abs() < 1e-9 && (sph.center - c).norm() < 1e-9, "{sph:?}");
+        // Cylinder of radius 25 (a boss): centres on radius 28; a bore of radius 25 probed from
+        // inside: centres on radius 22, tip radius given negative.
+        for (centres, tip) in [(25.0 + r, r), (25.0 - r, -r)] {
+            let pts = grid(&|u, v| Point3::new(centres * (TAU * u).cos(), centres * (TAU * u).sin(), 40.0 * v));
+            let o = FitOptions {
+                tip_radius: tip,
+                ..FitOptions::default()
+            };
+            let cyl = fit::<Cylinder>(&pts, &o).unwrap().shape;
+            assert!((cyl.radius - 25.0).abs() < 1e-9, "{cyl:?}");
+        }
+        // Circle of radius 15: centres on radius 18.
+        let pts: Vec<Point3<f64>> =
+            (0..12).map(|i| Point3::new(18.0 * (TAU * i as f64 / 12.0).cos(), 18.0 * (TAU * i as f64 / 12.0).sin(), 2.0)).collect();
+        assert!((fit::<Circle>(&pts, &opts(None)).unwrap().shape.radius - 15.0).abs() < 1e-9);
+        // Cone (axis z through the origin, half angle 20°, distance 10): centres on the cone
+        // offset outward by r, i.e. distance 13 with the same axis and angle.
+        let psi = 20f64.to_radians();
+        let pts = grid(&|u, v| {
+            let h = 30.0 * v;
+            let rho = (10.0 + r) / psi.cos() + h * psi.tan();
+            Point3::new(rho * (TAU * u).cos(), rho * (TAU * u).sin(), h)
+        });
+        let cone = fit::<Cone>(&pts, &opts(None)).unwrap().shape;
+        let truth = Cone {
+            axis_point: Point3::origin(),
+            axis_direction: Vector3::z(),
+            distance: 10.0,
+            half_angle: psi,
+        };
+        // The compensated cone is the true one: the same radius at every height.
+        for h in [0.0, 15.0, 30.0] {
+            let at = |k: &Cone| {
+                let t = (Point3::new(0.0, 0.0, h) - k.axis_point).dot(&k.axis_direction);
+                k.radius_at_axis_point() + t * k.half_angle.tan()
+            };
+            assert!((at(&cone) - at(&truth)).abs() < 1e-7, "{cone:?}");
+        }
+        // A line is not a surface.
+        let line: Vec<Point3<f64>> = (0..5).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+        assert_eq!(fit::<Line>(&line, &opts(None)).unwrap_err().exit_code(), 2);
     }
 
     #[test]

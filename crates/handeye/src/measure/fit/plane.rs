@@ -100,6 +100,39 @@ impl Shape for Plane {
     fn residual(&self, p: &Point3<f64>) -> f64 {
         self.signed_distance(p)
     }
+
+    /// Turned towards `outward`, then moved by `tip_radius` against it.
+    fn compensate_tip(&self, tip_radius: f64, outward: Option<&Vector3<f64>>) -> Result<Self> {
+        let Some(o) = outward else {
+            return Err(crate::InputError::new(
+                "a plane's outward side is not known, so the probe's tip radius cannot be compensated",
+            )
+            .item("outward")
+            .help("give the direction out of the material, towards the probe (e.g. --outward 0,0,1)")
+            .into());
+        };
+        let p = self.orient(o)?;
+        Ok(Plane {
+            point: p.point - p.normal * tip_radius,
+            normal: p.normal,
+        })
+    }
+
+    /// The normal turned to the side of `outward`; refused when `outward` is within 5° of the
+    /// plane (the side is then unclear).
+    fn orient(&self, outward: &Vector3<f64>) -> Result<Self> {
+        let c = self.normal.dot(outward) / outward.norm();
+        if !(c.abs() > 5f64.to_radians().sin()) {
+            return Err(crate::InputError::new(format!(
+                "the outward direction is {:.1}° from the plane: it does not say which side is out",
+                c.clamp(-1.0, 1.0).asin().abs().to_degrees()
+            ))
+            .item("outward")
+            .help("give a direction roughly along the plane's normal, out of the material")
+            .into());
+        }
+        Ok(if c < 0.0 { self.flipped() } else { *self })
+    }
 }
 
 /// The closed-form plane with the sorted scatter eigenvalues and the in-plane eigenvectors

@@ -121,6 +121,14 @@ fn algebraic(q: &[Vector3<f64>]) -> Result<(Vector3<f64>, f64)> {
 }
 
 impl Shape for Sphere {
+    /// The radius less the tip radius (a ball probed from outside).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Sphere {
+            radius: crate::measure::fit::compensated_radius("sphere", self.radius, tip_radius)?,
+            ..*self
+        })
+    }
+
     const NAME: &'static str = "sphere";
     const MIN_POINTS: usize = 4;
     const NUM_PARAMS: usize = 4;

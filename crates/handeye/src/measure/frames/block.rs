@@ -114,9 +114,17 @@ pub fn block_frame(
         );
     }
     let sets = [primary, secondary, tertiary];
+    let tip = options.fit.tip_radius;
+    crate::measure::fit::check_tip_radius(tip)?;
+    // The planes through the ball centres; the tip radius is applied once they face outward.
+    let centres = FitOptions {
+        tip_radius: 0.0,
+        outward: None,
+        ..options.fit.clone()
+    };
     let mut fits = Vec::with_capacity(3);
     for (k, pts) in sets.iter().enumerate() {
-        let f = fit::<Plane>(pts, &options.fit).map_err(|e| face_error(e, k))?;
+        let f = fit::<Plane>(pts, &centres).map_err(|e| face_error(e, k))?;
         fits.push(f);
     }
     // Parallel or coplanar-normal faces.
@@ -177,6 +185,10 @@ pub fn block_frame(
         }
     }
     let n: Vec<Vector3<f64>> = fits.iter().map(|f| f.shape.normal).collect();
+    // Ball centres lie outside the faces by the tip radius: move each plane inward.
+    for f in fits.iter_mut() {
+        f.shape.point -= f.shape.normal * tip;
+    }
     let planes: Vec<Plane> = fits.iter().map(|f| f.shape).collect();
     let frame = block_from_planes(&planes)?;
     // Residual statistics over all faces, and one pooled σ when none is given.
@@ -367,6 +379,36 @@ mod tests {
     use super::*;
     use crate::measure::fit::testing::*;
     use crate::uncertainty::left_error;
+
+    #[test]
+    fn tip_radius_moves_the_faces_into_the_block() {
+        // A block at x, y, z < 0 with faces x = 0, y = 0, z = 0; a 3 mm ball's centres lie 3 mm
+        // outside each face.
+        let r = 3.0;
+        let grid = |f: &dyn Fn(f64, f64) -> Point3<f64>| -> Vec<Point3<f64>> {
+            (0..5)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .map(|(i, j)| f(-5.0 - 10.0 * i as f64, -5.0 - 12.0 * j as f64))
+                .collect()
+        };
+        let primary = grid(&|a, b| Point3::new(a, b, r));
+        let secondary = grid(&|a, b| Point3::new(r, a, b));
+        let tertiary = grid(&|a, b| Point3::new(a, r, b));
+        let options = |tip_radius| BlockOptions {
+            fit: FitOptions {
+                tip_radius,
+                ..FitOptions::default()
+            },
+            ..BlockOptions::default()
+        };
+        let f = block_frame(&primary, &secondary, &tertiary, &options(r)).unwrap();
+        let t = f.tracker_from_world.se3();
+        assert!(t.translation.norm() < 1e-9, "{:?}", t.translation);
+        assert!(crate::geometry::so3::angle_between(&t.rotation, &nalgebra::Rotation3::identity()) < 1e-12);
+        // Without it the corner is that of the ball centres.
+        let f = block_frame(&primary, &secondary, &tertiary, &options(0.0)).unwrap();
+        assert!((f.tracker_from_world.se3().translation - Vector3::new(r, r, r)).norm() < 1e-9);
+    }
 
     fn given(sigma: f64) -> BlockOptions {
         BlockOptions {

@@ -16,6 +16,10 @@
 //! 5. The cylinder points are also fitted with a **3-D cylinder** (started from the face normal and
 //!    the circle) to report the angle between the cylinder's axis and the face normal.
 //!
+//! With a probe tip radius ([`FitOptions::tip_radius`]) the points are ball centres: the face
+//! plane is moved back by the radius (against `z`, towards the robot) and the circle's and
+//! cylinder's radii are reduced by it; the pin-hole circle's centre does not depend on it.
+//!
 //! The covariance of `tracker_from_flange` propagates, to first order, the face plane's
 //! uncertainty (through the projection and both circle fits, by central differences with the
 //! circles refitted), the circle centre's and the x-reference's.
@@ -131,8 +135,15 @@ pub fn flange_frame(
     crate::measure::fit::check_finite(cylinder)?;
     crate::measure::fit::check_finite(x_ref)?;
     let sigma = Sigma::from_option(options.fit.sigma);
+    let tip = options.fit.tip_radius;
+    crate::measure::fit::check_tip_radius(tip)?;
+    let centres = FitOptions {
+        tip_radius: 0.0,
+        outward: None,
+        ..options.fit.clone()
+    };
     // 1–2. The face, its normal away from the cylinder points.
-    let mut face_fit = fit::<Plane>(face, &options.fit).map_err(|e| rename(e, "the flange face"))?;
+    let mut face_fit = fit::<Plane>(face, &centres).map_err(|e| rename(e, "the flange face"))?;
     if cylinder.len() < Circle::MIN_POINTS {
         return Err(Error::degenerate(
             "the flange circle",
@@ -156,6 +167,8 @@ pub fn flange_frame(
             *r = -*r;
         }
     }
+    // Ball centres lie in front of the face by the tip radius: move the plane back.
+    face_fit.shape.point -= face_fit.shape.normal * tip;
     let plane = face_fit.shape;
     // 3. The circle of the projected cylinder points (outliers judged in the face plane).
     let projected: Vec<Point3<f64>> = cylinder.iter().map(|p| plane.project(p)).collect();
@@ -200,8 +213,11 @@ pub fn flange_frame(
         ));
     }
     let frame = flange_from(&plane, &origin, &x_point)?;
-    // Residual statistics and σ.
-    let circle_fit = finish(circle.circle, cylinder, cyl_inliers.clone(), circle.covariance.clone());
+    // Residual statistics and σ (of the ball centres; the reported circle is the surface's).
+    let mut circle_fit = finish(circle.circle, cylinder, cyl_inliers.clone(), circle.covariance.clone());
+    if tip != 0.0 {
+        circle_fit.shape = circle_fit.shape.compensate_tip(tip, None)?;
+    }
     let hole_fit = hole
         .as_ref()
         .map(|(c, inl)| finish(c.circle, x_ref, inl.clone(), c.covariance.clone()));
@@ -250,6 +266,12 @@ pub fn flange_frame(
     };
     let cylinder_fit = <Cylinder as Shape>::refine(&cyl_used, Some(&start), sigma, true)
         .map(|(c, cov)| finish(c, cylinder, cyl_inliers.clone(), cov))
+        .and_then(|mut f| {
+            if tip != 0.0 {
+                f.shape = f.shape.compensate_tip(tip, None)?;
+            }
+            Ok(f)
+        })
         .map_err(|e| e.to_string());
     let axis_to_normal_deg = cylinder_fit
         .as_ref()
@@ -457,6 +479,41 @@ mod tests {
     use crate::measure::fit::testing::*;
     use crate::measure::frames::block::testing::random_pose;
     use crate::uncertainty::left_error;
+
+    #[test]
+    fn tip_radius_moves_the_face_back_and_shrinks_the_circle() {
+        // Flange frame = tracker frame: face z = 0 (robot at z < 0), cylinder of radius 40,
+        // x-reference on +x. A 3 mm ball: centres 3 mm in front of the face and on radius 43.
+        let r = 3.0;
+        let tau = std::f64::consts::TAU;
+        let face: Vec<Point3<f64>> = (0..12)
+            .map(|i| {
+                let t = tau * i as f64 / 12.0;
+                Point3::new(30.0 * t.cos() + (i % 3) as f64, 30.0 * t.sin(), r)
+            })
+            .collect();
+        let cylinder: Vec<Point3<f64>> = (0..16)
+            .map(|i| {
+                let t = tau * i as f64 / 16.0;
+                Point3::new((40.0 + r) * t.cos(), (40.0 + r) * t.sin(), -5.0 - (i % 4) as f64 * 3.0)
+            })
+            .collect();
+        let x_ref = [Point3::new(30.0, 0.0, r)];
+        let options = FlangeOptions {
+            fit: FitOptions {
+                tip_radius: r,
+                ..FitOptions::default()
+            },
+            ..FlangeOptions::default()
+        };
+        let f = flange_frame(&face, &cylinder, &x_ref, &options).unwrap();
+        assert!(left_error(f.tracker_from_flange.se3(), &Se3::identity()).norm() < 1e-9);
+        assert!((f.circle.shape.radius - 40.0).abs() < 1e-9);
+        assert!((f.cylinder.unwrap().shape.radius - 40.0).abs() < 1e-9);
+        // Without it the origin is on the plane of the ball centres.
+        let f = flange_frame(&face, &cylinder, &x_ref, &FlangeOptions::default()).unwrap();
+        assert!((f.tracker_from_flange.se3().translation.z - r).abs() < 1e-9);
+    }
 
     #[test]
     fn exact_flange_gives_the_exact_frame() {

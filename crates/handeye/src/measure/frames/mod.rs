@@ -13,6 +13,10 @@
 //! `y = z × x`. The cylinder is also fitted in 3-D to report the angle between its axis and the
 //! face normal (a flange whose face is not square to its cylinder).
 //!
+//! **Probe tip.** With [`crate::measure::FitOptions::tip_radius`] the points are ball centres:
+//! each face plane is moved by the radius against its outward normal (into the block; behind
+//! the flange face), before the frame is built.
+//!
 //! **Uncertainty.** Each fit's parameter covariance is propagated to the frame to first order
 //! (by central differences through the construction): the frame covariance is on the left tangent `(ω, v)` in the
 //! tracker frame, as [`crate::uncertainty::Uncertain`]. Without a given σ, one σ is estimated
