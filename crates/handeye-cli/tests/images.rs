@@ -85,7 +85,10 @@ fn a_truncated_jpeg_is_refused_not_decoded_half_grey() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("left01-14k.jpg") && stderr.contains("truncated"), "{stderr}");
+    assert!(
+        stderr.contains("left01-14k.jpg") && stderr.contains("truncated"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -480,3 +480,129 @@ fn bad_input_exits_2_naming_the_file_and_line() {
     fails(&args, 1);
     assert!(!out.exists());
 }
+
+#[test]
+fn hardening_degenerate_fits_exit_1_and_implausible_numbers_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    // Collinear in decimal, not in binary: refused for a plane and a cylinder.
+    let line: Vec<[f64; 3]> = (0..20)
+        .map(|i| [0.1 * i as f64 + 100.3, 0.7 * i as f64 - 20.1, 0.3 * i as f64 + 5.7])
+        .collect();
+    let l = write_points(dir.path(), "line.txt", &line);
+    assert!(fails(&["fit", "plane", &l], 1).contains("collinear"));
+    assert!(fails(&["fit", "cylinder", &l], 1).contains("collinear"));
+    // 20 coplanar points are not a cylinder.
+    let flat: Vec<[f64; 3]> = (0..20)
+        .map(|i| [(i * 7 % 13) as f64 * 3.7, (i * 5 % 11) as f64 * 4.1, 5.0])
+        .collect();
+    let f = write_points(dir.path(), "flat.txt", &flat);
+    let e = fails(&["fit", "cylinder", &f], 1);
+    assert!(e.contains("lie on one plane"), "{e}");
+    // Coordinates of 1e308: refused where read, naming the file and the line.
+    let huge = write_points(
+        dir.path(),
+        "huge.txt",
+        &[[0.0, 0.0, 0.0], [1e308, 0.0, 0.0], [0.0, 1.0, 0.0]],
+    );
+    let e = fails(&["fit", "plane", &huge], 2);
+    assert!(
+        e.contains("huge.txt") && e.contains("line 2") && e.contains("plausible"),
+        "{e}"
+    );
+    // A rotation vector of 1e308 and a translation of 1.7e308.
+    for (name, text) in [
+        (
+            "rotvec.json",
+            r#"{"parent": "a", "child": "b", "translation": [0, 0, 0], "rotvec": [1e308, 0, 0]}"#,
+        ),
+        (
+            "trans.json",
+            r#"{"parent": "a", "child": "b", "translation": [1.7e308, 0, 0], "rotvec": [0, 0, 0]}"#,
+        ),
+    ] {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        let p = p.to_string_lossy().into_owned();
+        for cmd in ["convert", "invert"] {
+            let e = fails(&[cmd, &p], 2);
+            assert!(e.contains(name) && e.contains("plausible"), "{cmd} {name}: {e}");
+        }
+    }
+}
+
+#[test]
+fn tip_radius_compensates_ball_centres() {
+    let dir = tempfile::tempdir().unwrap();
+    // Plane z = 10, a 3 mm ball above it: centres at z = 13.
+    let centres: Vec<[f64; 3]> = (0..12)
+        .map(|i| [(i % 4) as f64 * 20.0, (i / 4) as f64 * 15.0, 13.0])
+        .collect();
+    let p = write_points(dir.path(), "face.txt", &centres);
+    let v = json(&["fit", "plane", &p, "--tip-radius", "3", "--outward", "0,0,1", "--json"]);
+    assert!((vec_of(&v["point"])[2] - 10.0).abs() < 1e-9, "{v}");
+    assert!((vec_of(&v["normal"])[2] - 1.0).abs() < 1e-12, "{v}");
+    // A plane needs its outward side; the error names the flag.
+    let e = fails(&["fit", "plane", &p, "--tip-radius", "3"], 2);
+    assert!(e.contains("--outward"), "{e}");
+    // A cylinder of radius 25: centres on radius 28.
+    let cyl: Vec<[f64; 3]> = (0..24)
+        .map(|i| {
+            let t = (i as f64 * 15.0).to_radians();
+            [28.0 * t.cos(), 28.0 * t.sin(), (i % 5) as f64 * 8.0]
+        })
+        .collect();
+    let c = write_points(dir.path(), "cyl.txt", &cyl);
+    let v = json(&["fit", "cylinder", &c, "--tip-radius", "3", "--json"]);
+    assert!((v["radius"].as_f64().unwrap() - 25.0).abs() < 1e-9, "{v}");
+    let e = fails(&["fit", "line", &c, "--tip-radius", "3"], 2);
+    assert!(e.contains("--tip-radius") && e.contains("not a surface"), "{e}");
+}
+
+#[test]
+fn register_refuses_one_frame_twice_and_names_the_file_of_an_unknown_id() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("ref.csv");
+    std::fs::write(&reference, "id,x,y,z\na,0,0,0\nb,50,0,0\nc,0,40,0\nd,10,10,30\n").unwrap();
+    let measured = dir.path().join("meas.csv");
+    std::fs::write(&measured, "id,x,y,z\na,0,0,0\nb,50,0,0\nzz,0,40,0\n").unwrap();
+    let (r, m) = (
+        reference.to_string_lossy().into_owned(),
+        measured.to_string_lossy().into_owned(),
+    );
+    let e = fails(
+        &[
+            "register",
+            "--reference",
+            &r,
+            "--measured",
+            &r,
+            "--parent",
+            "tracker",
+            "--child",
+            "tracker",
+        ],
+        2,
+    );
+    assert!(e.contains("--child") && e.contains("both `tracker`"), "{e}");
+    let e = fails(&["register", "--reference", &r, "--measured", &m], 2);
+    assert!(
+        e.contains("meas.csv") && e.contains("line 4") && e.contains("`zz`"),
+        "{e}"
+    );
+    let plain = dir.path().join("plain.txt");
+    std::fs::write(&plain, "0 0 0\n50 0 0\n0 40 0\n10 10 30\n").unwrap();
+    let plain = plain.to_string_lossy().into_owned();
+    let e = fails(
+        &[
+            "register",
+            "--reference",
+            &r,
+            "--measured",
+            &plain,
+            "--match-tolerance",
+            "1e9",
+        ],
+        2,
+    );
+    assert!(e.contains("--match-tolerance") && !e.contains("collinear"), "{e}");
+}

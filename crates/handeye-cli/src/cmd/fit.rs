@@ -82,9 +82,11 @@ pub fn parse_direction(text: &str, flag: &str) -> Result<nalgebra::Vector3<f64>,
         .map_err(|_| handeye::InputError::new(format!("`{text}` is not a direction X,Y,Z")).item(flag))?;
     match v.as_slice() {
         [x, y, z] => Ok(nalgebra::Vector3::new(*x, *y, *z)),
-        _ => Err(handeye::InputError::new(format!("`{text}` is not a direction X,Y,Z (three numbers)"))
-            .item(flag)
-            .into()),
+        _ => Err(
+            handeye::InputError::new(format!("`{text}` is not a direction X,Y,Z (three numbers)"))
+                .item(flag)
+                .into(),
+        ),
     }
 }
 
@@ -100,6 +102,7 @@ pub fn with_flag_names(e: Error) -> Error {
                 Some("min_face_angle_deg") => Some("--min-face-angle"),
                 Some("min_xref_fraction") => Some("--min-xref-fraction"),
                 Some("threshold") => Some("--threshold"),
+                Some("match_tolerance") => Some("--match-tolerance"),
                 _ => None,
             };
             if let Some(f) = flag {

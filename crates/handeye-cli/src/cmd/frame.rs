@@ -134,6 +134,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         Kind::Flange(a) => run_flange(a),
         Kind::Board(a) => run_board(a),
     }
+    .map_err(crate::cmd::fit::with_flag_names)
 }
 
 /// Write `--out`, then print the frame as JSON (`{name: transform, …extra}`) or text.
@@ -462,11 +463,20 @@ fn board_points(arg: &str, default_unit: LengthUnit) -> Result<BoardPoints, Erro
     )?)
 }
 
+/// A registration error naming a line of the measured points, with the measured file.
+pub fn in_measured_file(e: Error, path: &std::path::Path) -> Error {
+    match e {
+        Error::Input(i) if i.item.as_deref().is_some_and(|t| t.starts_with("line ")) => Error::Input(i.file(path)),
+        other => other,
+    }
+}
+
 fn run_board(a: &BoardArgs) -> Result<(), Error> {
     let spec = board_points(&a.board, a.register.input_units)?;
     let measured = load_points(&a.points, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&measured]);
-    let r: Registration<Tracker, Board> = register(&spec.points, &measured.points, &a.register.options())?;
+    let r: Registration<Tracker, Board> = register(&spec.points, &measured.points, &a.register.options())
+        .map_err(|e| in_measured_file(e, &measured.path))?;
     let (extra, text) = registration_report(&r, &spec.points, &measured, unit);
     emit(
         &a.out,

@@ -62,9 +62,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if let Some(max) = args.max_rms
         && !(max.is_finite() && max > 0.0)
     {
-        return Err(InputError::new(format!("--max-rms must be a positive number of pixels, got {max}"))
-            .item("--max-rms")
-            .into());
+        return Err(
+            InputError::new(format!("--max-rms must be a positive number of pixels, got {max}"))
+                .item("--max-rms")
+                .into(),
+        );
     }
     if let Some(w) = handeye::camera::square_size_warning(&args.board) {
         eprintln!("warning: {w}");

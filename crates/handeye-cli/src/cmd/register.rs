@@ -5,7 +5,7 @@ use handeye::Error;
 use handeye::geometry::{Frame, Tracker};
 use handeye::measure::{Registration, register};
 
-use crate::cmd::frame::{OutArgs, RegisterArgs, emit, registration_report};
+use crate::cmd::frame::{OutArgs, RegisterArgs, emit, in_measured_file, registration_report};
 use crate::inputs::{load_points, points_output_unit};
 
 #[derive(clap::Args)]
@@ -36,6 +36,10 @@ impl Frame for Body {
 }
 
 pub fn run(a: &Args) -> Result<(), Error> {
+    run_register(a).map_err(crate::cmd::fit::with_flag_names)
+}
+
+fn run_register(a: &Args) -> Result<(), Error> {
     for name in [&a.parent, &a.child] {
         if name.is_empty() || name.contains("_from_") || name.chars().any(char::is_whitespace) {
             return Err(handeye::InputError::new(format!(
@@ -56,7 +60,8 @@ pub fn run(a: &Args) -> Result<(), Error> {
     let reference = load_points(&a.reference, a.register.input_units)?;
     let measured = load_points(&a.measured, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&reference, &measured]);
-    let r: Registration<Tracker, Body> = register(&reference.points, &measured.points, &a.register.options())?;
+    let r: Registration<Tracker, Body> = register(&reference.points, &measured.points, &a.register.options())
+        .map_err(|e| in_measured_file(e, &measured.path))?;
     let (extra, text) = registration_report(&r, &reference.points, &measured, unit);
     emit(
         &a.out,

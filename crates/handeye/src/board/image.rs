@@ -32,9 +32,11 @@ pub fn decode_gray(bytes: &[u8]) -> Result<GrayImage, InputError> {
         match reader.format() {
             None => return Err("the file is not an image in a known format".to_string()),
             Some(image::ImageFormat::Jpeg) if !jpeg_is_complete(bytes) => {
-                return Err("the JPEG file is truncated (its last scan has no end-of-image marker): \
+                return Err(
+                    "the JPEG file is truncated (its last scan has no end-of-image marker): \
                      the decoder would fill the missing part with grey"
-                    .to_string());
+                        .to_string(),
+                );
             }
             Some(_) => {}
         }

@@ -247,7 +247,10 @@ fn check_json_fields(v: &Value) -> Result<(), InputError> {
 /// `[width, height]` in pixels, each a whole number between 1 and 2²⁰.
 fn image_size_pair(v: &Value) -> Result<(u32, u32), InputError> {
     let wh = document::numbers(v, 2)?;
-    match wh.iter().all(|x| x.fract() == 0.0 && *x >= 1.0 && *x < (1u32 << 20) as f64) {
+    match wh
+        .iter()
+        .all(|x| x.fract() == 0.0 && *x >= 1.0 && *x < (1u32 << 20) as f64)
+    {
         true => Ok((wh[0] as u32, wh[1] as u32)),
         false => Err(InputError::new(format!(
             "expected [width, height] as positive whole numbers of pixels, found [{}, {}]",
@@ -623,7 +626,11 @@ mod tests {
         let e = parse_camera(&good.replace("\"image_width\": 640, ", ""), Path::new("c.json")).unwrap_err();
         assert_eq!(e.item.as_deref(), Some("image_width"), "{e}");
         // Implausible values are refused naming the parameter (and, read from a file, the file).
-        let e = parse_camera(&good.replace("[0, 0, 0, 0, 0]", "[1e10, 0, 0, 0, 0]"), Path::new("c.json")).unwrap_err();
+        let e = parse_camera(
+            &good.replace("[0, 0, 0, 0, 0]", "[1e10, 0, 0, 0, 0]"),
+            Path::new("c.json"),
+        )
+        .unwrap_err();
         assert_eq!(e.item.as_deref(), Some("k1"), "{e}");
         let e = parse_camera(&good.replace("[[600,", "[[1e308,"), Path::new("c.json")).unwrap_err();
         assert_eq!(e.item.as_deref(), Some("fx"), "{e}");

@@ -290,7 +290,11 @@ mod tests {
         assert!(w.contains("0.0236 mm") && w.contains("chessboard:9x6:0.0236m"), "{w}");
         assert!(square_size_warning(&spec("chessboard:9x6:23.6mm")).is_none());
         assert!(square_size_warning(&spec("chessboard:9x6:0.0236m")).is_none());
-        assert!(square_size_warning(&spec("chessboard:9x6:2360")).unwrap().contains("large"));
+        assert!(
+            square_size_warning(&spec("chessboard:9x6:2360"))
+                .unwrap()
+                .contains("large")
+        );
         assert!(square_size_warning(&spec("chessboard:9x6")).is_none());
     }
 

@@ -152,7 +152,14 @@ fn chordal_mean(rotations: &[Rotation3<f64>]) -> Result<Rotation3<f64>, Error> {
 }
 
 fn karcher_mean(rotations: &[Rotation3<f64>], warnings: &mut Vec<String>) -> Result<Rotation3<f64>, Error> {
-    let mut mean = chordal_mean(rotations)?;
+    // The iteration starts from the chordal mean: its failure is the geodesic mean's.
+    let mut mean = chordal_mean(rotations).map_err(|e| match e {
+        Error::Degenerate { reason, .. } => Error::degenerate(
+            "the geodesic mean rotation",
+            format!("{reason} (the iteration's start, the chordal mean, is undefined)"),
+        ),
+        other => other,
+    })?;
     let n = rotations.len() as f64;
     for _ in 0..100 {
         let step: Vector3<f64> = rotations
@@ -219,6 +226,26 @@ mod tests {
         .iter()
         .map(|d| so3::exp(center) * so3::exp(&(d * amplitude)))
         .collect()
+    }
+
+    #[test]
+    fn a_failing_geodesic_mean_names_itself() {
+        // The identity and the half turns about x, y, z: the matrices sum to zero.
+        let half = |axis: Vector3<f64>| Rotation3::from_scaled_axis(axis * std::f64::consts::PI);
+        let rotations = [
+            Rotation3::identity(),
+            half(Vector3::x()),
+            half(Vector3::y()),
+            half(Vector3::z()),
+        ];
+        let e = mean_rotation(&rotations, MeanMethod::Geodesic).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("the geodesic mean rotation cannot be determined"),
+            "{e}"
+        );
+        let e = mean_rotation(&rotations, MeanMethod::Chordal).unwrap_err();
+        assert!(e.to_string().starts_with("the chordal mean rotation"), "{e}");
     }
 
     #[test]

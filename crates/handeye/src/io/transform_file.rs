@@ -985,8 +985,14 @@ mod tests {
     fn huge_rotations_and_translations_are_refused_naming_the_field() {
         let cases = [
             (r#"{"translation": [0, 0, 0], "rotvec": [1e308, 0, 0]}"#, "rotvec"),
-            (r#"{"translation": [1.7e308, 0, 0], "rotvec": [0, 0, 0]}"#, "translation"),
-            (r#"{"units": "m", "translation": [0, -2e4, 0], "rotvec": [0, 0, 0]}"#, "translation"),
+            (
+                r#"{"translation": [1.7e308, 0, 0], "rotvec": [0, 0, 0]}"#,
+                "translation",
+            ),
+            (
+                r#"{"units": "m", "translation": [0, -2e4, 0], "rotvec": [0, 0, 0]}"#,
+                "translation",
+            ),
             (
                 r#"{"matrix": [[1,0,0,-1.7e308],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}"#,
                 "matrix",
@@ -995,7 +1001,10 @@ mod tests {
                 r#"{"translation": [0, 0, 0], "euler": {"sequence": "xyz", "angles_deg": [0, 1e300, 0]}}"#,
                 "euler",
             ),
-            (r#"{"a_from_b": {"translation": [0, 0, 0], "rotvec": [0, 0, -1e308]}}"#, "a_from_b"),
+            (
+                r#"{"a_from_b": {"translation": [0, 0, 0], "rotvec": [0, 0, -1e308]}}"#,
+                "a_from_b",
+            ),
         ];
         for (text, field) in cases {
             let e = parse(text).unwrap_err();

@@ -317,11 +317,10 @@ fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
 /// Refuse a point (still in the file's `unit`) with a coordinate beyond the plausible range.
 fn check_coordinates(p: &ProbedPoint, unit: LengthUnit) -> Result<(), InputError> {
     for (v, axis) in p.position.iter().zip(["x", "y", "z"]) {
-        check_length_mm(v * unit.in_mm(), *v, unit)
-            .map_err(|mut e| {
-                e.message = format!("{axis}: {}", e.message);
-                e.item(format!("line {}", p.line))
-            })?;
+        check_length_mm(v * unit.in_mm(), *v, unit).map_err(|mut e| {
+            e.message = format!("{axis}: {}", e.message);
+            e.item(format!("line {}", p.line))
+        })?;
     }
     Ok(())
 }

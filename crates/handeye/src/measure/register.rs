@@ -349,6 +349,16 @@ pub(crate) fn match_by_distance(
     let ab = measured[b] - measured[a];
     let off_line = |i: usize| (measured[i] - measured[a]).cross(&ab).norm() / ab.norm().max(f64::MIN_POSITIVE);
     let c = (0..m).max_by(|&i, &j| off_line(i).total_cmp(&off_line(j))).unwrap_or(0);
+    if (ab.norm() <= tol || off_line(c) <= tol) && tol >= 0.1 * ab.norm() {
+        return Err(InputError::new(format!(
+            "the match tolerance {tol} mm is not small against the measured points' extent ({:.3} mm): distances \
+             within it cannot tell the points apart",
+            ab.norm()
+        ))
+        .item("match_tolerance")
+        .help("give a tolerance of a few times the points' noise (the default is 0.5 mm)")
+        .into());
+    }
     if ab.norm() <= tol || off_line(c) <= tol {
         return Err(Error::degenerate(
             what,
@@ -624,6 +634,17 @@ mod tests {
         let e = register::<Tracker, Flange>(&points(&c, true), &points(&mirrored, true), &RegisterOptions::default())
             .unwrap_err();
         assert!(e.to_string().contains("mirror image"), "{e}");
+        // A tolerance as large as the points themselves is the option's fault, not collinearity.
+        let huge = RegisterOptions {
+            match_tolerance: 1e9,
+            ..RegisterOptions::default()
+        };
+        let e = register::<Tracker, Flange>(&points(&c, true), &points(&c, false), &huge).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(
+            e.to_string().contains("match tolerance") && !e.to_string().contains("collinear"),
+            "{e}"
+        );
     }
 
     #[test]

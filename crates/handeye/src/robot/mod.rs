@@ -296,14 +296,21 @@ mod tests {
 
     #[test]
     fn huge_lengths_angles_and_base_are_refused_naming_the_field() {
-        let model = |joint: serde_json::Value, base: serde_json::Value| {
-            serde_json::json!({"convention": "standard", "joints": [joint], "base": base})
-        };
+        let model = |joint: serde_json::Value, base: serde_json::Value| serde_json::json!({"convention": "standard", "joints": [joint], "base": base});
         let ok_base = serde_json::json!({"translation": [0, 0, 0], "rotvec": [0, 0, 0]});
         let cases = [
-            (model(serde_json::json!({"a": 1e308, "alpha": 0, "d": 0}), ok_base.clone()), "joints[0].a"),
-            (model(serde_json::json!({"a": 0, "alpha": 0, "d": -1e308}), ok_base.clone()), "joints[0].d"),
-            (model(serde_json::json!({"a": 0, "alpha": 1e300, "d": 0}), ok_base.clone()), "joints[0].alpha"),
+            (
+                model(serde_json::json!({"a": 1e308, "alpha": 0, "d": 0}), ok_base.clone()),
+                "joints[0].a",
+            ),
+            (
+                model(serde_json::json!({"a": 0, "alpha": 0, "d": -1e308}), ok_base.clone()),
+                "joints[0].d",
+            ),
+            (
+                model(serde_json::json!({"a": 0, "alpha": 1e300, "d": 0}), ok_base.clone()),
+                "joints[0].alpha",
+            ),
             (
                 model(
                     serde_json::json!({"a": 0, "alpha": 0, "d": 0}),

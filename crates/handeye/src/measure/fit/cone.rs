@@ -22,9 +22,9 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::measure::fit::moments::Moments;
-use crate::measure::fit::{FLAT_RATIO, 
-    ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit, solver_covariance,
-    sorted_eigen,
+use crate::measure::fit::{
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit,
+    solver_covariance, sorted_eigen,
 };
 use crate::solve::Problem;
 

@@ -424,7 +424,9 @@ pub fn fit<S: Shape>(points: &[Point3<f64>], options: &FitOptions) -> Result<Fit
     if options.tip_radius != 0.0 {
         // Residuals and covariance stay those of the ball centres (a constant offset changes
         // neither); only the surface moves.
-        result.shape = result.shape.compensate_tip(options.tip_radius, options.outward.as_ref())?;
+        result.shape = result
+            .shape
+            .compensate_tip(options.tip_radius, options.outward.as_ref())?;
     }
     Ok(result)
 }
@@ -686,16 +688,27 @@ mod tests {
             ..FitOptions::default()
         };
         let grid = |f: &dyn Fn(f64, f64) -> Point3<f64>| -> Vec<Point3<f64>> {
-            (0..8).flat_map(|i| (0..5).map(move |j| (i, j))).map(|(i, j)| f(i as f64 / 8.0, j as f64 / 4.0)).collect()
+            (0..8)
+                .flat_map(|i| (0..5).map(move |j| (i, j)))
+                .map(|(i, j)| f(i as f64 / 8.0, j as f64 / 4.0))
+                .collect()
         };
         // Plane z = 10, the probe above it (outward +z): ball centres at z = 13.
         let pts = grid(&|u, v| Point3::new(100.0 * u, 60.0 * v, 10.0 + r));
-        let p = fit::<Plane>(&pts, &opts(Some(Vector3::new(0.1, 0.0, 1.0)))).unwrap().shape;
-        assert!((p.normal - Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12, "{p:?}");
+        let p = fit::<Plane>(&pts, &opts(Some(Vector3::new(0.1, 0.0, 1.0))))
+            .unwrap()
+            .shape;
+        assert!(
+            (p.normal - Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12,
+            "{p:?}"
+        );
         // The probe below it (outward −z): ball centres at z = 7, the normal turned to −z.
         let pts = grid(&|u, v| Point3::new(100.0 * u, 60.0 * v, 10.0 - r));
         let p = fit::<Plane>(&pts, &opts(Some(-Vector3::z()))).unwrap().shape;
-        assert!((p.normal + Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12, "{p:?}");
+        assert!(
+            (p.normal + Vector3::z()).norm() < 1e-12 && (p.point.z - 10.0).abs() < 1e-12,
+            "{p:?}"
+        );
         // Without an outward side a plane cannot be compensated (exit 2).
         assert_eq!(fit::<Plane>(&pts, &opts(None)).unwrap_err().exit_code(), 2);
         // Sphere of radius 20 probed from outside: centres on radius 23.
@@ -705,7 +718,10 @@ mod tests {
             c + Vector3::new(t.cos() * (1.0 - z * z).sqrt(), t.sin() * (1.0 - z * z).sqrt(), z) * (20.0 + r)
         });
         let sph = fit::<Sphere>(&pts, &opts(None)).unwrap().shape;
-        assert!((sph.radius - 20.0).abs() < 1e-9 && (sph.center - c).norm() < 1e-9, "{sph:?}");
+        assert!(
+            (sph.radius - 20.0).abs() < 1e-9 && (sph.center - c).norm() < 1e-9,
+            "{sph:?}"
+        );
         // Cylinder of radius 25 (a boss): centres on radius 28; a bore of radius 25 probed from
         // inside: centres on radius 22, tip radius given negative.
         for (centres, tip) in [(25.0 + r, r), (25.0 - r, -r)] {
@@ -718,8 +734,15 @@ mod tests {
             assert!((cyl.radius - 25.0).abs() < 1e-9, "{cyl:?}");
         }
         // Circle of radius 15: centres on radius 18.
-        let pts: Vec<Point3<f64>> =
-            (0..12).map(|i| Point3::new(18.0 * (TAU * i as f64 / 12.0).cos(), 18.0 * (TAU * i as f64 / 12.0).sin(), 2.0)).collect();
+        let pts: Vec<Point3<f64>> = (0..12)
+            .map(|i| {
+                Point3::new(
+                    18.0 * (TAU * i as f64 / 12.0).cos(),
+                    18.0 * (TAU * i as f64 / 12.0).sin(),
+                    2.0,
+                )
+            })
+            .collect();
         assert!((fit::<Circle>(&pts, &opts(None)).unwrap().shape.radius - 15.0).abs() < 1e-9);
         // Cone (axis z through the origin, half angle 20°, distance 10): centres on the cone
         // offset outward by r, i.e. distance 13 with the same axis and angle.

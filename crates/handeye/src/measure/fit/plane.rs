@@ -14,7 +14,9 @@
 use nalgebra::{DMatrix, Point3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::measure::fit::{FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen};
+use crate::measure::fit::{
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen,
+};
 
 /// A plane through `point` with unit `normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]

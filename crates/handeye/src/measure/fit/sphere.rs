@@ -11,8 +11,8 @@
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::measure::fit::{FLAT_RATIO, 
-    ParameterCovariance, Shape, Sigma, centroid_scatter, solve_fit, solver_covariance, sorted_eigen,
+use crate::measure::fit::{
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, solve_fit, solver_covariance, sorted_eigen,
 };
 use crate::solve::Problem;
 

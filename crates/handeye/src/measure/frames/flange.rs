@@ -350,10 +350,15 @@ fn flange_covariance(
     let (u, v) = orthonormal_basis(&plane.normal);
     // σ²·(JᵀJ)⁻¹ for the pooled σ: rescale the circles' covariances.
     let rescaled = |c: &CircleInPlane, what: &str| -> Result<ParameterCovariance> {
-        let mut cov = c
-            .covariance
-            .clone()
-            .ok_or_else(|| Error::degenerate("the flange covariance", format!("the {what} has no covariance")))?;
+        let mut cov = c.covariance.clone().ok_or_else(|| {
+            Error::degenerate(
+                "the flange covariance",
+                format!(
+                    "the {what}'s points determine it exactly (no more points than its 3 parameters), so their \
+                         scatter says nothing about its uncertainty; probe more points or give the probe's σ (--sigma)"
+                ),
+            )
+        })?;
         if cov.sigma > 0.0 {
             cov.matrix *= (sigma / cov.sigma).powi(2);
         } else {
