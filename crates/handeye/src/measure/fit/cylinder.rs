@@ -275,8 +275,10 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
 
 /// Smallest ratio of the radius to the RMS residual for a cylinder to be told from a line:
 /// points scattered about a line with isotropic noise σ fit a "cylinder" of radius ≈ 1.25σ
-/// with RMS ≈ 0.66σ (the Rayleigh distribution's mean and standard deviation), a ratio ≈ 1.9.
-const MIN_RADIUS_OVER_RMS: f64 = 3.0;
+/// with RMS ≈ 0.66σ (the Rayleigh distribution's mean and standard deviation), a ratio ≈ 2,
+/// and up to about 4 once the fit has adapted its axis to the noise; a real cylinder's ratio is
+/// its radius over the probe noise, in the hundreds.
+const MIN_RADIUS_OVER_RMS: f64 = 10.0;
 
 /// Refuse a radius within [`MIN_RADIUS_OVER_RMS`] RMS residuals: the points are a line within
 /// their noise.
