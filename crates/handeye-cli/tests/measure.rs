@@ -554,7 +554,9 @@ fn tip_radius_compensates_ball_centres() {
     let c = write_points(dir.path(), "cyl.txt", &cyl);
     let v = json(&["fit", "cylinder", &c, "--tip-radius", "3", "--json"]);
     assert!((v["radius"].as_f64().unwrap() - 25.0).abs() < 1e-9, "{v}");
-    let e = fails(&["fit", "line", &c, "--tip-radius", "3"], 2);
+    let edge: Vec<[f64; 3]> = (0..6).map(|i| [i as f64 * 10.0, 0.01 * (i % 2) as f64, 0.0]).collect();
+    let l = write_points(dir.path(), "edge.txt", &edge);
+    let e = fails(&["fit", "line", &l, "--tip-radius", "3"], 2);
     assert!(e.contains("--tip-radius") && e.contains("not a surface"), "{e}");
 }
 
