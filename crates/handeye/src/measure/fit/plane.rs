@@ -124,7 +124,7 @@ impl Shape for Plane {
     /// plane (the side is then unclear).
     fn orient(&self, outward: &Vector3<f64>) -> Result<Self> {
         let c = self.normal.dot(outward) / outward.norm();
-        if !(c.abs() > 5f64.to_radians().sin()) {
+        if c.is_nan() || c.abs() <= 5f64.to_radians().sin() {
             return Err(crate::InputError::new(format!(
                 "the outward direction is {:.1}° from the plane: it does not say which side is out",
                 c.clamp(-1.0, 1.0).asin().abs().to_degrees()
