@@ -17,6 +17,8 @@
 //! Lines starting with `#` are comments; `# units: m` (or `mm`) anywhere states the unit. Every
 //! error names the file and the line. Coordinates beyond ±10 km
 //! ([`crate::io::transform_file::MAX_LENGTH_MM`]) are refused.
+//!
+//! The format for users: `docs/formats.md#point-files`.
 
 use std::collections::HashMap;
 use std::fmt;

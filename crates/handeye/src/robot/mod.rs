@@ -16,6 +16,8 @@
 //! tool translations (default `mm`); `coupled_to.joint` is 1-based. Lengths beyond ±10 km
 //! ([`crate::io::transform_file::MAX_LENGTH_MM`]), angles beyond ±1000 rad and coupling
 //! factors beyond ±1000 are refused, naming the file and the field.
+//!
+//! The format for users: `docs/formats.md#robot-model-files`.
 
 pub mod dh;
 pub mod models;
