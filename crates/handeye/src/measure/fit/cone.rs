@@ -23,8 +23,8 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use crate::error::{Error, Result};
 use crate::measure::fit::moments::Moments;
 use crate::measure::fit::{
-    ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit, solver_covariance,
-    sorted_eigen,
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, arc_coverage, centroid_scatter, orthonormal_basis, solve_fit,
+    solver_covariance, sorted_eigen,
 };
 use crate::solve::Problem;
 
@@ -315,7 +315,7 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
     let extent = (values[0].max(0.0) / n as f64).sqrt();
     let across = (values[1].max(0.0) / n as f64).sqrt();
     let off = (values[2].max(0.0) / n as f64).sqrt();
-    if extent == 0.0 || across <= 1e-9 * extent || off <= 1e-9 * extent {
+    if extent == 0.0 || across <= FLAT_RATIO * extent || off <= FLAT_RATIO * extent {
         return Err(Error::degenerate(
             "the cone",
             "the points are collinear or coplanar: they do not determine a cone",
@@ -330,6 +330,16 @@ fn check_points(points: &[Point3<f64>]) -> Result<Centred> {
 }
 
 impl Shape for Cone {
+    /// The surface moved towards the axis by the tip radius: `distance` (orthogonal, from the
+    /// axis point) less the tip radius, the half angle unchanged (the apex moves along the axis
+    /// towards the opening by `r / sin ψ`).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Cone {
+            distance: crate::measure::fit::compensated_radius("cone", self.distance, tip_radius)?,
+            ..*self
+        })
+    }
+
     const NAME: &'static str = "cone";
     const MIN_POINTS: usize = 7;
     const MIN_POINTS_REASON: &'static str = " (6 points lie exactly on several different cones)";

@@ -14,7 +14,9 @@
 use nalgebra::{DMatrix, Point3, Vector3};
 
 use crate::error::{Error, Result};
-use crate::measure::fit::{ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen};
+use crate::measure::fit::{
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, residual_variance, sorted_eigen,
+};
 
 /// A plane through `point` with unit `normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,6 +102,39 @@ impl Shape for Plane {
     fn residual(&self, p: &Point3<f64>) -> f64 {
         self.signed_distance(p)
     }
+
+    /// Turned towards `outward`, then moved by `tip_radius` against it.
+    fn compensate_tip(&self, tip_radius: f64, outward: Option<&Vector3<f64>>) -> Result<Self> {
+        let Some(o) = outward else {
+            return Err(crate::InputError::new(
+                "a plane's outward side is not known, so the probe's tip radius cannot be compensated",
+            )
+            .item("outward")
+            .help("give the direction out of the material, towards the probe (e.g. --outward 0,0,1)")
+            .into());
+        };
+        let p = self.orient(o)?;
+        Ok(Plane {
+            point: p.point - p.normal * tip_radius,
+            normal: p.normal,
+        })
+    }
+
+    /// The normal turned to the side of `outward`; refused when `outward` is within 5° of the
+    /// plane (the side is then unclear).
+    fn orient(&self, outward: &Vector3<f64>) -> Result<Self> {
+        let c = self.normal.dot(outward) / outward.norm();
+        if c.is_nan() || c.abs() <= 5f64.to_radians().sin() {
+            return Err(crate::InputError::new(format!(
+                "the outward direction is {:.1}° from the plane: it does not say which side is out",
+                c.clamp(-1.0, 1.0).asin().abs().to_degrees()
+            ))
+            .item("outward")
+            .help("give a direction roughly along the plane's normal, out of the material")
+            .into());
+        }
+        Ok(if c < 0.0 { self.flipped() } else { *self })
+    }
 }
 
 /// The closed-form plane with the sorted scatter eigenvalues and the in-plane eigenvectors
@@ -125,7 +160,7 @@ pub(crate) fn fit_closed_form(points: &[Point3<f64>]) -> Result<ClosedForm> {
     if along == 0.0 {
         return Err(Error::degenerate("the plane", "all points are the same point"));
     }
-    if across <= 1e-9 * along || across <= 3.0 * off {
+    if across <= FLAT_RATIO * along || across <= 3.0 * off {
         return Err(Error::degenerate(
             "the plane",
             format!(
@@ -217,6 +252,13 @@ mod tests {
     fn collinear_points_are_refused_with_the_reason() {
         let pts: Vec<Point3<f64>> = (0..10).map(|i| Point3::new(i as f64, 2.0 * i as f64, 3.0)).collect();
         let e = fit::<Plane>(&pts, &FitOptions::default()).unwrap_err();
+        assert_eq!(e.exit_code(), 1);
+        assert!(e.to_string().contains("collinear"), "{e}");
+        // Collinear in decimal, not in binary: rounding spreads them about 1e-8 mm off the line.
+        let rounded: Vec<Point3<f64>> = (0..20)
+            .map(|i| Point3::new(0.1 * i as f64 + 100.3, 0.7 * i as f64 - 20.1, 0.3 * i as f64 + 5.7))
+            .collect();
+        let e = fit::<Plane>(&rounded, &FitOptions::default()).unwrap_err();
         assert_eq!(e.exit_code(), 1);
         assert!(e.to_string().contains("collinear"), "{e}");
         let e = fit::<Plane>(&pts[..2], &FitOptions::default()).unwrap_err();

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::measure::fit::{
-    ParameterCovariance, Shape, Sigma, centroid_scatter, solve_fit, solver_covariance, sorted_eigen,
+    FLAT_RATIO, ParameterCovariance, Shape, Sigma, centroid_scatter, solve_fit, solver_covariance, sorted_eigen,
 };
 use crate::solve::Problem;
 
@@ -92,7 +92,7 @@ fn check_points(points: &[Point3<f64>]) -> Result<(Point3<f64>, Vec<Vector3<f64>
     let (values, _) = sorted_eigen(&s);
     let extent = (values[0].max(0.0) / n as f64).sqrt();
     let off = (values[2].max(0.0) / n as f64).sqrt();
-    if off <= 1e-9 * extent {
+    if off <= FLAT_RATIO * extent {
         return Err(Error::degenerate(
             "the sphere",
             "the points lie on one plane: a circle of points lies on infinitely many spheres; probe points off \
@@ -121,6 +121,14 @@ fn algebraic(q: &[Vector3<f64>]) -> Result<(Vector3<f64>, f64)> {
 }
 
 impl Shape for Sphere {
+    /// The radius less the tip radius (a ball probed from outside).
+    fn compensate_tip(&self, tip_radius: f64, _outward: Option<&Vector3<f64>>) -> Result<Self> {
+        Ok(Sphere {
+            radius: crate::measure::fit::compensated_radius("sphere", self.radius, tip_radius)?,
+            ..*self
+        })
+    }
+
     const NAME: &'static str = "sphere";
     const MIN_POINTS: usize = 4;
     const NUM_PARAMS: usize = 4;
