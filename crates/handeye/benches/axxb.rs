@@ -9,9 +9,9 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use handeye::geometry::Se3;
 use handeye::io::LengthUnit;
-use handeye::motion::axxb::solve_axxb_unchecked;
-use handeye::motion::axyb::solve_axyb_unchecked;
 use handeye::motion::pairs_file::import_moveit;
+use handeye::motion::solve_axxb_unchecked;
+use handeye::motion::solve_axyb_unchecked;
 use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions};
 use nalgebra::Vector3;
 

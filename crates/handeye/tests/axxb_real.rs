@@ -7,9 +7,9 @@ mod common;
 
 use handeye::geometry::{Se3, so3};
 use handeye::io::{LengthUnit, ReadOptions};
-use handeye::motion::axxb::solve_axxb_unchecked;
-use handeye::motion::axyb::solve_axyb_unchecked;
 use handeye::motion::pairs_file::{import_aubo, import_camodocal, import_moveit, read_visp_pose_vector};
+use handeye::motion::solve_axxb_unchecked;
+use handeye::motion::solve_axyb_unchecked;
 use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions, solve_axxb};
 use nalgebra::Vector3;
 

@@ -9,14 +9,14 @@ use handeye::camera::CameraModel;
 use handeye::camera::read_camera_file;
 use handeye::geometry::Se3;
 use handeye::io::LengthUnit;
-use handeye::motion::axxb::solve_axxb_unchecked;
-use handeye::motion::axyb::{AxybSolution, solve_axyb_unchecked};
 use handeye::motion::consensus::robust_inliers;
 use handeye::motion::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
+use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::views::{PairCorners, corner_views};
 use handeye::motion::{
     AxxbMethod, AxxbOptions, AxybMethod, HandEyeSolution, PoseSet, check_motions, largest_disagreement,
 };
+use handeye::motion::{AxybSolution, solve_axyb_unchecked};
 use serde_json::{Map, Value, json};
 
 use crate::cmd::images::{self, DetectArgs};

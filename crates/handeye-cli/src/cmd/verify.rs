@@ -5,7 +5,7 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::{Camera, Flange, compare};
 use handeye::io::transform_to_json;
-use handeye::motion::axxb::solve_axxb_unchecked;
+use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::{AxxbMethod, AxxbOptions, Setup, check_motions};
 use serde_json::json;
 

@@ -1,7 +1,7 @@
 //! AX=XB: the hand-eye transform from relative motions (paper section IV.D, eq. 15).
 //!
 //! For every motion between two stations (by default every pair of stations, see
-//! [`PoseSet::motions`]) `A·X = X·B`, which splits into
+//! [`PoseSet::motions`](crate::motion::PoseSet::motions)) `A·X = X·B`, which splits into
 //!
 //! ```text
 //! R_A·R_X = R_X·R_B                      (rotation)
@@ -20,7 +20,7 @@
 //!
 //! **Park–Martin with all pairs, not consecutive motions.** Park & Martin (and many tools) form the
 //! motions `A_k` between consecutive stations `k, k+1`. Here every method, Park included, uses
-//! every pair `i < j` ([`PoseSet::motions`]): n(n−1)/2 motions instead of n − 1, so the result
+//! every pair `i < j` ([`PoseSet::motions`](crate::motion::PoseSet::motions)): n(n−1)/2 motions instead of n − 1, so the result
 //! does not depend on the order of the stations in the file, and pairs of stations far apart in
 //! the list (often the largest rotations) take part. The motions are not independent (only n − 1
 //! are; a station's noise enters n − 1 of them), so all pairs is no maximum-likelihood estimate
@@ -34,165 +34,26 @@
 //! OpenCV's, inside the data's uncertainty (σ ≈ 1.3–2.5 mm).
 //!
 //! **Failure modes handled** (those behind OpenCV #17986 and #24871, fixed there by PR #24897):
-//! motions that rotate less than [`AxxbOptions::min_rotation_deg`] are left out of the rotation
+//! motions that rotate less than [`AxxbOptions::min_rotation_deg`](crate::motion::AxxbOptions::min_rotation_deg) are left out of the rotation
 //! estimate (their axes are noise); the quaternions of A and B are given the same sign (w ≥ 0),
 //! and motions whose rotation is within 6° of 180° (where w ≈ 0 and noise can flip that sign)
 //! get their sign from a first estimate made without them; every linear system is checked for
 //! rank before it is solved, and a result that is not finite is an error, never a number. Before
-//! any of this, [`check_motions`] refuses data that does not determine X.
+//! any of this, [`check_motions`](crate::motion::check_motions) refuses data that does not determine X.
 //!
-//! `nonlinear` (see [`crate::motion::nonlinear`]) refines the best closed form.
-
-use std::fmt;
-use std::str::FromStr;
+//! `nonlinear` (see [`crate::motion::nonlinear`]) refines the best closed form; the methods are
+//! dispatched by name in [`crate::motion::dispatch`].
 
 use nalgebra::{Matrix3, Matrix4, Rotation3, SMatrix, SVector, Vector3, Vector4};
 
 use crate::error::{Error, InputError};
 use crate::geometry::{Se3, so3};
-use crate::motion::checks::{CheckOptions, MotionReport, check_motions};
 use crate::motion::linalg::{
     dual_quat_of, nearest_rotation, quat_left, quat_of, quat_right, rotation_of_quat, solve_spd, sorted_symmetric_eigen,
 };
-use crate::motion::pairs::{Consistency, Motion, PoseSet};
+use crate::motion::method::AxxbMethod;
+use crate::motion::pairs::Motion;
 use crate::stats::median;
-
-/// An AX=XB method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum AxxbMethod {
-    /// Tsai & Lenz 1989.
-    Tsai,
-    /// Park & Martin 1994.
-    Park,
-    /// Horaud & Dornaika 1995.
-    Horaud,
-    /// Andreff, Horaud & Espiau 1999.
-    Andreff,
-    /// Daniilidis 1999 (dual quaternions).
-    Daniilidis,
-    /// Joint nonlinear refinement of the best closed form ([`crate::motion::nonlinear`]).
-    Nonlinear,
-}
-
-impl AxxbMethod {
-    /// Every method, closed forms first.
-    pub const ALL: [AxxbMethod; 6] = [
-        AxxbMethod::Tsai,
-        AxxbMethod::Park,
-        AxxbMethod::Horaud,
-        AxxbMethod::Andreff,
-        AxxbMethod::Daniilidis,
-        AxxbMethod::Nonlinear,
-    ];
-
-    /// The closed-form methods.
-    pub const CLOSED_FORM: [AxxbMethod; 5] = [
-        AxxbMethod::Tsai,
-        AxxbMethod::Park,
-        AxxbMethod::Horaud,
-        AxxbMethod::Andreff,
-        AxxbMethod::Daniilidis,
-    ];
-
-    /// The name used on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            AxxbMethod::Tsai => "tsai",
-            AxxbMethod::Park => "park",
-            AxxbMethod::Horaud => "horaud",
-            AxxbMethod::Andreff => "andreff",
-            AxxbMethod::Daniilidis => "daniilidis",
-            AxxbMethod::Nonlinear => "nonlinear",
-        }
-    }
-}
-
-impl fmt::Display for AxxbMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for AxxbMethod {
-    type Err = InputError;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        AxxbMethod::ALL
-            .into_iter()
-            .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| {
-                InputError::new(format!("unknown AX=XB method `{s}`"))
-                    .help("use tsai, park, horaud, andreff, daniilidis or nonlinear (or all)")
-            })
-    }
-}
-
-/// Options of the AX=XB solvers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AxxbOptions {
-    /// The checks run before solving.
-    pub checks: CheckOptions,
-    /// Motions rotating less than this, degrees, are left out of the rotation estimate
-    /// (default 2°). They still enter the translation, where they carry no weight.
-    pub min_rotation_deg: f64,
-}
-
-impl Default for AxxbOptions {
-    fn default() -> Self {
-        Self {
-            checks: CheckOptions::default(),
-            min_rotation_deg: 2.0,
-        }
-    }
-}
-
-/// A hand-eye result with its per-pair residuals.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HandEyeSolution {
-    /// The method that produced it.
-    pub method: String,
-    /// X (`flange_from_camera` or `base_from_camera`), mm.
-    pub x: Se3,
-    /// Y and the residual of every station against it.
-    pub consistency: Consistency,
-    /// Covariance of X on the left perturbation `exp(δ)·X`, `δ = (ω, v)` (rad², mm²), where the
-    /// method gives one (`nonlinear`, `reprojection`).
-    pub covariance: Option<nalgebra::Matrix6<f64>>,
-    /// The station noise the refinement estimated (`nonlinear`).
-    pub noise: Option<crate::motion::nonlinear::StationNoise>,
-}
-
-/// Solve AX=XB with one method, after the checks. Returns the solution and the check report.
-pub fn solve_axxb(
-    set: &PoseSet,
-    method: AxxbMethod,
-    options: &AxxbOptions,
-) -> Result<(HandEyeSolution, MotionReport), Error> {
-    let report = check_motions(set, &options.checks)?;
-    let solution = solve_axxb_unchecked(set, method, options)?;
-    Ok((solution, report))
-}
-
-/// Solve AX=XB with one method without running the checks first (the linear systems are still
-/// checked for rank).
-pub fn solve_axxb_unchecked(
-    set: &PoseSet,
-    method: AxxbMethod,
-    options: &AxxbOptions,
-) -> Result<HandEyeSolution, Error> {
-    let x = match method {
-        AxxbMethod::Nonlinear => return crate::motion::nonlinear::refine_axxb(set, options),
-        closed => closed_form(closed, &set.motions(), options.min_rotation_deg, &set.setup.x_name())?,
-    };
-    let consistency = set.consistency(&x)?;
-    Ok(HandEyeSolution {
-        method: method.name().to_string(),
-        x,
-        consistency,
-        covariance: None,
-        noise: None,
-    })
-}
 
 /// One closed-form method on a list of motions. `what` names X in errors.
 pub fn closed_form(method: AxxbMethod, motions: &[Motion], min_rotation_deg: f64, what: &str) -> Result<Se3, Error> {
@@ -528,45 +389,4 @@ fn homogeneous_quadratic_roots(a: f64, b: f64, c: f64) -> Vec<(f64, f64)> {
         }
         out
     }
-}
-
-/// The largest difference between the solutions of several methods: `(rotation_deg,
-/// translation_mm, method_a, method_b)` for the pair of methods farthest apart in rotation, and
-/// the one farthest apart in translation.
-pub fn largest_disagreement(solutions: &[(String, Se3)]) -> Option<Disagreement> {
-    let mut best: Option<Disagreement> = None;
-    for (i, (na, a)) in solutions.iter().enumerate() {
-        for (nb, b) in &solutions[i + 1..] {
-            let rot = so3::angle_between(&a.rotation, &b.rotation).to_degrees();
-            let tr = (a.translation - b.translation).norm();
-            let d = best.get_or_insert_with(|| Disagreement {
-                rotation_deg: rot,
-                rotation_between: (na.clone(), nb.clone()),
-                translation: tr,
-                translation_between: (na.clone(), nb.clone()),
-            });
-            if rot > d.rotation_deg {
-                d.rotation_deg = rot;
-                d.rotation_between = (na.clone(), nb.clone());
-            }
-            if tr > d.translation {
-                d.translation = tr;
-                d.translation_between = (na.clone(), nb.clone());
-            }
-        }
-    }
-    best
-}
-
-/// How far apart the results of different methods are.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Disagreement {
-    /// Largest rotation between two methods' results, degrees.
-    pub rotation_deg: f64,
-    /// The two methods.
-    pub rotation_between: (String, String),
-    /// Largest translation distance, mm.
-    pub translation: f64,
-    /// The two methods.
-    pub translation_between: (String, String),
 }

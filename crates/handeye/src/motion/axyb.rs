@@ -1,6 +1,6 @@
 //! AX=YB (robot-world/hand-eye): X and the target's pose Y together, from the stations directly.
 //!
-//! Every station gives `Â_i·X = Y·B_i` with `Â_i` the robot side ([`PoseSet::robot_side`]) and
+//! Every station gives `Â_i·X = Y·B_i` with `Â_i` the robot side ([`PoseSet::robot_side`](crate::motion::PoseSet::robot_side)) and
 //! `B_i = C_i⁻¹ = target_from_camera_i`:
 //!
 //! | setup | X | Y |
@@ -21,100 +21,23 @@
 //!   solve, which costs it 43 mm on the ViSP data).
 //! * `nonlinear` — the joint refinement of [`crate::motion::nonlinear`], from the better of the two.
 
-use std::fmt;
-use std::str::FromStr;
-
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 use crate::error::{Error, InputError};
 use crate::geometry::Se3;
-use crate::motion::checks::{MotionReport, check_motions};
 use crate::motion::linalg::{nearest_rotation, solve_spd, sorted_symmetric_eigen_dyn};
-use crate::motion::pairs::{Consistency, PoseSet};
+use crate::motion::method::AxybMethod;
+use crate::motion::pairs::PoseSet;
 use crate::stats::median;
 
-/// An AX=YB method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum AxybMethod {
-    /// Shah 2013 (Kronecker product, separable).
-    Shah,
-    /// Li, Wang & Wu 2010 (Kronecker product, simultaneous).
-    Li,
-    /// Joint nonlinear refinement.
-    Nonlinear,
-}
-
-impl AxybMethod {
-    /// Every method.
-    pub const ALL: [AxybMethod; 3] = [AxybMethod::Shah, AxybMethod::Li, AxybMethod::Nonlinear];
-
-    /// The name used on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            AxybMethod::Shah => "shah",
-            AxybMethod::Li => "li",
-            AxybMethod::Nonlinear => "nonlinear",
-        }
-    }
-}
-
-impl fmt::Display for AxybMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for AxybMethod {
-    type Err = InputError;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        AxybMethod::ALL
-            .into_iter()
-            .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| {
-                InputError::new(format!("unknown AX=YB method `{s}`")).help("use shah, li or nonlinear (or all)")
-            })
-    }
-}
-
-/// An AX=YB result: X, Y, and the per-station residuals against that Y.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AxybSolution {
-    /// The method.
-    pub method: String,
-    /// X, mm.
-    pub x: Se3,
-    /// Y (its translation in mm) with the residual of every station against it.
-    pub consistency: Consistency,
-    /// Covariance of X on the left perturbation `exp(δ)·X` (rad², mm²), for `nonlinear`.
-    pub covariance: Option<nalgebra::Matrix6<f64>>,
-    /// The station noise the refinement estimated (`nonlinear`).
-    pub noise: Option<crate::motion::nonlinear::StationNoise>,
-}
-
-/// Solve AX=YB with one method, after the checks of [`check_motions`].
-pub fn solve_axyb(
-    set: &PoseSet,
-    method: AxybMethod,
-    options: &crate::motion::axxb::AxxbOptions,
-) -> Result<(AxybSolution, MotionReport), Error> {
-    let report = check_motions(set, &options.checks)?;
-    Ok((solve_axyb_unchecked(set, method, options)?, report))
-}
-
-/// Solve AX=YB without the motion checks (the linear systems are still checked for rank).
-pub fn solve_axyb_unchecked(
-    set: &PoseSet,
-    method: AxybMethod,
-    options: &crate::motion::axxb::AxxbOptions,
-) -> Result<AxybSolution, Error> {
+/// One closed form of AX=YB (`shah` or `li`): `(X, Y)`, both finite.
+pub fn closed_form_axyb(method: AxybMethod, set: &PoseSet) -> Result<(Se3, Se3), Error> {
     let what = format!("{} and {}", set.setup.x_name(), set.setup.y_name());
     let (x, y) = match method {
         AxybMethod::Shah => shah(set, &what)?,
         AxybMethod::Li => li(set, &what)?,
         AxybMethod::Nonlinear => {
-            let s = crate::motion::nonlinear::refine_axyb(set, options)?;
-            return Ok(s);
+            return Err(InputError::new("`nonlinear` is not a closed form; use solve_axyb").into());
         }
     };
     for t in [&x, &y] {
@@ -125,13 +48,7 @@ pub fn solve_axyb_unchecked(
             ));
         }
     }
-    Ok(AxybSolution {
-        method: method.name().to_string(),
-        x,
-        consistency: set.consistency_with(&x, &y),
-        covariance: None,
-        noise: None,
-    })
+    Ok((x, y))
 }
 
 /// `(A_i, B_i)` of `A·X = Y·B` for every station.

@@ -349,7 +349,8 @@ fn observability(
     pitch_noise_mm: f64,
     options: &CheckOptions,
 ) -> Result<Observability, Error> {
-    use crate::motion::axxb::{AxxbMethod, closed_form};
+    use crate::motion::axxb::closed_form;
+    use crate::motion::method::AxxbMethod;
     use crate::solve::Problem;
     use nalgebra::{DMatrix, Matrix6};
     let x_name = set.setup.x_name();
@@ -366,7 +367,7 @@ fn observability(
         1.0 / st,
         1.0 / st,
     ));
-    let problem = crate::motion::nonlinear::Stations::new(set, vec![w; set.pairs.len()]);
+    let problem = crate::motion::stations::Stations::new(set, vec![w; set.pairs.len()]);
     let mut j = DMatrix::zeros(problem.num_residuals(), 12);
     problem.jacobian(&(x, y), &mut j);
     let h = j.transpose() * &j;
@@ -388,7 +389,7 @@ fn observability(
     } else {
         Matrix6::from_diagonal_element(f64::INFINITY)
     };
-    let ((rot, rot_axis), (tr, tr_axis)) = crate::motion::nonlinear::worst_directions(&covariance);
+    let ((rot, rot_axis), (tr, tr_axis)) = crate::motion::stations::worst_directions(&covariance);
     Ok(Observability {
         station_noise: (sr, st),
         std_rotation_deg: (rot.to_degrees(), rot_axis),

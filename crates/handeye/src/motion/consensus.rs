@@ -9,7 +9,9 @@
 //! rejected, and the test is repeated once with the solution on the inliers.
 
 use crate::error::{Error, InputError};
-use crate::motion::axxb::{AxxbMethod, AxxbOptions, closed_form};
+use crate::motion::axxb::closed_form;
+use crate::motion::method::AxxbMethod;
+use crate::motion::options::AxxbOptions;
 use crate::motion::pairs::{Consistency, PoseSet};
 use crate::stats::median;
 

@@ -1,21 +1,34 @@
 //! Motion-based hand-eye methods: pose pairs, AX=XB and AX=YB (closed forms and the nonlinear
 //! refinement), the checks that refuse motion which cannot determine the result, consensus
 //! rejection of outlier pairs, and the refinement over the images' corners.
+//!
+//! Files, lowest first (a file uses only files above it in this list): `pairs`, `linalg`,
+//! `method`, `solution` (data and names); `axxb`, `axyb` (the closed forms); `stations` (the
+//! station residuals); `checks`, `options`; `nonlinear` (the refinement); `consensus`,
+//! `reprojection`; `dispatch` (one method by name); `calibrate` (the workflow: checks, outlier
+//! rejection, the estimate, its consistency test); `pairs_file`, `views` (reading pairs).
 
 pub mod axxb;
 pub mod axyb;
 pub mod checks;
 pub mod consensus;
+pub mod dispatch;
 mod linalg;
+pub mod method;
 pub mod nonlinear;
+pub mod options;
 pub mod pairs;
 pub mod pairs_file;
 pub mod reprojection;
+pub mod solution;
+mod stations;
 #[cfg(feature = "images")]
 pub mod views;
 
-pub use axxb::{AxxbMethod, AxxbOptions, Disagreement, HandEyeSolution, largest_disagreement, solve_axxb};
-pub use axyb::{AxybMethod, AxybSolution, solve_axyb};
 pub use checks::{CheckOptions, MotionReport, check_motions};
+pub use dispatch::{solve_axxb, solve_axxb_unchecked, solve_axyb, solve_axyb_unchecked};
+pub use method::{AxxbMethod, AxybMethod};
+pub use options::AxxbOptions;
 pub use pairs::{Consistency, Motion, PairResidual, PosePair, PoseSet, Setup};
 pub use pairs_file::{ImportFormat, PairViews, PoseSetFile, read_pose_set};
+pub use solution::{AxybSolution, Disagreement, HandEyeSolution, StatedErrors, StationNoise, largest_disagreement};

@@ -32,8 +32,8 @@ use crate::camera::calibrate::project_with_jacobians;
 use crate::camera::{CameraModel, board_pose};
 use crate::error::{Error, InputError};
 use crate::geometry::{Se3, so3};
-use crate::motion::axxb::HandEyeSolution;
 use crate::motion::pairs::{PoseSet, Setup};
+use crate::motion::solution::HandEyeSolution;
 use crate::solve::{Options, ResidualScale, SchurParams, SchurProblem, minimize_schur};
 
 /// The corners seen at one station: board points and their pixels, in the same order.
