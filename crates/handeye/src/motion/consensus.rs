@@ -1,4 +1,4 @@
-//! `--robust`: reject outlier pairs by least median of squares over random subsets of stations,
+//! Outlier rejection: reject outlier pairs by least median of squares over random subsets of stations,
 //! then solve on the inliers.
 //!
 //! Each hypothesis is Park–Martin on 4 stations (deterministic pseudo-random subsets, at most
@@ -57,9 +57,11 @@ pub fn robust_inliers(set: &PoseSet, options: &AxxbOptions) -> Result<RobustSele
     let what = set.setup.x_name();
     const K: usize = 4;
     if n < 6 {
-        return Err(InputError::new(format!("--robust needs at least 6 pairs, {n} given"))
-            .help("drop --robust, or add poses")
-            .into());
+        return Err(
+            InputError::new(format!("outlier rejection needs at least 6 pairs, {n} given"))
+                .help("turn off CalibrateOptions::reject_outliers, or add poses")
+                .into(),
+        );
     }
     let park = |s: &PoseSet| -> Result<Consistency, Error> {
         let x = closed_form(AxxbMethod::Park, &s.motions(), options.min_rotation_deg, &what)?;

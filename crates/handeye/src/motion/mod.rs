@@ -10,8 +10,10 @@
 
 pub mod axxb;
 pub mod axyb;
+pub mod calibrate;
 pub mod checks;
 pub mod consensus;
+pub mod consistency;
 pub mod dispatch;
 mod linalg;
 pub mod method;
@@ -25,7 +27,12 @@ mod stations;
 #[cfg(feature = "images")]
 pub mod views;
 
+pub use calibrate::{
+    CalibrateOptions, MotionCalibration, RejectedPair, ReprojectionInput, Selection, Verification, calibrate_axxb,
+    calibrate_axyb, verify_axxb,
+};
 pub use checks::{CheckOptions, MotionReport, check_motions};
+pub use consistency::{ConsistencyOptions, ConsistencyTest};
 pub use dispatch::{solve_axxb, solve_axxb_unchecked, solve_axyb, solve_axyb_unchecked};
 pub use method::{AxxbMethod, AxybMethod};
 pub use options::AxxbOptions;
