@@ -5,23 +5,19 @@ use std::path::PathBuf;
 use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
-use handeye::camera::CameraModel;
 use handeye::camera::read_camera_file;
-use handeye::geometry::Se3;
 use handeye::io::LengthUnit;
-use handeye::motion::consensus::robust_inliers;
-use handeye::motion::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
-use handeye::motion::solve_axxb_unchecked;
+use handeye::motion::reprojection::{ReprojectionSolution, RobotPoses};
 use handeye::motion::views::{PairCorners, corner_views};
 use handeye::motion::{
-    AxxbMethod, AxxbOptions, AxybMethod, HandEyeSolution, PoseSet, check_motions, largest_disagreement,
+    AxxbMethod, AxybMethod, MotionCalibration, PoseSet, ReprojectionInput, Selection, calibrate_axxb, calibrate_axyb,
 };
-use handeye::motion::{AxybSolution, solve_axyb_unchecked};
 use serde_json::{Map, Value, json};
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::cmd::pairs::{
-    PairArgs, covariance_json, print_report, print_residuals, report_json, residuals_json, xy_json,
+    PairArgs, consistency_json, covariance_json, print_consistency, print_rejection, print_report, print_residuals,
+    rejected_json, report_json, residuals_json, with_flags, xy_json,
 };
 use crate::inputs::Context;
 use crate::output;
@@ -30,11 +26,12 @@ use crate::output;
 pub struct Args {
     #[command(flatten)]
     pairs: PairArgs,
-    /// tsai, park, horaud, andreff, daniilidis, nonlinear, reprojection (corners of the pairs'
-    /// images, from nonlinear's result; needs --board and --camera), or all (every method, with
-    /// reprojection where the pairs file names images and --board and --camera are given; the
-    /// result is the last method's: reprojection's, else nonlinear's).
-    #[arg(long, default_value = "park")]
+    /// nonlinear (default: the joint refinement, with a covariance), tsai, park, horaud, andreff,
+    /// daniilidis, reprojection (corners of the pairs' images, from nonlinear's result; needs
+    /// --board and --camera), or all (every method, with reprojection where the pairs file names
+    /// images and --board and --camera are given; the result is the last method's:
+    /// reprojection's, else nonlinear's).
+    #[arg(long, default_value = "nonlinear")]
     method: String,
     #[command(flatten)]
     reprojection: ReprojectionArgs,
@@ -50,9 +47,9 @@ pub struct Args {
 pub struct AxybArgs {
     #[command(flatten)]
     pairs: PairArgs,
-    /// shah, li, nonlinear, reprojection (as for axxb), or all (every method; with reprojection
-    /// as for axxb; the result is the last method's).
-    #[arg(long, default_value = "shah")]
+    /// nonlinear (default), shah, li, reprojection (as for axxb), or all (every method; with
+    /// reprojection as for axxb; the result is the last method's).
+    #[arg(long, default_value = "nonlinear")]
     method: String,
     #[command(flatten)]
     reprojection: ReprojectionArgs,
@@ -102,98 +99,7 @@ fn parse_robot_poses(text: &str) -> Result<RobotPoses, String> {
     Ok(RobotPoses::Noisy(r.to_radians(), m))
 }
 
-/// A method's outcome: its solution, or why it failed.
-type Outcome = (String, Result<HandEyeSolution, Error>);
-
-/// What `--method` asks for.
-enum Selection<M> {
-    One(M),
-    Reprojection,
-    All,
-}
-
-fn select<M: std::str::FromStr<Err = InputError>>(arg: &str, names: &str) -> Result<Selection<M>, Error> {
-    let a = arg.trim();
-    if a.eq_ignore_ascii_case("all") {
-        Ok(Selection::All)
-    } else if a.eq_ignore_ascii_case("reprojection") {
-        Ok(Selection::Reprojection)
-    } else {
-        a.parse::<M>().map(Selection::One).map_err(|e| {
-            InputError::new(e.message)
-                .help(format!("use {names}, reprojection or all"))
-                .into()
-        })
-    }
-}
-
-fn from_axyb(s: AxybSolution) -> HandEyeSolution {
-    HandEyeSolution {
-        method: s.method,
-        x: s.x,
-        consistency: s.consistency,
-        covariance: s.covariance,
-        noise: s.noise,
-    }
-}
-
-pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
-    let selection = select::<AxxbMethod>(&args.method, "tsai, park, horaud, andreff, daniilidis, nonlinear")?;
-    let list: Vec<AxxbMethod> = match selection {
-        Selection::One(m) => vec![m],
-        Selection::Reprojection => Vec::new(),
-        Selection::All => AxxbMethod::ALL.to_vec(),
-    };
-    run(
-        &Run {
-            pairs: &args.pairs,
-            reprojection: &args.reprojection,
-            json: args.json,
-            out: args.out.as_ref(),
-            selection: selection.kind(),
-            kind: "AX=XB",
-        },
-        ctx,
-        |set, options| {
-            list.iter()
-                .map(|m| (m.name().to_string(), solve_axxb_unchecked(set, *m, options)))
-                .collect()
-        },
-        |set, options| solve_axxb_unchecked(set, AxxbMethod::Nonlinear, options),
-    )
-}
-
-pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
-    let selection = select::<AxybMethod>(&args.method, "shah, li, nonlinear")?;
-    let list: Vec<AxybMethod> = match selection {
-        Selection::One(m) => vec![m],
-        Selection::Reprojection => Vec::new(),
-        Selection::All => AxybMethod::ALL.to_vec(),
-    };
-    run(
-        &Run {
-            pairs: &args.pairs,
-            reprojection: &args.reprojection,
-            json: args.json,
-            out: args.out.as_ref(),
-            selection: selection.kind(),
-            kind: "AX=YB",
-        },
-        ctx,
-        |set, options| {
-            list.iter()
-                .map(|m| {
-                    (
-                        m.name().to_string(),
-                        solve_axyb_unchecked(set, *m, options).map(from_axyb),
-                    )
-                })
-                .collect()
-        },
-        |set, options| solve_axyb_unchecked(set, AxybMethod::Nonlinear, options).map(from_axyb),
-    )
-}
-
+/// What `--method` asked for, for the reading of the reprojection inputs.
 #[derive(Clone, Copy, PartialEq)]
 enum Kind {
     One,
@@ -201,14 +107,42 @@ enum Kind {
     All,
 }
 
-impl<M> Selection<M> {
-    fn kind(&self) -> Kind {
-        match self {
-            Selection::One(_) => Kind::One,
-            Selection::Reprojection => Kind::Reprojection,
-            Selection::All => Kind::All,
-        }
+fn kind<M>(s: &Selection<M>) -> Kind {
+    match s {
+        Selection::One(_) => Kind::One,
+        Selection::Reprojection => Kind::Reprojection,
+        Selection::All => Kind::All,
     }
+}
+
+pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
+    let selection = Selection::<AxxbMethod>::parse(&args.method, "nonlinear, tsai, park, horaud, andreff, daniilidis")?;
+    let r = Run {
+        pairs: &args.pairs,
+        reprojection: &args.reprojection,
+        json: args.json,
+        out: args.out.as_ref(),
+        selection: kind(&selection),
+        kind: "AX=XB",
+    };
+    run(&r, ctx, |set, options, input| {
+        calibrate_axxb(set, selection, options, input)
+    })
+}
+
+pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
+    let selection = Selection::<AxybMethod>::parse(&args.method, "nonlinear, shah, li")?;
+    let r = Run {
+        pairs: &args.pairs,
+        reprojection: &args.reprojection,
+        json: args.json,
+        out: args.out.as_ref(),
+        selection: kind(&selection),
+        kind: "AX=YB",
+    };
+    run(&r, ctx, |set, options, input| {
+        calibrate_axyb(set, selection, options, input)
+    })
 }
 
 struct Run<'a> {
@@ -220,9 +154,9 @@ struct Run<'a> {
     kind: &'a str,
 }
 
-/// The reprojection method's inputs: the camera and each pair's corners.
+/// The reprojection method's inputs and the corners' provenance, for the output.
 struct CornerInputs {
-    camera: CameraModel,
+    input: ReprojectionInput,
     corners: Vec<PairCorners>,
 }
 
@@ -280,6 +214,19 @@ fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<
         .unwrap_or_default()
     };
     let corners = corner_views(&file.set, &file.views, &file.path, board, &camera, &detect)?;
+    warn_ambiguous(board, &corners);
+    let views = corners.iter().map(|c| (c.id.clone(), c.view.clone())).collect();
+    Ok(Some(CornerInputs {
+        input: ReprojectionInput {
+            camera,
+            views,
+            robot_poses: ra.robot_poses,
+        },
+        corners,
+    }))
+}
+
+fn warn_ambiguous(board: &BoardSpec, corners: &[PairCorners]) {
     let ambiguous: Vec<String> = corners
         .iter()
         .filter(|c| c.ambiguous)
@@ -293,143 +240,119 @@ fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<
             ambiguous.join(", ")
         );
     }
-    Ok(Some(CornerInputs { camera, corners }))
 }
 
+/// Read, make the one library call, write `--out`, render.
 fn run(
     r: &Run,
     ctx: &Context,
-    solve: impl Fn(&PoseSet, &AxxbOptions) -> Vec<Outcome>,
-    start: impl Fn(&PoseSet, &AxxbOptions) -> Result<HandEyeSolution, Error>,
+    calibrate: impl Fn(
+        &PoseSet,
+        &handeye::motion::CalibrateOptions,
+        Option<&ReprojectionInput>,
+    ) -> Result<MotionCalibration, Error>,
 ) -> Result<(), Error> {
     let pa = r.pairs;
-    let all = r.selection == Kind::All;
-    let options = AxxbOptions {
-        checks: pa.check_options()?,
-        ..AxxbOptions::default()
-    };
+    let options = pa.calibrate_options()?;
     let file = pa.load_file(ctx)?;
     // Every input is read (and every image detected) before anything is solved or written.
     let inputs = corner_inputs(r, &file)?;
-    let mut set = file.set;
+    let set = file.set;
     let unit = pa.units.unwrap_or(set.unit);
-    let report = check_motions(&set, &options.checks)?;
-    let mut rejected = Vec::new();
-    if pa.robust {
-        let sel = robust_inliers(&set, &options)?;
-        rejected = sel.rejected;
-        set = sel.inliers;
-        check_motions(&set, &options.checks)?;
-    }
-    let mut outcomes = solve(&set, &options);
-    let mut reprojection: Option<ReprojectionSolution> = None;
-    if let Some(inputs) = &inputs {
-        // From nonlinear's result (already computed with `all`).
-        let from = outcomes
-            .iter()
-            .find(|(n, o)| n == "nonlinear" && o.is_ok())
-            .and_then(|(_, o)| o.clone().ok())
-            .map_or_else(|| start(&set, &options), Ok);
-        let views: Vec<(String, CornerView)> = inputs.corners.iter().map(|c| (c.id.clone(), c.view.clone())).collect();
-        let result =
-            from.and_then(|s| refine_reprojection_by_id(&set, &views, &inputs.camera, &s, r.reprojection.robot_poses));
-        outcomes.push((
-            "reprojection".to_string(),
-            result.map(|s| {
-                let solution = s.solution.clone();
-                reprojection = Some(s);
-                solution
-            }),
-        ));
-    }
-    // The result: the only method, or with `all` the last that worked (reprojection, else nonlinear).
-    let chosen = outcomes
-        .iter()
-        .rev()
-        .find(|(_, r)| r.is_ok())
-        .map(|(n, r)| (n.clone(), r.clone()));
-    let (name, solution) = match (chosen, outcomes.first()) {
-        (Some((n, Ok(v))), _) => (n, v),
-        (_, Some((_, Err(e)))) => return Err(e.clone()),
-        _ => return Err(Error::degenerate(set.setup.x_name(), "no method gave a result")),
-    };
-    if name != "reprojection" {
-        reprojection = None;
-    }
-    let (x, c) = (solution.x, &solution.consistency);
+    let cal = calibrate(&set, &options, inputs.as_ref().map(|i| &i.input)).map_err(with_flags)?;
     if let Some(path) = r.out {
         let (p, ch) = set.setup.x_frames();
-        output::write_transform(path, p, ch, &x, unit)?;
+        output::write_transform(path, p, ch, &cal.solution.x, unit)?;
         eprintln!("wrote {} to {}", set.setup.x_name(), path.display());
     }
-    let ok: Vec<(String, Se3)> = outcomes
-        .iter()
-        .filter_map(|(n, r)| r.as_ref().ok().map(|s| (n.clone(), s.x)))
-        .collect();
     let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
     if r.json {
-        let mut doc = Map::new();
-        doc.insert("setup".into(), json!(set.setup.name()));
-        doc.insert(
-            "method".into(),
-            json!(if all { "all".to_string() } else { name.clone() }),
+        print!(
+            "{}",
+            output::json_text(&calibration_json(r, &set, &cal, corners, unit)?)
         );
-        doc.insert("result_method".into(), json!(name));
-        doc.insert("units".into(), json!(unit.name()));
-        xy_json(set.setup, &x, &c.y, unit, &mut doc)?;
-        if let Some(cov) = &solution.covariance {
-            doc.insert("covariance".into(), covariance_json(cov, &x, unit));
-        }
-        doc.insert("residuals".into(), residuals_json(c, unit));
-        if let Some(rp) = &reprojection {
-            doc.insert("reprojection".into(), reprojection_json(rp, &set, corners, unit));
-        }
-        doc.insert("checks".into(), report_json(&report, unit));
-        if pa.robust {
-            doc.insert("rejected".into(), json!(rejected));
-        }
-        if all {
-            let mut methods = Map::new();
-            for (n, r) in &outcomes {
-                let v = match r {
-                    Ok(s) => {
-                        let mut m = Map::new();
-                        xy_json(set.setup, &s.x, &s.consistency.y, unit, &mut m)?;
-                        m.insert("rms_rotation_deg".into(), json!(s.consistency.rms_rotation_deg));
-                        m.insert(
-                            "rms_translation".into(),
-                            json!(s.consistency.rms_translation / unit.in_mm()),
-                        );
-                        if let Some(cov) = &s.covariance {
-                            m.insert("covariance".into(), covariance_json(cov, &s.x, unit));
-                        }
-                        Value::Object(m)
-                    }
-                    Err(e) => json!({"error": e.to_string()}),
-                };
-                methods.insert(n.clone(), v);
-            }
-            doc.insert("methods".into(), Value::Object(methods));
-            if let Some(d) = largest_disagreement(&ok) {
-                doc.insert(
-                    "disagreement".into(),
-                    json!({"rotation_deg": d.rotation_deg, "rotation_between": [d.rotation_between.0, d.rotation_between.1],
-                           "translation": d.translation / unit.in_mm(), "translation_between": [d.translation_between.0, d.translation_between.1],
-                           "units": unit.name()}),
-                );
-            }
-        }
-        print!("{}", output::json_text(&Value::Object(doc)));
         return Ok(());
     }
-    print_report(&report);
-    if pa.robust {
-        if rejected.is_empty() {
-            println!("robust: no pair rejected");
-        } else {
-            println!("robust: rejected {} pair(s): {}", rejected.len(), rejected.join(", "));
+    print_calibration(r, &set, &cal, corners, unit);
+    Ok(())
+}
+
+/// The JSON document of `axxb`/`axyb --json`.
+fn calibration_json(
+    r: &Run,
+    set: &PoseSet,
+    cal: &MotionCalibration,
+    corners: &[PairCorners],
+    unit: LengthUnit,
+) -> Result<Value, Error> {
+    let (solution, name) = (&cal.solution, &cal.result_method);
+    let mut doc = Map::new();
+    doc.insert("setup".into(), json!(set.setup.name()));
+    let all = r.selection == Kind::All;
+    doc.insert("method".into(), json!(if all { "all" } else { name.as_str() }));
+    doc.insert("result_method".into(), json!(name));
+    doc.insert("units".into(), json!(unit.name()));
+    xy_json(set.setup, &solution.x, &solution.consistency.y, unit, &mut doc)?;
+    if let Some(cov) = &solution.covariance {
+        doc.insert("covariance".into(), covariance_json(cov, &solution.x, unit));
+    }
+    doc.insert("residuals".into(), residuals_json(&solution.consistency, unit));
+    if let Some(rp) = &cal.reprojection {
+        doc.insert(
+            "reprojection".into(),
+            reprojection_json(rp, &cal.inliers, corners, unit),
+        );
+    }
+    doc.insert("checks".into(), report_json(&cal.report, unit));
+    doc.insert("consistent".into(), json!(cal.consistent()));
+    doc.insert("consistency_test".into(), consistency_json(&cal.test, unit));
+    doc.insert("rejected".into(), rejected_json(&cal.rejected, unit));
+    if all {
+        doc.insert("methods".into(), methods_json(set, cal, unit)?);
+        if let Some(d) = &cal.disagreement {
+            doc.insert(
+                "disagreement".into(),
+                json!({"rotation_deg": d.rotation_deg, "rotation_between": [d.rotation_between.0, d.rotation_between.1],
+                       "translation": d.translation / unit.in_mm(), "translation_between": [d.translation_between.0, d.translation_between.1],
+                       "units": unit.name()}),
+            );
         }
     }
+    Ok(Value::Object(doc))
+}
+
+/// `methods` of `--method all`: each method's X, Y, RMS residuals and covariance, or its error.
+fn methods_json(set: &PoseSet, cal: &MotionCalibration, unit: LengthUnit) -> Result<Value, Error> {
+    let mut methods = Map::new();
+    for (n, r) in &cal.outcomes {
+        let v = match r {
+            Ok(s) => {
+                let mut m = Map::new();
+                xy_json(set.setup, &s.x, &s.consistency.y, unit, &mut m)?;
+                m.insert("rms_rotation_deg".into(), json!(s.consistency.rms_rotation_deg));
+                m.insert(
+                    "rms_translation".into(),
+                    json!(s.consistency.rms_translation / unit.in_mm()),
+                );
+                if let Some(cov) = &s.covariance {
+                    m.insert("covariance".into(), covariance_json(cov, &s.x, unit));
+                }
+                Value::Object(m)
+            }
+            Err(e) => json!({"error": with_flags(e.clone()).to_string()}),
+        };
+        methods.insert(n.clone(), v);
+    }
+    Ok(Value::Object(methods))
+}
+
+/// The text output of `axxb`/`axyb`.
+fn print_calibration(r: &Run, set: &PoseSet, cal: &MotionCalibration, corners: &[PairCorners], unit: LengthUnit) {
+    let (solution, name) = (&cal.solution, &cal.result_method);
+    let (x, c) = (solution.x, &solution.consistency);
+    print_report(&cal.report);
+    print_rejection(cal, unit);
+    print_consistency(&cal.test, unit);
     println!();
     print!(
         "{}",
@@ -441,45 +364,42 @@ fn run(
     print!("{}", output::transform_text(&set.setup.y_name(), &c.y, unit));
     println!("\nresiduals of each pair against {}:", set.setup.y_name());
     print_residuals(c, unit);
-    if let Some(rp) = &reprojection {
-        print_reprojection(rp, &set, corners, unit);
+    if let Some(rp) = &cal.reprojection {
+        print_reprojection(rp, &cal.inliers, corners, unit);
     }
-    if all {
-        println!(
-            "\n  {:<12} {:>12} {:>16}",
-            "method",
-            "rms (deg)",
-            format!("rms ({unit})")
-        );
-        for (n, r) in &outcomes {
-            match r {
-                Ok(s) => println!(
-                    "  {n:<12} {:>12.4} {:>16.6}",
-                    s.consistency.rms_rotation_deg,
-                    s.consistency.rms_translation / unit.in_mm()
-                ),
-                Err(e) => println!("  {n:<12} failed: {e}"),
-            }
-        }
-        if let Some(d) = largest_disagreement(&ok) {
-            println!(
-                "  largest disagreement: {:.4}° ({} vs {}), {:.4} {unit} ({} vs {})",
-                d.rotation_deg,
-                d.rotation_between.0,
-                d.rotation_between.1,
-                d.translation / unit.in_mm(),
-                d.translation_between.0,
-                d.translation_between.1
-            );
-        }
+    if r.selection == Kind::All {
+        print_methods(cal, unit);
     }
-    Ok(())
 }
 
-/// The exact-robot test of the reprojection method: `(D, k, threshold k + 3·√(2k))`.
-fn robot_test(rp: &ReprojectionSolution) -> Option<(f64, usize, f64)> {
-    rp.robot_test
-        .map(|(d, k)| (d, k, k as f64 + 3.0 * (2.0 * k as f64).sqrt()))
+fn print_methods(cal: &MotionCalibration, unit: LengthUnit) {
+    println!(
+        "\n  {:<12} {:>12} {:>16}",
+        "method",
+        "rms (deg)",
+        format!("rms ({unit})")
+    );
+    for (n, r) in &cal.outcomes {
+        match r {
+            Ok(s) => println!(
+                "  {n:<12} {:>12.4} {:>16.6}",
+                s.consistency.rms_rotation_deg,
+                s.consistency.rms_translation / unit.in_mm()
+            ),
+            Err(e) => println!("  {n:<12} failed: {}", with_flags(e.clone())),
+        }
+    }
+    if let Some(d) = &cal.disagreement {
+        println!(
+            "  largest disagreement: {:.4}° ({} vs {}), {:.4} {unit} ({} vs {})",
+            d.rotation_deg,
+            d.rotation_between.0,
+            d.rotation_between.1,
+            d.translation / unit.in_mm(),
+            d.translation_between.0,
+            d.translation_between.1
+        );
+    }
 }
 
 /// The reprojection method's diagnostics: corner RMS, the robot-pose test and corrections, and
@@ -507,7 +427,7 @@ fn reprojection_json(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairCo
         "rms_px": rp.rms_px,
         "corner_sigma_px": rp.corner_sigma_px,
         "robot_poses_corrected": rp.robot_noise.is_some(),
-        "robot_test": robot_test(rp).map(|(d, k, t)| json!({"statistic": d, "dof": k, "threshold": t})),
+        "robot_test": rp.robot_test_with_limit().map(|(d, k, t)| json!({"statistic": d, "dof": k, "threshold": t})),
         "robot_noise": rp.robot_noise.map(|(r, t)| json!({"rotation_deg": r.to_degrees(), "translation": t * s})),
         "units": unit.name(),
         "pairs": pairs,
@@ -521,7 +441,8 @@ fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairC
         "\nreprojection: corner RMS {:.4} px (corner noise {:.4} px from the single-view fits)",
         rp.rms_px, rp.corner_sigma_px
     );
-    let test = robot_test(rp)
+    let test = rp
+        .robot_test_with_limit()
         .map(|(d, k, t)| format!(" (test: D = {d:.1} for {k} degrees of freedom, threshold {t:.1})"))
         .unwrap_or_default();
     match rp.robot_noise {

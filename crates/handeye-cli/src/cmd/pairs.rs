@@ -6,7 +6,10 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::Se3;
 use handeye::io::{LengthUnit, transform_to_json};
-use handeye::motion::{CheckOptions, Consistency, MotionReport, PoseSet, Setup};
+use handeye::motion::{
+    AxxbOptions, CalibrateOptions, CheckOptions, Consistency, ConsistencyTest, MotionCalibration, MotionReport,
+    PoseSet, RejectedPair, Setup,
+};
 use handeye::motion::{ImportFormat, PoseSetFile, read_pose_set};
 use serde_json::{Map, Value, json};
 
@@ -38,9 +41,18 @@ pub struct PairArgs {
     /// Refuse the data when the predicted standard deviation of X's translation exceeds this, mm.
     #[arg(long, value_name = "MM", default_value_t = 10.0)]
     pub max_std_translation: f64,
-    /// Reject outlier pairs (least median of squares over subsets of pairs) and list them.
-    #[arg(long)]
+    /// Accepted for compatibility: outlier rejection is the default (see --no-robust).
+    #[arg(long, conflicts_with = "no_robust")]
     pub robust: bool,
+    /// Do not reject outlier pairs. By default, with at least 6 pairs, pairs that disagree with
+    /// the consensus of the others (least median of squares over subsets of 4 pairs) are
+    /// rejected and listed with their residuals.
+    #[arg(long)]
+    pub no_robust: bool,
+    /// Return the estimate even when its residuals fail the consistency test (exit 0, flagged
+    /// `consistent: false` in the JSON) instead of exit 1.
+    #[arg(long)]
+    pub accept_inconsistent: bool,
     /// Length unit of the results (default: the unit of the pairs file).
     #[arg(long, value_name = "mm|m")]
     pub units: Option<LengthUnit>,
@@ -78,6 +90,19 @@ impl PairArgs {
         })
     }
 
+    /// The workflow's options: the checks, outlier rejection, the consistency test.
+    pub fn calibrate_options(&self) -> Result<CalibrateOptions, Error> {
+        Ok(CalibrateOptions {
+            solver: AxxbOptions {
+                checks: self.check_options()?,
+                ..AxxbOptions::default()
+            },
+            reject_outliers: !self.no_robust,
+            accept_inconsistent: self.accept_inconsistent,
+            ..CalibrateOptions::default()
+        })
+    }
+
     /// Read the pairs, print the file's warnings.
     pub fn load(&self, ctx: &Context) -> Result<PoseSet, Error> {
         Ok(self.load_file(ctx)?.set)
@@ -90,6 +115,120 @@ impl PairArgs {
             eprintln!("warning: {w}");
         }
         Ok(file)
+    }
+}
+
+/// The library's option fields named in an error, as this command's flags.
+const FLAGS: &[(&str, &str)] = &[
+    ("CalibrateOptions::accept_inconsistent", "--accept-inconsistent"),
+    ("turn off CalibrateOptions::reject_outliers", "pass --no-robust"),
+    ("CalibrateOptions::reject_outliers", "--no-robust"),
+    ("CheckOptions::max_std_rotation_deg =", "--max-std-rotation"),
+    ("CheckOptions::max_std_translation_mm =", "--max-std-translation"),
+    ("CheckOptions::min_rotating_motions", "--min-motions"),
+    ("CheckOptions::min_motion_rotation_deg", "--min-rotation"),
+];
+
+fn flags(text: &str) -> String {
+    FLAGS
+        .iter()
+        .fold(text.to_string(), |t, (field, flag)| t.replace(field, flag))
+}
+
+/// An error of the library with its option fields named as flags.
+pub fn with_flags(e: Error) -> Error {
+    match e {
+        Error::Degenerate { what, reason } => Error::degenerate(what, flags(&reason)),
+        Error::Inconsistent {
+            what,
+            disagreement,
+            likely_cause,
+        } => Error::inconsistent(what, flags(&disagreement), likely_cause.map(|c| flags(&c))),
+        Error::Input(mut i) => {
+            i.message = flags(&i.message);
+            i.help = i.help.map(|h| flags(&h));
+            Error::Input(i)
+        }
+        other => other,
+    }
+}
+
+/// `consistency_test`: the χ² test of the residuals (see `handeye::motion::consistency`).
+pub fn consistency_json(t: &ConsistencyTest, unit: LengthUnit) -> Value {
+    let s = 1.0 / unit.in_mm();
+    let noise = match t.noise {
+        handeye::motion::consistency::TestedNoise::Stated => json!({"kind": "stated"}),
+        handeye::motion::consistency::TestedNoise::ScrewInvariants {
+            rotation_deg,
+            translation_mm,
+        } => json!({"kind": "screw_invariants", "rotation_deg": rotation_deg, "translation": translation_mm * s}),
+    };
+    json!({
+        "chi2": t.chi2,
+        "dof": t.dof,
+        "threshold": t.threshold,
+        "consistent": t.consistent,
+        "noise": noise,
+        "units": unit.name(),
+        "worst": t.worst.iter().map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation_mm * s, "chi2": p.chi2})).collect::<Vec<_>>(),
+        "likely_cause": t.likely_cause.as_ref().map(|c| flags(c)),
+    })
+}
+
+/// `rejected`: the pairs rejected as outliers with their residuals against the result.
+pub fn rejected_json(rejected: &[RejectedPair], unit: LengthUnit) -> Value {
+    let s = 1.0 / unit.in_mm();
+    json!(
+        rejected
+            .iter()
+            .map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation_mm * s}))
+            .collect::<Vec<_>>()
+    )
+}
+
+pub fn print_rejection(cal: &MotionCalibration, unit: LengthUnit) {
+    let s = 1.0 / unit.in_mm();
+    if !cal.rejection_ran {
+        println!("outliers: not tested (outlier rejection is off, or fewer than 6 pairs)");
+    } else if cal.rejected.is_empty() {
+        println!("outliers: no pair rejected");
+    } else {
+        let list: Vec<String> = cal
+            .rejected
+            .iter()
+            .map(|p| format!("{} ({:.3}° / {:.3} {unit})", p.id, p.rotation_deg, p.translation_mm * s))
+            .collect();
+        println!(
+            "outliers: rejected {} pair(s), residuals against the result: {}",
+            cal.rejected.len(),
+            list.join(", ")
+        );
+    }
+}
+
+pub fn print_consistency(t: &ConsistencyTest, unit: LengthUnit) {
+    let verdict = if t.consistent {
+        "consistent"
+    } else {
+        "NOT consistent (returned because of --accept-inconsistent)"
+    };
+    println!(
+        "consistency: χ² = {:.1} for {} degrees of freedom, limit {:.1}: {verdict}",
+        t.chi2, t.dof, t.threshold
+    );
+    if !t.consistent {
+        let s = 1.0 / unit.in_mm();
+        for p in &t.worst {
+            println!(
+                "  disagrees most: {} ({:.3}° / {:.3} {unit})",
+                p.id,
+                p.rotation_deg,
+                p.translation_mm * s
+            );
+        }
+        if let Some(c) = &t.likely_cause {
+            println!("  likely cause: {}", flags(c));
+        }
     }
 }
 

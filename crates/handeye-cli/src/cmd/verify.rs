@@ -2,14 +2,15 @@
 //! from the robot's motions compared with the static result.
 
 use handeye::Error;
-use handeye::InputError;
-use handeye::geometry::{Camera, Flange, compare};
+use handeye::geometry::{Camera, Flange};
 use handeye::io::transform_to_json;
-use handeye::motion::solve_axxb_unchecked;
-use handeye::motion::{AxxbMethod, AxxbOptions, Setup, check_motions};
+use handeye::motion::{AxxbMethod, verify_axxb};
 use serde_json::json;
 
-use crate::cmd::pairs::{PairArgs, print_report, report_json, residuals_json};
+use crate::cmd::pairs::{
+    PairArgs, consistency_json, print_consistency, print_rejection, print_report, rejected_json, report_json,
+    residuals_json, with_flags,
+};
 use crate::inputs::{Context, load_typed};
 use crate::output;
 
@@ -30,21 +31,13 @@ pub struct Args {
 
 pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     let (stat, loaded) = load_typed::<Flange, Camera>(&args.static_result, ctx)?;
-    let options = AxxbOptions {
-        checks: args.pairs.check_options()?,
-        ..AxxbOptions::default()
-    };
+    let options = args.pairs.calibrate_options()?;
     let set = args.pairs.load(ctx)?;
-    if set.setup != Setup::EyeInHand {
-        return Err(
-            InputError::new("the static method gives flange_from_camera: the pairs must be eye_in_hand").into(),
-        );
-    }
     let unit = args.pairs.units.unwrap_or(loaded.record.unit);
-    let report = check_motions(&set, &options.checks)?;
-    let s = solve_axxb_unchecked(&set, args.method, &options)?;
+    let v = verify_axxb(&set, args.method, stat.se3(), &options).map_err(with_flags)?;
+    let (cal, c) = (&v.calibration, &v.comparison);
+    let s = &cal.solution;
     // Table II: static − traditional.
-    let c = compare(&s.x, stat.se3());
     let k = 1.0 / unit.in_mm();
     let td = c.translation_diff * k;
     if args.json {
@@ -60,12 +53,17 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
                 "translation_norm": c.translation_norm * k,
             },
             "residuals": residuals_json(&s.consistency, unit),
-            "checks": report_json(&report, unit),
+            "checks": report_json(&cal.report, unit),
+            "consistent": cal.consistent(),
+            "consistency_test": consistency_json(&cal.test, unit),
+            "rejected": rejected_json(&cal.rejected, unit),
         });
         print!("{}", output::json_text(&doc));
         return Ok(());
     }
-    print_report(&report);
+    print_report(&cal.report);
+    print_rejection(cal, unit);
+    print_consistency(&cal.test, unit);
     println!();
     print!(
         "{}",

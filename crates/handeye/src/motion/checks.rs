@@ -275,7 +275,7 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
             &x_name,
             format!(
                 "too few motions: {independent} independent motion(s) rotate more than {:.1}° ({} poses), at least {} \
-                 are required (--min-motions); add poses with different orientations",
+                 are required (CheckOptions::min_rotating_motions); add poses with different orientations",
                 options.min_motion_rotation_deg,
                 n,
                 options.min_rotating_motions.max(2)
@@ -301,12 +301,15 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
         let (what, limit) = if part == "rotation" {
             (
                 format!("{sr:.3}° about {}", fmt_axis(&ar)),
-                format!("--max-std-rotation {}°", options.max_std_rotation_deg),
+                format!("CheckOptions::max_std_rotation_deg = {}°", options.max_std_rotation_deg),
             )
         } else {
             (
                 format!("{st:.2} mm along {}", fmt_axis(&at)),
-                format!("--max-std-translation {} mm", options.max_std_translation_mm),
+                format!(
+                    "CheckOptions::max_std_translation_mm = {} mm",
+                    options.max_std_translation_mm
+                ),
             )
         };
         format!(

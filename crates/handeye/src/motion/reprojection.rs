@@ -78,6 +78,19 @@ pub struct ReprojectionSolution {
     pub corrections: Vec<(f64, f64)>,
 }
 
+/// The limit of the exact-robot test for `k` degrees of freedom: `k + 3·√(2k)` (the mean of
+/// χ²(k) plus three of its standard deviations).
+pub fn robot_test_limit(k: usize) -> f64 {
+    k as f64 + 3.0 * (2.0 * k as f64).sqrt()
+}
+
+impl ReprojectionSolution {
+    /// The exact-robot test with its limit: `(D, k, robot_test_limit(k))`.
+    pub fn robot_test_with_limit(&self) -> Option<(f64, usize, f64)> {
+        self.robot_test.map(|(d, k)| (d, k, robot_test_limit(k)))
+    }
+}
+
 struct Reprojection<'a> {
     set: &'a PoseSet,
     views: &'a [CornerView],
@@ -290,7 +303,7 @@ pub fn refine_reprojection(
                 .sum();
             let k = (6 * n).saturating_sub(12);
             let d = (ssr - ssr0).max(0.0) / corner_sigma_px.powi(2);
-            let consistent = d <= k as f64 + 3.0 * (2.0 * k as f64).sqrt();
+            let consistent = d <= robot_test_limit(k);
             if robot == RobotPoses::Exact || consistent {
                 let s = minimize_schur(&problem, s.params, &exact_options)?;
                 (s, Some((d, k)), None)

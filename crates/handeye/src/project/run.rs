@@ -40,7 +40,9 @@ use crate::measure::{
     BlockOptions, FaceAngles, FitOptions, FlangeOptions, PointReadOptions, PointSet, ProbedPoint, RegisterOptions,
     Registration, block_frame, flange_frame, read_points, register,
 };
-use crate::motion::{AxxbMethod, AxxbOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Setup, solve_axxb};
+use crate::motion::{
+    AxxbMethod, CalibrateOptions, HandEyeSolution, MotionReport, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
+};
 use crate::project::file::{
     BoardSource, CameraSource, FileRef, FlangePose, FlangeSource, Project, RobotPose, WorldSource,
 };
@@ -1393,10 +1395,16 @@ fn verify(
     // The paper verifies with its three configurations: 3 stations give 2 independent motions,
     // which the checks accept when their axes are spread enough to determine X (the
     // observability check); otherwise the refusal says which part of X is not determined.
-    let options = AxxbOptions::default();
-    match solve_axxb(&set, AxxbMethod::Nonlinear, &options) {
+    // The library's AX=XB workflow; a failed consistency test is reported by the stated-errors
+    // warning below rather than refused (the static run's own test is the hardening issue's).
+    let options = CalibrateOptions {
+        accept_inconsistent: true,
+        ..CalibrateOptions::default()
+    };
+    match calibrate_axxb(&set, Selection::One(AxxbMethod::Nonlinear), &options, None) {
         Err(e) => Verification::Refused(e.to_string()),
-        Ok((solution, report)) => {
+        Ok(calibration) => {
+            let (solution, report) = (calibration.solution, calibration.report);
             let comparison = compare(&solution.x, static_mean);
             // AX=XB does not depend on which corner is (0, 0); the static chain does.
             let labelling_warning = (comparison.rotation_deg > LABELLING_DISAGREEMENT_DEG).then(|| {
