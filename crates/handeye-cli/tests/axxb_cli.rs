@@ -320,3 +320,63 @@ fn moveit_samples_import_through_the_command() {
     assert!(dist(t, [0.659, -0.249, 0.830]) < 1.5e-3, "{t:?}");
     assert!(doc["rejected"].is_array());
 }
+
+#[test]
+fn moveit_eye_to_hand_pairs_labelled_eye_in_hand_exit_1_naming_setup() {
+    let Some(dir) = shared_data("moveit-pose-samples") else {
+        return;
+    };
+    let f = dir.join("pose_samples.json");
+    let args = [
+        "axxb",
+        "--pairs",
+        f.to_str().unwrap(),
+        "--import",
+        "moveit",
+        "--setup",
+        "eye_in_hand",
+    ];
+    let out = handeye().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("inconsistent") && err.contains("check `setup`"), "{err}");
+    assert!(
+        err.contains("--accept-inconsistent"),
+        "the flag, not the option field: {err}"
+    );
+    assert!(out.stdout.is_empty(), "a number was printed");
+    // On request the estimate comes back, flagged.
+    let mut accept = args.to_vec();
+    accept.extend(["--accept-inconsistent", "--json"]);
+    let doc = json(&accept);
+    assert_eq!(doc["consistent"], Value::Bool(false));
+    assert_eq!(doc["consistency_test"]["consistent"], Value::Bool(false));
+    assert!(
+        doc["consistency_test"]["likely_cause"]
+            .as_str()
+            .unwrap()
+            .contains("setup")
+    );
+}
+
+#[test]
+fn the_default_reports_consistency_and_rejection() {
+    let doc = json(&["axxb", "--pairs", &ex("pairs.json"), "--json"]);
+    assert_eq!(doc["result_method"], "nonlinear");
+    assert_eq!(doc["consistent"], Value::Bool(true));
+    assert!(doc["covariance"].is_object());
+    assert!(doc["rejected"].is_array());
+    let t = &doc["consistency_test"];
+    assert!(t["chi2"].as_f64().unwrap() <= t["threshold"].as_f64().unwrap());
+    // --no-robust: not tested for outliers; the text says so.
+    let out = handeye()
+        .args(["axxb", "--pairs", &ex("pairs.json"), "--no-robust"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("outliers: not tested") && text.contains("consistency: χ²"),
+        "{text}"
+    );
+}

@@ -1,6 +1,7 @@
 //! AX=XB and AX=YB per method on 50 pose pairs: MoveIt Calibration's 50 real eye-to-hand samples
 //! from `../shared/data` (the same data OpenCV's `calibrateHandEye` is timed on in the README),
-//! or, where that folder is absent, a seeded synthetic set of 50. Checks included.
+//! or, where that folder is absent, a seeded synthetic set of 50. Checks included; also the whole
+//! default workflow (`calibrate_axxb`).
 //! Run: `cargo bench -p handeye --bench axxb`.
 
 use std::hint::black_box;
@@ -12,7 +13,10 @@ use handeye::io::LengthUnit;
 use handeye::motion::pairs_file::import_moveit;
 use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::solve_axyb_unchecked;
-use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions};
+use handeye::motion::{
+    AxxbMethod, AxxbOptions, AxybMethod, CalibrateOptions, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
+    check_motions,
+};
 use nalgebra::Vector3;
 
 fn fifty() -> PoseSet {
@@ -53,6 +57,12 @@ fn methods(c: &mut Criterion) {
             b.iter(|| solve_axxb_unchecked(black_box(&set), m, &options))
         });
     }
+    // The whole default path: checks, consensus, checks again, nonlinear with its covariance,
+    // the consistency test (issue 13 item 6: target 20 ms on one core for 50 pairs).
+    let default = CalibrateOptions::default();
+    c.bench_function("calibrate_axxb default (50 pairs)", |b| {
+        b.iter(|| calibrate_axxb(black_box(&set), Selection::One(AxxbMethod::Nonlinear), &default, None))
+    });
     for m in AxybMethod::ALL {
         c.bench_function(&format!("axyb {m} (50 pairs)"), |b| {
             b.iter(|| solve_axyb_unchecked(black_box(&set), m, &options))

@@ -477,3 +477,84 @@ fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
         100.0 * farther
     );
 }
+
+/// The default workflow's outcome, printed: consistent or not, the test, the rejected pairs.
+fn describe(name: &str, r: &Result<handeye::motion::MotionCalibration, handeye::Error>) {
+    match r {
+        Ok(c) => eprintln!(
+            "{name}: consistent {} (χ² {:.1} / limit {:.1}, dof {}), rejected {:?}, rms {:.3}° / {:.3} mm",
+            c.consistent(),
+            c.test.chi2,
+            c.test.threshold,
+            c.test.dof,
+            c.rejected.iter().map(|p| p.id.as_str()).collect::<Vec<_>>(),
+            c.solution.consistency.rms_rotation_deg,
+            c.solution.consistency.rms_translation
+        ),
+        Err(e) => eprintln!("{name}: {e}"),
+    }
+}
+
+#[test]
+fn the_default_workflow_on_the_real_data() {
+    use handeye::motion::{CalibrateOptions, Selection, calibrate_axxb};
+    let default = CalibrateOptions::default();
+    let nonlinear = Selection::One(AxxbMethod::Nonlinear);
+    if let Some(dir) = common::shared_data("visp-franka-eye-in-hand") {
+        let r = calibrate_axxb(&visp_set(&dir), nonlinear, &default, None);
+        describe("visp", &r);
+        let c = r.expect("ViSP's data are consistent");
+        let (r, t) = deviation(&c.solution.x, &visp_published());
+        assert!(c.consistent() && r < 0.1 && t < 1.0, "visp default: {r:.4}°, {t:.3} mm");
+    }
+    if let Some(dir) = common::shared_data("moveit-pose-samples") {
+        let file = import_moveit(&dir.join("pose_samples.json"), Setup::EyeToHand).expect("import");
+        let r = calibrate_axxb(&file.set, nonlinear, &default, None);
+        describe("moveit", &r);
+        let c = r.expect("MoveIt's eye-to-hand data are consistent");
+        let rot = so3::axis_rotation(0, 0.230) * so3::axis_rotation(1, -2.540) * so3::axis_rotation(2, 1.950);
+        let (r, t) = deviation(&c.solution.x, &Se3::new(rot, Vector3::new(659.0, -249.0, 830.0)));
+        assert!(r < 0.35 && t < 1.5, "moveit default: {r:.4}°, {t:.3} mm");
+        // Labelled eye_in_hand: refused, naming `setup`.
+        let wrong = PoseSet {
+            setup: Setup::EyeInHand,
+            ..file.set.clone()
+        };
+        let e = calibrate_axxb(&wrong, nonlinear, &default, None).unwrap_err();
+        eprintln!("moveit as eye_in_hand: {e}");
+        assert!(
+            matches!(e, handeye::Error::Inconsistent { .. }) && e.to_string().contains("`setup`"),
+            "{e}"
+        );
+    }
+    if let Some(dir) = common::shared_data("camodocal-example") {
+        let file = import_camodocal(
+            &dir.join("TransformPairsInput.yml"),
+            Setup::EyeToHand,
+            &ReadOptions::default(),
+        )
+        .expect("import");
+        let r = calibrate_axxb(&file.set, nonlinear, &default, None);
+        describe("camodocal", &r);
+        // Either a consistent result or a refusal as inconsistent (exit 1), never a silent answer.
+        match r {
+            Ok(c) => assert!(c.consistent() && c.solution.x.to_matrix().iter().all(|v| v.is_finite())),
+            Err(e) => assert!(matches!(e, handeye::Error::Inconsistent { .. }), "{e}"),
+        }
+    }
+    if let Some(dir) = common::shared_data("fishros-aubo") {
+        let three = import_aubo(&dir.join("base_hand_on_eye_test_data.csv"), Setup::EyeInHand).expect("import");
+        let e = calibrate_axxb(&three.set, nonlinear, &default, None).unwrap_err();
+        assert!(matches!(e, handeye::Error::Degenerate { .. }), "{e}");
+        let i5 = import_aubo(&dir.join("base_aubo_i5_data.csv"), Setup::EyeInHand).expect("import");
+        let r = calibrate_axxb(&i5.set, nonlinear, &default, None);
+        describe("fishros i5", &r);
+        let c = r.expect("the i5 data are consistent");
+        let t_opencv = Vector3::new(44.91224100262602, 86.45787076455441, -20.424174148029);
+        assert!(
+            (c.solution.x.translation - t_opencv).norm() < 3.0,
+            "{:?}",
+            c.solution.x.translation
+        );
+    }
+}
