@@ -45,11 +45,12 @@ fn cell(seed: u64, setup: Setup, n: usize, outliers: usize) -> (PoseSet, Se3, Ve
     }
     // Outliers at spread positions.
     let mut bad = Vec::new();
+    let original = cameras.clone();
     for k in 0..outliers {
         let i = (k * n) / outliers + 1;
         let i = i.min(n - 1);
         cameras[i] = if k % 2 == 0 {
-            cameras[(i + n / 2) % n]
+            original[(i + n / 2) % n]
         } else {
             cameras[i] * Se3::from_rotvec_translation(&Vector3::new(0.0, 0.0, std::f64::consts::PI), &Vector3::zeros())
         };
