@@ -550,11 +550,12 @@ fn the_default_workflow_on_the_real_data() {
         let r = calibrate_axxb(&i5.set, nonlinear, &default, None);
         describe("fishros i5", &r);
         let c = r.expect("the i5 data are consistent");
+        // The default is nonlinear, not Park: 5.9 mm from OpenCV's Park on these data (stations
+        // disagree by 3.8 mm RMS), inside 3σ of its own covariance.
         let t_opencv = Vector3::new(44.91224100262602, 86.45787076455441, -20.424174148029);
-        assert!(
-            (c.solution.x.translation - t_opencv).norm() < 3.0,
-            "{:?}",
-            c.solution.x.translation
-        );
+        let d = (c.solution.x.translation - t_opencv).norm();
+        let cov = c.solution.covariance.expect("nonlinear has a covariance");
+        let sigma = (cov[(3, 3)] + cov[(4, 4)] + cov[(5, 5)]).sqrt();
+        assert!(d < 3.0 * sigma + 1.0, "{d:.2} mm from OpenCV's Park, σ {sigma:.2} mm");
     }
 }

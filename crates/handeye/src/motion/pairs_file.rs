@@ -292,6 +292,36 @@ pub fn parse_pose_pairs_with_views(
             InputError::new(format!("unknown field `{k}`")).help(format!("a pose-pairs file has {}", KEYS.join(", ")))
         );
     }
+    let header = parse_header(obj, dir)?;
+    let mut views = PairViews::default();
+    if let Some(v) = obj.get("corners") {
+        let rel = document::string(v).map_err(|e| e.item("corners"))?;
+        views.corners = Some(dir.map_or_else(|| PathBuf::from(rel), |d| d.join(rel)));
+    }
+    let list = obj
+        .get("pairs")
+        .and_then(Value::as_array)
+        .ok_or_else(|| InputError::new("expected a list of pairs").item("pairs"))?;
+    let mut pairs = Vec::with_capacity(list.len());
+    for (k, p) in list.iter().enumerate() {
+        pairs.push(parse_pair(k, p, &header, options, dir, &mut views)?);
+    }
+    if pairs.is_empty() {
+        return Err(InputError::new("the file has no pairs").item("pairs"));
+    }
+    Ok((PoseSet::new(header.setup, header.unit, pairs)?, views))
+}
+
+/// The top-level fields of a pose-pairs tree besides `pairs` and `corners`.
+struct Header {
+    setup: Setup,
+    unit: LengthUnit,
+    robot: Option<crate::robot::KinematicModel>,
+    /// Radians per joint unit.
+    joint_scale: f64,
+}
+
+fn parse_header(obj: &serde_json::Map<String, Value>, dir: Option<&Path>) -> Result<Header, InputError> {
     let setup: Setup = match obj.get("setup") {
         Some(v) => document::string(v)
             .map_err(|e| e.item("setup"))?
@@ -331,107 +361,108 @@ pub fn parse_pose_pairs_with_views(
                 .help("write `deg` or `rad`"));
         }
     };
-    let mut views = PairViews::default();
-    if let Some(v) = obj.get("corners") {
-        let rel = document::string(v).map_err(|e| e.item("corners"))?;
-        views.corners = Some(dir.map_or_else(|| PathBuf::from(rel), |d| d.join(rel)));
+    Ok(Header {
+        setup,
+        unit,
+        robot,
+        joint_scale,
+    })
+}
+
+/// Pair `k` of the tree; its image, if any, is added to `views`.
+fn parse_pair(
+    k: usize,
+    p: &Value,
+    header: &Header,
+    options: &ReadOptions,
+    dir: Option<&Path>,
+    views: &mut PairViews,
+) -> Result<PosePair, InputError> {
+    let item = format!("pairs[{k}]");
+    let o = p
+        .as_object()
+        .ok_or_else(|| InputError::new(format!("expected a pair object, found {}", document::kind(p))).item(&item))?;
+    const PKEYS: [&str; 7] = [
+        "id",
+        "base_from_flange",
+        "camera_from_target",
+        "camera_from_board",
+        "joints",
+        "image",
+        "comment",
+    ];
+    if let Some(key) = o.keys().find(|key| !PKEYS.contains(&key.as_str())) {
+        let mut e = InputError::new(format!("unknown field `{key}`")).item(&item);
+        e = e.help(
+            if key.ends_with("_from_base") || key.starts_with("target_from") || key.starts_with("board_from") {
+                "give base_from_flange and camera_from_target (invert the transform you have)".to_string()
+            } else {
+                format!("a pair has {}", PKEYS.join(", "))
+            },
+        );
+        return Err(e);
     }
-    let list = obj
-        .get("pairs")
-        .and_then(Value::as_array)
-        .ok_or_else(|| InputError::new("expected a list of pairs").item("pairs"))?;
-    let mut pairs = Vec::with_capacity(list.len());
-    for (k, p) in list.iter().enumerate() {
-        let item = format!("pairs[{k}]");
-        let o = p.as_object().ok_or_else(|| {
-            InputError::new(format!("expected a pair object, found {}", document::kind(p))).item(&item)
-        })?;
-        const PKEYS: [&str; 7] = [
-            "id",
-            "base_from_flange",
-            "camera_from_target",
-            "camera_from_board",
-            "joints",
-            "image",
-            "comment",
-        ];
-        if let Some(key) = o.keys().find(|key| !PKEYS.contains(&key.as_str())) {
-            let mut e = InputError::new(format!("unknown field `{key}`")).item(&item);
-            e = e.help(
-                if key.ends_with("_from_base") || key.starts_with("target_from") || key.starts_with("board_from") {
-                    "give base_from_flange and camera_from_target (invert the transform you have)".to_string()
-                } else {
-                    format!("a pair has {}", PKEYS.join(", "))
-                },
+    let id = match o.get("id") {
+        Some(Value::String(s)) => s.clone(),
+        Some(Value::Number(n)) => n.to_string(),
+        Some(other) => {
+            return Err(
+                InputError::new(format!("expected a string id, found {}", document::kind(other)))
+                    .item(format!("{item}.id")),
             );
-            return Err(e);
         }
-        let id = match o.get("id") {
-            Some(Value::String(s)) => s.clone(),
-            Some(Value::Number(n)) => n.to_string(),
-            Some(other) => {
-                return Err(
-                    InputError::new(format!("expected a string id, found {}", document::kind(other)))
-                        .item(format!("{item}.id")),
-                );
-            }
-            None => {
-                return Err(InputError::new("the pair has no `id`")
-                    .item(&item)
-                    .help("pairs are matched by id: give each one"));
-            }
-        };
-        let at = |e: InputError| e.item(format!("{item} ({id})"));
-        let base_from_flange = match (o.get("base_from_flange"), o.get("joints"), &robot) {
-            (Some(v), None, _) => {
-                let rec = parse_transform_value(v, "base_from_flange", unit, options).map_err(at)?;
-                check_frames(&rec, "base", "flange", None).map_err(|e| at(e.item("base_from_flange")))?;
-                rec.se3
-            }
-            (None, Some(j), Some(model)) => {
-                let q: Vec<f64> = document::number_list(j)
-                    .map_err(|e| at(e.item("joints")))?
-                    .iter()
-                    .map(|v| v * joint_scale)
-                    .collect();
-                *model.forward(&q).map_err(|e| at(e.item("joints")))?.se3()
-            }
-            (None, Some(_), None) => {
-                return Err(at(InputError::new("the pair gives joints but the file names no robot")
-                    .help("add \"robot\": a built-in name or a model file")));
-            }
-            (Some(_), Some(_), _) => {
-                return Err(at(InputError::new("give either base_from_flange or joints, not both")));
-            }
-            (None, None, _) => return Err(at(InputError::new("missing `base_from_flange` (or `joints`)"))),
-        };
-        let cam = match (o.get("camera_from_target"), o.get("camera_from_board")) {
-            (Some(v), None) => ("camera_from_target", v),
-            (None, Some(v)) => ("camera_from_board", v),
-            (Some(_), Some(_)) => {
-                return Err(at(InputError::new(
-                    "give camera_from_target or camera_from_board, not both",
-                )));
-            }
-            (None, None) => return Err(at(InputError::new("missing `camera_from_target`"))),
-        };
-        let rec = parse_transform_value(cam.1, cam.0, unit, options).map_err(at)?;
-        check_frames(&rec, "camera", "target", Some("board")).map_err(|e| at(e.item(cam.0)))?;
-        if let Some(v) = o.get("image") {
-            let rel = document::string(v).map_err(|e| at(e.item("image")))?;
-            views.add_image(&id, rel, dir).map_err(|e| at(e.item("image")))?;
+        None => {
+            return Err(InputError::new("the pair has no `id`")
+                .item(&item)
+                .help("pairs are matched by id: give each one"));
         }
-        pairs.push(PosePair {
-            id,
-            base_from_flange,
-            camera_from_target: rec.se3,
-            camera_covariance: None,
-        });
+    };
+    let at = |e: InputError| e.item(format!("{item} ({id})"));
+    let base_from_flange = match (o.get("base_from_flange"), o.get("joints"), &header.robot) {
+        (Some(v), None, _) => {
+            let rec = parse_transform_value(v, "base_from_flange", header.unit, options).map_err(at)?;
+            check_frames(&rec, "base", "flange", None).map_err(|e| at(e.item("base_from_flange")))?;
+            rec.se3
+        }
+        (None, Some(j), Some(model)) => {
+            let q: Vec<f64> = document::number_list(j)
+                .map_err(|e| at(e.item("joints")))?
+                .iter()
+                .map(|v| v * header.joint_scale)
+                .collect();
+            *model.forward(&q).map_err(|e| at(e.item("joints")))?.se3()
+        }
+        (None, Some(_), None) => {
+            return Err(at(InputError::new("the pair gives joints but the file names no robot")
+                .help("add \"robot\": a built-in name or a model file")));
+        }
+        (Some(_), Some(_), _) => {
+            return Err(at(InputError::new("give either base_from_flange or joints, not both")));
+        }
+        (None, None, _) => return Err(at(InputError::new("missing `base_from_flange` (or `joints`)"))),
+    };
+    let cam = match (o.get("camera_from_target"), o.get("camera_from_board")) {
+        (Some(v), None) => ("camera_from_target", v),
+        (None, Some(v)) => ("camera_from_board", v),
+        (Some(_), Some(_)) => {
+            return Err(at(InputError::new(
+                "give camera_from_target or camera_from_board, not both",
+            )));
+        }
+        (None, None) => return Err(at(InputError::new("missing `camera_from_target`"))),
+    };
+    let rec = parse_transform_value(cam.1, cam.0, header.unit, options).map_err(at)?;
+    check_frames(&rec, "camera", "target", Some("board")).map_err(|e| at(e.item(cam.0)))?;
+    if let Some(v) = o.get("image") {
+        let rel = document::string(v).map_err(|e| at(e.item("image")))?;
+        views.add_image(&id, rel, dir).map_err(|e| at(e.item("image")))?;
     }
-    if pairs.is_empty() {
-        return Err(InputError::new("the file has no pairs").item("pairs"));
-    }
-    Ok((PoseSet::new(setup, unit, pairs)?, views))
+    Ok(PosePair {
+        id,
+        base_from_flange,
+        camera_from_target: rec.se3,
+        camera_covariance: None,
+    })
 }
 
 /// Parse a pose-pairs CSV (see the module documentation).

@@ -238,22 +238,10 @@ fn pixel_ssr(problem: &Reprojection<'_>, global: &(Se3, Se3), flange: &Se3, k: u
     r.rows(0, n).norm_squared() * problem.sigma_px.powi(2)
 }
 
-/// Refine X and Y over the corners of every view, from `start` (X, and Y in its consistency).
-/// `views` are in the order of `set.pairs`; intrinsics are fixed.
-pub fn refine_reprojection(
-    set: &PoseSet,
-    views: &[CornerView],
-    camera: &CameraModel,
-    start: &HandEyeSolution,
-    robot: RobotPoses,
-) -> Result<ReprojectionSolution, Error> {
-    let what = set.setup.x_name();
-    let n = set.pairs.len();
-    if views.len() != n {
-        return Err(InputError::new(format!("{} corner views for {n} pairs", views.len())).into());
-    }
-    camera.validate()?;
-    // The corner noise from the single-view fits.
+/// The corner noise from the single-view fits: the summed squared corner residuals of each
+/// view's own board pose and their degrees of freedom `Σ (2m − 6)`. Refuses views with fewer
+/// than 4 points or with points and corners of different counts.
+fn single_view_fits(set: &PoseSet, views: &[CornerView], camera: &CameraModel) -> Result<(f64, usize), Error> {
     let mut ssr0 = 0.0;
     let mut dof0 = 0usize;
     for (v, p) in views.iter().zip(&set.pairs) {
@@ -270,6 +258,25 @@ pub fn refine_reprojection(
         ssr0 += pose.residuals.iter().map(|r| r.norm_squared()).sum::<f64>();
         dof0 += 2 * v.image.len() - 6;
     }
+    Ok((ssr0, dof0))
+}
+
+/// Refine X and Y over the corners of every view, from `start` (X, and Y in its consistency).
+/// `views` are in the order of `set.pairs`; intrinsics are fixed.
+pub fn refine_reprojection(
+    set: &PoseSet,
+    views: &[CornerView],
+    camera: &CameraModel,
+    start: &HandEyeSolution,
+    robot: RobotPoses,
+) -> Result<ReprojectionSolution, Error> {
+    let what = set.setup.x_name();
+    let n = set.pairs.len();
+    if views.len() != n {
+        return Err(InputError::new(format!("{} corner views for {n} pairs", views.len())).into());
+    }
+    camera.validate()?;
+    let (ssr0, dof0) = single_view_fits(set, views, camera)?;
     let corner_sigma_px = (ssr0 / dof0.max(1) as f64).sqrt().max(1e-6);
 
     let flanges: Vec<Se3> = set.pairs.iter().map(|p| p.base_from_flange).collect();
