@@ -12,6 +12,8 @@
 //! to the corner file's folder. `found: false` records an image without a board (`reason` says
 //! why). Other keys of `detect --json` (`sharpness_px`, `noise_sigma`, `ambiguous`,
 //! `corner_count`) are read when present.
+//!
+//! The format for users: `docs/formats.md#corner-files`.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -114,7 +116,7 @@ pub fn known_or_detected(
 /// corners that do not fit the board.
 pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetection>, InputError> {
     let text = crate::io::document::read_text(path)?;
-    let doc: Value = serde_json::from_str(&text).map_err(|e| {
+    let doc: Value = crate::io::document::parse_json_strict(&text).map_err(|e| {
         InputError::new(format!("not a valid JSON file: {e}"))
             .file(path)
             .help("a corner file is the output of `handeye detect --json`")
