@@ -275,7 +275,7 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
             &x_name,
             format!(
                 "too few motions: {independent} independent motion(s) rotate more than {:.1}° ({} poses), at least {} \
-                 are required (--min-motions); add poses with different orientations",
+                 are required (CheckOptions::min_rotating_motions); add poses with different orientations",
                 options.min_motion_rotation_deg,
                 n,
                 options.min_rotating_motions.max(2)
@@ -301,12 +301,15 @@ pub fn check_motion_list(set: &PoseSet, motions: &[Motion], options: &CheckOptio
         let (what, limit) = if part == "rotation" {
             (
                 format!("{sr:.3}° about {}", fmt_axis(&ar)),
-                format!("--max-std-rotation {}°", options.max_std_rotation_deg),
+                format!("CheckOptions::max_std_rotation_deg = {}°", options.max_std_rotation_deg),
             )
         } else {
             (
                 format!("{st:.2} mm along {}", fmt_axis(&at)),
-                format!("--max-std-translation {} mm", options.max_std_translation_mm),
+                format!(
+                    "CheckOptions::max_std_translation_mm = {} mm",
+                    options.max_std_translation_mm
+                ),
             )
         };
         format!(
@@ -349,7 +352,8 @@ fn observability(
     pitch_noise_mm: f64,
     options: &CheckOptions,
 ) -> Result<Observability, Error> {
-    use crate::motion::axxb::{AxxbMethod, closed_form};
+    use crate::motion::axxb::closed_form;
+    use crate::motion::method::AxxbMethod;
     use crate::solve::Problem;
     use nalgebra::{DMatrix, Matrix6};
     let x_name = set.setup.x_name();
@@ -366,7 +370,7 @@ fn observability(
         1.0 / st,
         1.0 / st,
     ));
-    let problem = crate::motion::nonlinear::Stations::new(set, vec![w; set.pairs.len()]);
+    let problem = crate::motion::stations::Stations::new(set, vec![w; set.pairs.len()]);
     let mut j = DMatrix::zeros(problem.num_residuals(), 12);
     problem.jacobian(&(x, y), &mut j);
     let h = j.transpose() * &j;
@@ -388,7 +392,7 @@ fn observability(
     } else {
         Matrix6::from_diagonal_element(f64::INFINITY)
     };
-    let ((rot, rot_axis), (tr, tr_axis)) = crate::motion::nonlinear::worst_directions(&covariance);
+    let ((rot, rot_axis), (tr, tr_axis)) = crate::motion::stations::worst_directions(&covariance);
     Ok(Observability {
         station_noise: (sr, st),
         std_rotation_deg: (rot.to_degrees(), rot_axis),

@@ -32,8 +32,8 @@ use crate::camera::calibrate::project_with_jacobians;
 use crate::camera::{CameraModel, board_pose};
 use crate::error::{Error, InputError};
 use crate::geometry::{Se3, so3};
-use crate::motion::axxb::HandEyeSolution;
 use crate::motion::pairs::{PoseSet, Setup};
+use crate::motion::solution::HandEyeSolution;
 use crate::solve::{Options, ResidualScale, SchurParams, SchurProblem, minimize_schur};
 
 /// The corners seen at one station: board points and their pixels, in the same order.
@@ -76,6 +76,19 @@ pub struct ReprojectionSolution {
     pub robot_noise: Option<(f64, f64)>,
     /// The correction of each station's flange pose, rotation (deg) and translation (mm).
     pub corrections: Vec<(f64, f64)>,
+}
+
+/// The limit of the exact-robot test for `k` degrees of freedom: `k + 3·√(2k)` (the mean of
+/// χ²(k) plus three of its standard deviations).
+pub fn robot_test_limit(k: usize) -> f64 {
+    k as f64 + 3.0 * (2.0 * k as f64).sqrt()
+}
+
+impl ReprojectionSolution {
+    /// The exact-robot test with its limit: `(D, k, robot_test_limit(k))`.
+    pub fn robot_test_with_limit(&self) -> Option<(f64, usize, f64)> {
+        self.robot_test.map(|(d, k)| (d, k, robot_test_limit(k)))
+    }
 }
 
 struct Reprojection<'a> {
@@ -225,22 +238,10 @@ fn pixel_ssr(problem: &Reprojection<'_>, global: &(Se3, Se3), flange: &Se3, k: u
     r.rows(0, n).norm_squared() * problem.sigma_px.powi(2)
 }
 
-/// Refine X and Y over the corners of every view, from `start` (X, and Y in its consistency).
-/// `views` are in the order of `set.pairs`; intrinsics are fixed.
-pub fn refine_reprojection(
-    set: &PoseSet,
-    views: &[CornerView],
-    camera: &CameraModel,
-    start: &HandEyeSolution,
-    robot: RobotPoses,
-) -> Result<ReprojectionSolution, Error> {
-    let what = set.setup.x_name();
-    let n = set.pairs.len();
-    if views.len() != n {
-        return Err(InputError::new(format!("{} corner views for {n} pairs", views.len())).into());
-    }
-    camera.validate()?;
-    // The corner noise from the single-view fits.
+/// The corner noise from the single-view fits: the summed squared corner residuals of each
+/// view's own board pose and their degrees of freedom `Σ (2m − 6)`. Refuses views with fewer
+/// than 4 points or with points and corners of different counts.
+fn single_view_fits(set: &PoseSet, views: &[CornerView], camera: &CameraModel) -> Result<(f64, usize), Error> {
     let mut ssr0 = 0.0;
     let mut dof0 = 0usize;
     for (v, p) in views.iter().zip(&set.pairs) {
@@ -257,6 +258,25 @@ pub fn refine_reprojection(
         ssr0 += pose.residuals.iter().map(|r| r.norm_squared()).sum::<f64>();
         dof0 += 2 * v.image.len() - 6;
     }
+    Ok((ssr0, dof0))
+}
+
+/// Refine X and Y over the corners of every view, from `start` (X, and Y in its consistency).
+/// `views` are in the order of `set.pairs`; intrinsics are fixed.
+pub fn refine_reprojection(
+    set: &PoseSet,
+    views: &[CornerView],
+    camera: &CameraModel,
+    start: &HandEyeSolution,
+    robot: RobotPoses,
+) -> Result<ReprojectionSolution, Error> {
+    let what = set.setup.x_name();
+    let n = set.pairs.len();
+    if views.len() != n {
+        return Err(InputError::new(format!("{} corner views for {n} pairs", views.len())).into());
+    }
+    camera.validate()?;
+    let (ssr0, dof0) = single_view_fits(set, views, camera)?;
     let corner_sigma_px = (ssr0 / dof0.max(1) as f64).sqrt().max(1e-6);
 
     let flanges: Vec<Se3> = set.pairs.iter().map(|p| p.base_from_flange).collect();
@@ -290,7 +310,7 @@ pub fn refine_reprojection(
                 .sum();
             let k = (6 * n).saturating_sub(12);
             let d = (ssr - ssr0).max(0.0) / corner_sigma_px.powi(2);
-            let consistent = d <= k as f64 + 3.0 * (2.0 * k as f64).sqrt();
+            let consistent = d <= robot_test_limit(k);
             if robot == RobotPoses::Exact || consistent {
                 let s = minimize_schur(&problem, s.params, &exact_options)?;
                 (s, Some((d, k)), None)
