@@ -50,6 +50,11 @@ pub fn transform_text(title: &str, se3_mm: &Se3, unit: LengthUnit) -> String {
     s
 }
 
+/// [`json_text`] of a typed document (the serialization of a library type).
+pub fn json_of<T: serde::Serialize>(doc: &T) -> String {
+    json_text(&serde_json::to_value(doc).expect("output types serialize to JSON"))
+}
+
 /// Pretty JSON text of a document, ending in a newline: objects one field per line, lists of
 /// numbers on one line, so matrices read as matrices.
 pub fn json_text(v: &Value) -> String {
@@ -157,52 +162,6 @@ pub fn covariance_json(c: &handeye::measure::ParameterCovariance, unit: LengthUn
         "sigma_source": if c.sigma_given { "given" } else { "estimated" },
         "dof": c.dof,
     })
-}
-
-/// The 6×6 covariance of a frame (left perturbation `T = exp(δ)·T̂`, `δ = (ω, v)` in the parent
-/// frame) as JSON, translation in `unit`, with per-axis standard deviations.
-pub fn frame_covariance_json(
-    covariance: &nalgebra::Matrix6<f64>,
-    se3_mm: &Se3,
-    sigma: Option<(f64, bool)>,
-    unit: LengthUnit,
-) -> Value {
-    let s = 1.0 / unit.in_mm();
-    let f = |i: usize| if i < 3 { 1.0 } else { s };
-    let rows: Vec<Vec<f64>> = (0..6)
-        .map(|i| (0..6).map(|j| covariance[(i, j)] * f(i) * f(j)).collect())
-        .collect();
-    let (rot, trans) = frame_sigmas(covariance, se3_mm);
-    let mut o = serde_json::Map::new();
-    o.insert(
-        "parameters".into(),
-        serde_json::json!([
-            "rotation_x",
-            "rotation_y",
-            "rotation_z",
-            "translation_x",
-            "translation_y",
-            "translation_z"
-        ]),
-    );
-    o.insert(
-        "convention".into(),
-        Value::String("left perturbation T = exp(δ)·T̂, δ = (ω [rad], v), in the parent frame".into()),
-    );
-    o.insert("values".into(), serde_json::json!(rows));
-    o.insert(
-        "std_rotation_deg".into(),
-        serde_json::json!([rot.x.to_degrees(), rot.y.to_degrees(), rot.z.to_degrees()]),
-    );
-    o.insert("std_translation".into(), vec3_json(&trans, unit));
-    if let Some((sigma, given)) = sigma {
-        o.insert("sigma".into(), serde_json::json!(sigma * s));
-        o.insert(
-            "sigma_source".into(),
-            Value::String(if given { "given" } else { "estimated" }.into()),
-        );
-    }
-    Value::Object(o)
 }
 
 pub use handeye::uncertainty::frame_sigmas;

@@ -80,7 +80,12 @@ fn static_reproduces_eq9_from_eq5_to_8() {
     assert_eq!(vec_of(&fc["rotvec"]).len(), 3);
     assert_eq!(vec_of(&fc["quaternion_wxyz"]).len(), 4);
     assert!(
-        doc["inputs"]["tracker_from_flange"]["rigidity"]["correction"]
+        doc["inputs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|i| i["name"] == "tracker_from_flange")
+            .unwrap()["rigidity"]["correction"]
             .as_f64()
             .unwrap()
             > 0.0

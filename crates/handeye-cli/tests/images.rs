@@ -122,7 +122,13 @@ fn intrinsics_then_board_pose_then_static() {
         let first = &doc["images"][0];
         assert!(first["rms_px"].as_f64().unwrap() < 0.3);
         assert_eq!(first["camera_from_board"]["parent"], "camera");
-        assert_eq!(first["covariance"]["matrix"].as_array().unwrap().len(), 6);
+        assert_eq!(
+            first["camera_from_board"]["covariance"]["values"]
+                .as_array()
+                .unwrap()
+                .len(),
+            6
+        );
     }
     // The poses feed `handeye static` directly.
     let out = handeye()

@@ -111,8 +111,8 @@ fn block_frame_recovers_eq5_and_feeds_static() {
     for key in ["rms", "max_residual"] {
         assert!(doc[key].as_f64().unwrap() > 0.0 && doc[key].as_f64().unwrap() < 0.2);
     }
-    assert_eq!(doc["covariance"]["values"].as_array().unwrap().len(), 6);
-    assert_eq!(doc["covariance"]["sigma_source"], "given");
+    assert_eq!(tw["covariance"]["values"].as_array().unwrap().len(), 6);
+    assert_eq!(doc["sigma_source"], "given");
     let angle = doc["angles_deg"]["primary_secondary"].as_f64().unwrap();
     assert!((angle - 90.0).abs() < 0.2, "{angle}");
     assert_eq!(doc["faces"]["primary"]["normal"].as_array().unwrap().len(), 3);
@@ -163,7 +163,7 @@ fn flange_frame_recovers_eq6_with_pin_hole_and_single_point() {
     assert!((radius - 40.0).abs() < 0.05, "{radius}");
     assert!((doc["x_ref"]["distance_from_axis"].as_f64().unwrap() - 31.5).abs() < 0.1);
     assert!(doc["cylinder"]["axis_to_normal_deg"].as_f64().unwrap() < 2.0);
-    assert!(doc["covariance"]["std_rotation_deg"].as_array().unwrap().len() == 3);
+    assert!(tf["covariance"]["std_rotation_deg"].as_array().unwrap().len() == 3);
     // The text form names the parts.
     let out = handeye()
         .args(["frame", "flange", "--face", &face, "--cylinder", &cyl, "--x-ref", &pin])
@@ -285,7 +285,7 @@ fn fits_report_their_fields() {
         assert!((a - b).abs() < 0.2, "{c:?}");
     }
     assert!((s["radius"].as_f64().unwrap() - 12.7).abs() < 0.1);
-    let names: Vec<&str> = s["covariance"]["parameters"]
+    let names: Vec<&str> = s["parameter_covariance"]["parameters"]
         .as_array()
         .unwrap()
         .iter()

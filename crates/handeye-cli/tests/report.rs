@@ -71,7 +71,7 @@ fn the_schema_rejects_documents_without_core_fields() {
         .remove("flange_from_camera");
     assert!(!v.is_valid(&no_result));
     let mut bad_matrix = doc.clone();
-    bad_matrix["configurations"][0]["flange_from_camera"]["transform"]["matrix"] = serde_json::json!([[1, 0, 0]]);
+    bad_matrix["configurations"][0]["flange_from_camera"]["matrix"] = serde_json::json!([[1, 0, 0]]);
     assert!(!v.is_valid(&bad_matrix));
     let mut bad_status = doc;
     bad_status["axxb"]["status"] = Value::from("maybe");

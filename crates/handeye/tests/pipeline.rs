@@ -153,7 +153,7 @@ fn runs_are_bit_for_bit_reproducible_and_simulations_deterministic() {
         .expect("text");
     assert_eq!(once, twice);
     let v: Value = serde_json::from_str(&once).expect("json");
-    let m = &v["static"]["flange_from_camera"]["transform"]["matrix"];
+    let m = &v["static"]["flange_from_camera"]["matrix"];
     assert!(m[0][0].as_f64().is_some_and(f64::is_finite));
     assert_eq!(v["configurations"].as_array().map(Vec::len), Some(3));
 }

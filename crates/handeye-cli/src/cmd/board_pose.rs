@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
+use handeye::camera::output::{BoardPosesOut, ImagePoseOut};
 use handeye::camera::read_camera_file;
 use handeye::camera::{BoardPose, board_pose};
 use handeye::io::{LengthUnit, transform_to_json, write_atomic};
@@ -39,37 +40,6 @@ pub struct Args {
     detect: DetectArgs,
 }
 
-fn pose_json(pose: &BoardPose, unit: LengthUnit) -> Result<Value, Error> {
-    let mut v = json!({
-        "camera_from_board": transform_to_json(Some("camera"), Some("board"), &pose.camera_from_board, unit)?,
-        "rms_px": pose.rms_px,
-    });
-    if let Some(c) = &pose.covariance {
-        // Rows/columns (ω_x, ω_y, ω_z, v_x, v_y, v_z): rad and the output unit.
-        let s = [
-            1.0,
-            1.0,
-            1.0,
-            1.0 / unit.in_mm(),
-            1.0 / unit.in_mm(),
-            1.0 / unit.in_mm(),
-        ];
-        let rows: Vec<Vec<f64>> = (0..6)
-            .map(|i| (0..6).map(|j| c[(i, j)] * s[i] * s[j]).collect())
-            .collect();
-        v["covariance"] =
-            json!({"tangent": "left perturbation exp(δ)·T, δ = (ω rad, v)", "units": unit.name(), "matrix": rows});
-        if let Some((r, t)) = pose.std_devs() {
-            v["std_dev"] = json!({"rotation_deg": [r.x, r.y, r.z], "translation": [t.x / unit.in_mm(), t.y / unit.in_mm(), t.z / unit.in_mm()]});
-        }
-    }
-    v["planar_ambiguity"] = json!({
-        "ambiguous": pose.ambiguous,
-        "second_rms_px": pose.alternative.map(|a| a.1),
-    });
-    Ok(v)
-}
-
 pub fn run(args: &Args) -> Result<(), Error> {
     let object = args.board.object_points()?;
     let camera_file = read_camera_file(&args.camera)?;
@@ -95,7 +65,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
         } else {
             d.path.display().to_string()
         };
-        let mut entry = json!({"path": d.path.display().to_string(), "found": d.found()});
+        let path = d.path.display().to_string();
+        let mut entry = ImagePoseOut::without_pose(&path, d.found());
         if let Some((w, h)) = camera.image_size
             && d.found()
             && (d.width, d.height) != (w, h)
@@ -106,13 +77,13 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 d.width,
                 d.height
             ));
-            entry["error"] = json!("image size differs from the camera's");
+            entry.error = Some("image size differs from the camera's".into());
             entries.push(entry);
             continue;
         }
         if !d.found() {
             failures.push(format!("{}: {}", d.path.display(), images::status_text(d)));
-            entry["reason"] = json!(images::status_text(d));
+            entry.reason = Some(images::status_text(d));
             entries.push(entry);
             continue;
         }
@@ -121,7 +92,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 "{}: only part of the board is visible, so the board frame is unknown",
                 d.path.display()
             ));
-            entry["reason"] = json!("partial board");
+            entry.reason = Some("partial board".into());
             entries.push(entry);
             continue;
         }
@@ -135,17 +106,12 @@ pub fn run(args: &Args) -> Result<(), Error> {
                         pose.rms_px
                     );
                 }
-                let mut e = pose_json(&pose, args.units)?;
-                e["path"] = json!(d.path.display().to_string());
-                e["found"] = json!(true);
-                e["name"] = json!(key);
-                e["labelling_ambiguous"] = json!(d.ambiguous);
-                entries.push(e);
+                entries.push(ImagePoseOut::with_pose(&path, &key, d.ambiguous, &pose, args.units)?);
                 poses.push((key, pose));
             }
             Err(err) => {
                 failures.push(format!("{}: {err}", d.path.display()));
-                entry["error"] = json!(err.to_string());
+                entry.error = Some(err.to_string());
                 entries.push(entry);
             }
         }
@@ -153,7 +119,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if args.json {
         print!(
             "{}",
-            output::json_text(&json!({"camera": args.camera.display().to_string(), "images": entries}))
+            output::json_of(&BoardPosesOut {
+                camera: args.camera.display().to_string(),
+                images: entries,
+            })
         );
     } else {
         for (key, pose) in &poses {

@@ -220,7 +220,7 @@ impl Report {
         }
     }
 
-    /// `points`, `used`, `rms`, `max_residual`, `covariance`, `residuals`, `rejected`.
+    /// `points`, `used`, `rms`, `max_residual`, `parameter_covariance` (of the shape's parameters), `residuals`, `rejected`.
     pub fn json(&self, set: &PointSet, unit: LengthUnit) -> Map<String, Value> {
         let s = 1.0 / unit.in_mm();
         let mut o = Map::new();
@@ -229,7 +229,7 @@ impl Report {
         o.insert("rms".into(), json!(self.rms * s));
         o.insert("max_residual".into(), json!(self.max_residual * s));
         o.insert(
-            "covariance".into(),
+            "parameter_covariance".into(),
             self.covariance
                 .as_ref()
                 .map_or(Value::Null, |c| covariance_json(c, unit)),

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::geometry::{Board, Flange, Frame, Se3, Tracker, World};
-use handeye::io::{LengthUnit, transform_to_json};
+use handeye::io::{LengthUnit, TransformOut};
 use handeye::measure::fit::{Fit, Plane};
 use handeye::measure::{
     BlockOptions, BoardPoints, FlangeOptions, PointReadOptions, PointSet, RegisterOptions, Registration, XRef,
@@ -15,7 +15,7 @@ use serde_json::{Map, Value, json};
 
 use crate::cmd::fit::{FitArgs, Report};
 use crate::inputs::{load_points, points_output_unit};
-use crate::output::{self, dir_json, frame_covariance_json, frame_sigmas_text, vec3_json};
+use crate::output::{self, dir_json, frame_sigmas_text, vec3_json};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -156,12 +156,13 @@ pub fn emit(
     }
     if out.json {
         let mut doc = Map::new();
-        doc.insert(name, transform_to_json(Some(parent), Some(child), se3, unit)?);
+        let t = TransformOut::with_covariance(parent, child, se3, covariance, unit)?;
+        doc.insert(name, serde_json::to_value(t).expect("a transform serializes"));
         doc.insert("units".into(), json!(unit.name()));
-        doc.insert(
-            "covariance".into(),
-            covariance.map_or(Value::Null, |c| frame_covariance_json(c, se3, sigma, unit)),
-        );
+        if let Some((sigma, given)) = sigma {
+            doc.insert("sigma".into(), json!(sigma / unit.in_mm()));
+            doc.insert("sigma_source".into(), json!(if given { "given" } else { "estimated" }));
+        }
         doc.extend(extra);
         print!("{}", output::json_text(&Value::Object(doc)));
     } else {

@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use handeye::io::write_atomic;
-use handeye::report::{ReportOptions, report_html};
+use handeye::project::RunResults;
+use handeye::report::{ReportOptions, read_results, report_html};
 use handeye::{Error, InputError};
-use serde_json::Value;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,28 +22,25 @@ pub struct Args {
 }
 
 /// Write the report of `doc` to `out`; image paths are relative to `image_root`.
-pub fn write_report(doc: &Value, image_root: Option<&Path>, out: &Path) -> Result<(), Error> {
+pub fn write_report(doc: &RunResults, image_root: Option<&Path>, out: &Path) -> Result<(), Error> {
     let html = report_html(
         doc,
         &ReportOptions {
             image_root: image_root.map(Path::to_path_buf),
         },
-    )?;
+    );
     write_atomic(out, html.as_bytes())
 }
 
 /// The folder the images of `doc` (read from `results`) are relative to.
-fn guess_image_root(doc: &Value, results: &Path) -> Option<PathBuf> {
+fn guess_image_root(doc: &RunResults, results: &Path) -> Option<PathBuf> {
     let dir = results.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
     let dir = if dir.as_os_str().is_empty() {
         PathBuf::from(".")
     } else {
         dir
     };
-    let first = doc["configurations"]
-        .as_array()
-        .and_then(|c| c.first())
-        .and_then(|c| c["image"].as_str())?;
+    let first = &doc.configurations.first()?.image;
     [dir.join(".."), dir].into_iter().find(|d| d.join(first).is_file())
 }
 
@@ -55,14 +52,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 .help("pass the results.json written by `handeye run`"),
         )
     })?;
-    let doc: Value = serde_json::from_str(&text).map_err(|e| {
-        Error::from(
-            InputError::new(format!("not JSON: {e}"))
-                .file(&args.results)
-                .item(format!("line {}, column {}", e.line(), e.column()))
-                .help("pass the results.json written by `handeye run`"),
-        )
-    })?;
+    let doc = read_results(&text).map_err(|e| Error::from(e.file(&args.results)))?;
     let root = match &args.images {
         Some(d) => Some(d.clone()),
         None => guess_image_root(&doc, &args.results),

@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::io::{LengthUnit, write_atomic};
-use handeye::project::{Labelling, RunOptions, RunResult, Timing, Verification, read_project, results_json, run};
-use serde_json::Value;
+use handeye::project::{
+    Labelling, RunOptions, RunResult, RunResults, Timing, Verification, read_project, results, run,
+};
 
 use crate::output;
 
@@ -34,7 +35,7 @@ pub struct Args {
 /// What a run produced.
 pub struct Outcome {
     pub result: RunResult,
-    pub document: Value,
+    pub document: RunResults,
     pub results_file: PathBuf,
     pub transform_file: PathBuf,
     pub timings: Vec<Timing>,
@@ -47,7 +48,7 @@ pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Out
     let read_seconds = read_start.elapsed().as_secs_f64();
     let result = run(&p, &RunOptions { skip_bad })?;
     let write_start = std::time::Instant::now();
-    let document = results_json(&result)?;
+    let document = results(&result)?;
     let dir = match out {
         Some(d) => d.to_path_buf(),
         None => p.dir.join("results"),
@@ -61,7 +62,7 @@ pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Out
     })?;
     let results_file = dir.join("results.json");
     let transform_file = dir.join("flange_from_camera.json");
-    write_atomic(&results_file, output::json_text(&document).as_bytes())?;
+    write_atomic(&results_file, output::json_of(&document).as_bytes())?;
     output::write_transform(
         &transform_file,
         "flange",
@@ -96,7 +97,7 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
         crate::cmd::report::write_report(&o.document, o.result.project.parent(), r)?;
     }
     if args.json {
-        print!("{}", output::json_text(&o.document));
+        print!("{}", output::json_of(&o.document));
         if args.timings {
             eprint!("{}", timings_text(&o.timings));
         }

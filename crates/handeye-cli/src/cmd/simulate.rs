@@ -299,16 +299,6 @@ fn truth_text(t: &TruthReport) -> String {
     s
 }
 
-fn truth_json(t: &TruthReport) -> serde_json::Value {
-    let e = |e: &handeye::sim::TruthError| json!({"what": e.what, "rotation_deg": e.rotation_deg, "translation_mm": e.translation_mm});
-    json!({
-        "static": e(&t.static_result),
-        "hand_eye": t.hand_eye.iter().map(e).collect::<Vec<_>>(),
-        "intermediate": t.intermediate.iter().map(e).collect::<Vec<_>>(),
-        "intrinsics_px": t.intrinsics.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
-    })
-}
-
 pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
     let dir = args.out.clone().unwrap_or_else(|| fresh_folder(args.seed));
     let started = std::time::Instant::now();
@@ -335,12 +325,12 @@ pub fn run_demo(args: &DemoArgs) -> Result<(), Error> {
     }
     let total = started.elapsed().as_secs_f64();
     if args.json {
-        let doc = json!({
-            "directory": dir.display().to_string(),
-            "results": o.document,
-            "errors_against_truth": truth_json(&truth),
-        });
-        print!("{}", output::json_text(&doc));
+        let doc = handeye::sim::DemoOut {
+            directory: dir.display().to_string(),
+            results: o.document.clone(),
+            errors_against_truth: (&truth).into(),
+        };
+        print!("{}", output::json_of(&doc));
         for w in &o.result.warnings {
             eprintln!("warning: {w}");
         }

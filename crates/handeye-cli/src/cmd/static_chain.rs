@@ -7,8 +7,9 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::chain;
 use handeye::geometry::{Board, Camera, Flange, Tracker, Transform, World};
-use handeye::io::{LengthUnit, transform_to_json};
-use serde_json::{Map, Value, json};
+use handeye::io::LengthUnit;
+use handeye::io::TransformOut;
+use handeye::io::output::{InputOut, StaticChainOut};
 
 use crate::inputs::{Context, Loaded, load_typed, output_unit};
 use crate::output;
@@ -40,20 +41,6 @@ pub struct Args {
     /// Also write flange_from_camera to this transform file (JSON, or YAML by extension).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-}
-
-fn input_json(l: &Loaded) -> Value {
-    let mut o = Map::new();
-    o.insert("file".into(), json!(l.id));
-    o.insert("units".into(), json!(l.record.unit.name()));
-    o.insert("rotation_format".into(), json!(l.record.format.to_string()));
-    if let Some(r) = &l.record.rigidity {
-        o.insert(
-            "rigidity".into(),
-            json!({"orthogonality_error": r.orthogonality_error, "determinant": r.determinant, "correction": r.correction}),
-        );
-    }
-    Value::Object(o)
 }
 
 pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
@@ -95,18 +82,12 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
         eprintln!("wrote {name} to {}", path.display());
     }
     if args.json {
-        let mut doc = Map::new();
-        doc.insert(
-            name.clone(),
-            transform_to_json(Some("flange"), Some("camera"), flange_from_camera.se3(), unit)?,
-        );
-        doc.insert(
-            "tracker_from_board".into(),
-            transform_to_json(Some("tracker"), Some("board"), tracker_from_board.se3(), unit)?,
-        );
-        let inputs: Map<String, Value> = all.iter().map(|(k, l)| (k.to_string(), input_json(l))).collect();
-        doc.insert("inputs".into(), Value::Object(inputs));
-        print!("{}", output::json_text(&Value::Object(doc)));
+        let doc = StaticChainOut {
+            flange_from_camera: TransformOut::new("flange", "camera", flange_from_camera.se3(), unit)?,
+            tracker_from_board: TransformOut::new("tracker", "board", tracker_from_board.se3(), unit)?,
+            inputs: all.iter().map(|(k, l)| InputOut::new(k, &l.id, &l.record)).collect(),
+        };
+        print!("{}", output::json_of(&doc));
     } else {
         for (k, l) in &all {
             if let Some(r) = &l.record.rigidity {

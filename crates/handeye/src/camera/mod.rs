@@ -7,6 +7,7 @@
 pub mod calibrate;
 pub mod file;
 pub mod model;
+pub mod output;
 pub mod pose;
 pub mod zhang;
 

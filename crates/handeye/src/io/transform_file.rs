@@ -28,6 +28,7 @@ use crate::geometry::{
     project_to_rotation, quaternion, rigid_from_matrix, so3,
 };
 use crate::io::document::{self, Syntax};
+use crate::io::output::TransformOut;
 use crate::io::units::LengthUnit;
 
 /// Options for reading transform files.
@@ -160,7 +161,7 @@ pub fn parse_transforms(
 }
 
 const ROTATION_KEYS: [&str; 5] = ["rotvec", "quaternion_wxyz", "quaternion_xyzw", "euler", "vendor"];
-const KNOWN_KEYS: [&str; 15] = [
+const KNOWN_KEYS: [&str; 16] = [
     "parent",
     "child",
     "name",
@@ -176,6 +177,7 @@ const KNOWN_KEYS: [&str; 15] = [
     "description",
     "source",
     "id",
+    "covariance",
 ];
 
 fn is_transform(v: &Value) -> bool {
@@ -617,40 +619,25 @@ impl TransformFile {
 }
 
 /// The canonical JSON object of a transform (translation given in millimetres, written in
-/// `unit`): `parent`, `child`, `units`, `matrix` (4×4 row-major), `rotvec` (rad), `translation`,
-/// `quaternion_wxyz` (w ≥ 0). Fails on a non-finite value rather than writing `null`.
+/// `unit`): the serialization of [`TransformOut`] without a covariance — `parent`, `child`,
+/// `units`, `matrix` (4×4 row-major), `rotvec` (rad), `translation`, `quaternion_wxyz` (w ≥ 0),
+/// `covariance` (`null`); `parent` and `child` are left out when not given. Fails on a
+/// non-finite value rather than writing `null`.
 pub fn transform_to_json(
     parent: Option<&str>,
     child: Option<&str>,
     se3_mm: &Se3,
     unit: LengthUnit,
 ) -> Result<Value, Error> {
-    let t = se3_mm.scale_translation(1.0 / unit.in_mm());
-    let m = t.to_matrix();
-    let rotvec = so3::log(&t.rotation);
-    let q = quaternion::wxyz_from_rotation(&t.rotation);
-    if m.iter().chain(rotvec.iter()).chain(q.iter()).any(|x| !x.is_finite()) {
-        return Err(Error::degenerate(
-            "the transform",
-            "it has a non-finite element; nothing is written",
-        ));
+    let t = TransformOut::new(parent.unwrap_or_default(), child.unwrap_or_default(), se3_mm, unit)?;
+    let Value::Object(mut obj) = serde_json::to_value(t).expect("a transform serializes") else {
+        unreachable!("a transform serializes to an object")
+    };
+    for (key, given) in [("parent", parent), ("child", child)] {
+        if given.is_none() {
+            obj.shift_remove(key);
+        }
     }
-    let rows: Vec<Vec<f64>> = (0..4).map(|r| (0..4).map(|c| m[(r, c)]).collect()).collect();
-    let mut obj = Map::new();
-    if let Some(p) = parent {
-        obj.insert("parent".into(), json!(p));
-    }
-    if let Some(c) = child {
-        obj.insert("child".into(), json!(c));
-    }
-    obj.insert("units".into(), json!(unit.name()));
-    obj.insert("matrix".into(), json!(rows));
-    obj.insert("rotvec".into(), json!([rotvec.x, rotvec.y, rotvec.z]));
-    obj.insert(
-        "translation".into(),
-        json!([t.translation.x, t.translation.y, t.translation.z]),
-    );
-    obj.insert("quaternion_wxyz".into(), json!(q));
     Ok(Value::Object(obj))
 }
 
@@ -669,6 +656,7 @@ pub fn transform_to_json_as(
         _ => unreachable!("transform_to_json returns an object"),
     };
     let translation = obj.shift_remove("translation").unwrap_or(Value::Null);
+    obj.shift_remove("covariance");
     for k in ["matrix", "rotvec", "quaternion_wxyz"] {
         if format != RotationFormat::Matrix || k != "matrix" {
             obj.shift_remove(k);

@@ -6,12 +6,16 @@ use std::str::FromStr;
 use crate::error::InputError;
 
 /// A length unit a file may use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub enum LengthUnit {
     /// Millimetres (the default).
     #[default]
+    #[serde(rename = "mm")]
     Millimetre,
     /// Metres.
+    #[serde(rename = "m")]
     Metre,
 }
 

@@ -3,15 +3,14 @@
 //! `flange_from_camera`, with the paper's AX=XB verification.
 //!
 //! ```no_run
-//! use handeye::project::{RunOptions, read_project, run, results_json};
+//! use handeye::project::{RunOptions, read_project, results, run};
 //! let project = read_project("cell/project.toml".as_ref())?;
 //! let result = run(&project, &RunOptions::default())?;
-//! println!("{}", results_json(&result)?["static"]["flange_from_camera"]);
+//! println!("{:?}", results(&result)?.static_result.flange_from_camera.matrix);
 //! # Ok::<(), handeye::Error>(())
 //! ```
 
 pub mod file;
-#[cfg(feature = "images")]
 pub mod results;
 #[cfg(feature = "images")]
 pub mod run;
@@ -20,8 +19,9 @@ pub use file::{
     BoardSource, CameraSource, ConfigurationSpec, FileRef, FlangePose, FlangeSource, Project, RobotPose, RobotSpec,
     WorldSource, parse_project, read_project,
 };
+pub use results::{RunResults, results_schema};
 #[cfg(feature = "images")]
-pub use results::results_json;
+pub use results::{results, results_json};
 #[cfg(feature = "images")]
 pub use run::{
     ConfigurationResult, Estimate, FitResiduals, Labelling, RunOptions, RunResult, Skipped, StaticResult, Timing,

@@ -1,298 +1,507 @@
-//! `results.json`: every stage's result of a run as one JSON document.
+//! `results.json`: every stage's result of a run as one typed document, [`RunResults`].
 //!
-//! Every transform appears as an *estimate* `{"transform": <transform>, "covariance": <cov> |
-//! null}`: `<transform>` is the canonical transform object (`parent`, `child`, `units`,
-//! `matrix`, `rotvec`, `translation`, `quaternion_wxyz`), `<cov>` the 6×6 covariance of the left
-//! perturbation `T = exp(δ)·T̂`, `δ = (ω [rad], v [mm])` in the parent frame, with per-axis
-//! standard deviations. Where no covariance is known yet the field is `null`, so that every
-//! estimate has the same shape. Paths are as written in the project (relative to it), so that
-//! the document does not depend on where the folder is. No timings: the same inputs give the
-//! same bytes.
+//! Every key named `a_from_b` holds the one transform object of [`crate::io::output`]
+//! (`parent`, `child`, `units`, `matrix`, `rotvec`, `translation`, `quaternion_wxyz`,
+//! `covariance`); a covariance is the 6×6 covariance of the left perturbation `T = exp(δ)·T̂`,
+//! `δ = (ω [rad], v [mm])` in the parent frame, with per-axis standard deviations and 95 %
+//! regions, or `null` where none is known. What a stage measured beside a transform (RMS,
+//! residuals, sources) is in sibling fields. Lengths in mm. Paths are as written in the project
+//! (relative to it), so that the document does not depend on where the folder is. No timings:
+//! the same inputs give the same bytes. The document's JSON Schema is generated from these
+//! types ([`results_schema`], checked in as `schema/results.schema.json`).
 
-use nalgebra::Matrix6;
-use serde_json::{Map, Value, json};
+use std::collections::BTreeMap;
 
-use crate::camera::camera_json;
-use crate::error::Result;
-use crate::geometry::{Mean, Se3};
-use crate::io::{LengthUnit, transform_to_json};
-use crate::project::run::{Estimate, FitResiduals, Labelling, RunResult, Verification};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
-/// Points as `[[x, y], …]`.
-fn xy_list<'a>(points: impl Iterator<Item = (f64, f64)> + 'a) -> Value {
-    Value::Array(points.map(|(x, y)| json!([x, y])).collect())
+use crate::io::{CovarianceOut, LengthUnit, TransformOut};
+
+/// The comment at the top of every results.json.
+pub const COMMENT: &str =
+    "handeye run: every stage of the static method (Wang, Ping, Xu & Li) from the project's files; lengths mm";
+
+/// A whole run's results (results.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RunResults {
+    /// What the document is.
+    pub comment: String,
+    /// The project file's name.
+    pub project: String,
+    /// The project's name, if it has one.
+    pub name: Option<String>,
+    /// The length unit of every length in the document.
+    pub units: LengthUnit,
+    /// The board, as in the project (`cols x rows x square`).
+    pub board: String,
+    /// The static method's result: the mean over the configurations.
+    #[serde(rename = "static")]
+    pub static_result: StaticOut,
+    /// The AX=XB verification.
+    pub axxb: AxxbOut,
+    /// Each configuration's stages.
+    pub configurations: Vec<ConfigurationOut>,
+    /// Configurations and intrinsics images left out (`--skip-bad`).
+    pub skipped: Vec<SkippedOut>,
+    /// The labelling check of a symmetric board.
+    pub labelling: LabellingOut,
+    /// The camera stage.
+    pub camera: CameraOut,
+    /// The world (block) stage.
+    pub world: WorldOut,
+    /// The board's placement in the world.
+    pub board_in_world: BoardInWorldOut,
+    /// The flange frame stage.
+    pub flange: FlangeOut,
+    /// Things the user should know.
+    pub warnings: Vec<String>,
 }
 
-/// Where a view's corners came from: `image` (detected) or `corner_file`.
-fn corners_from(from_corner_file: bool) -> &'static str {
-    if from_corner_file { "corner_file" } else { "image" }
+/// The mean over configurations (paper eq. 4) and the means beside it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StaticOut {
+    /// The rotation-averaging method of the result.
+    pub method: String,
+    /// The result, with its covariance (errors shared by the configurations counted once).
+    pub flange_from_camera: TransformOut,
+    /// How far the configurations are from the mean.
+    pub spread: SpreadOut,
+    /// Each error source's share of the result's covariance.
+    pub uncertainty_budget: BudgetOut,
+    /// Each configuration's estimate.
+    pub configurations: Vec<NamedEstimateOut>,
+    /// The paper's Rodrigues mean (eq. 13), beside the result.
+    pub rodrigues: OtherMeanOut,
+    /// The geodesic (Karcher) mean, beside the result.
+    pub geodesic: OtherMeanOut,
 }
 
-/// The residuals of the fitted planes, circle and cylinder (mm).
-fn fits_json(fits: &[FitResiduals]) -> Value {
-    Value::Array(
-        fits.iter()
-            .map(|f| json!({"name": f.name, "shape": f.shape, "residuals": f.residuals, "inliers": f.inliers}))
-            .collect(),
-    )
+/// The spread of the configurations' estimates about the mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SpreadOut {
+    /// RMS rotation from the mean, deg.
+    pub rms_rotation_deg: f64,
+    /// RMS distance from the mean, mm.
+    pub rms_translation: f64,
+    /// One per configuration.
+    pub configurations: Vec<DeviationOut>,
 }
 
-fn t(parent: &str, child: &str, se3: &Se3) -> Result<Value> {
-    transform_to_json(Some(parent), Some(child), se3, LengthUnit::Millimetre)
+/// One configuration's (or station's) distance from a result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeviationOut {
+    /// The configuration.
+    pub configuration: String,
+    /// Rotation angle, deg.
+    pub rotation_deg: f64,
+    /// Distance, mm.
+    pub translation: f64,
 }
 
-/// The covariance object of an estimate: `convention`, `values` (6×6), `std_rotation_deg` and
-/// `std_translation` (mm) per axis of the parent frame; `null` if absent or not finite.
-pub fn covariance_json(covariance: Option<&Matrix6<f64>>, se3: &Se3) -> Value {
-    let Some(c) = covariance else { return Value::Null };
-    if c.iter().any(|v| !v.is_finite()) {
-        return Value::Null;
+/// The error budget of the static result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BudgetOut {
+    /// What the contributions are.
+    pub comment: String,
+    /// Largest first.
+    pub contributions: Vec<ContributionOut>,
+    /// Inputs without an uncertainty, taken as exact.
+    pub omitted: Vec<String>,
+}
+
+/// One error source's share of the result's 1σ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ContributionOut {
+    /// The source.
+    pub source: String,
+    /// 1σ rotation about the flange's x, y, z, deg.
+    pub std_rotation_deg: [f64; 3],
+    /// 1σ translation along x, y, z, mm.
+    pub std_translation: [f64; 3],
+}
+
+/// One configuration's estimate of `flange_from_camera`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct NamedEstimateOut {
+    /// The configuration.
+    pub name: String,
+    /// Its estimate, with its covariance.
+    pub flange_from_camera: TransformOut,
+}
+
+/// Another mean beside the result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct OtherMeanOut {
+    /// The mean.
+    pub flange_from_camera: TransformOut,
+    /// Its rotation from the result, deg.
+    pub rotation_from_result_deg: f64,
+    /// Its distance from the result, mm.
+    pub translation_from_result: f64,
+}
+
+/// The AX=XB verification: absent, refused (with the reason, never a number) or solved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum AxxbOut {
+    /// No robot data (or too few configurations with it).
+    Absent {
+        /// Why.
+        reason: String,
+    },
+    /// The checks refused the data.
+    Refused {
+        /// Why.
+        reason: String,
+    },
+    /// Solved.
+    Solved(Box<AxxbSolvedOut>),
+}
+
+/// A solved AX=XB verification.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AxxbSolvedOut {
+    /// The solver that gave the result.
+    pub method: String,
+    /// X, with its covariance where the solver gives one.
+    pub flange_from_camera: TransformOut,
+    /// Y, the board's pose in the robot base.
+    pub base_from_board: TransformOut,
+    /// Residuals of the stations against Y.
+    pub residuals: ResidualsOut,
+    /// The motion checks.
+    pub checks: ChecksOut,
+    /// static − traditional (the paper's Table II).
+    pub static_minus_traditional: DifferenceOut,
+    /// The test of the stated robot and camera errors, if both are stated.
+    pub stated_errors: Option<StatedErrorsOut>,
+    /// A labelling warning when the two results disagree.
+    pub warning: Option<String>,
+}
+
+/// RMS residuals and one per configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ResidualsOut {
+    /// RMS rotation residual, deg.
+    pub rms_rotation_deg: f64,
+    /// RMS translation residual, mm.
+    pub rms_translation: f64,
+    /// One per configuration.
+    pub configurations: Vec<DeviationOut>,
+}
+
+/// What the motion checks found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ChecksOut {
+    /// Stations.
+    pub stations: usize,
+    /// Motions (pairs of stations).
+    pub motions: usize,
+    /// Motions that rotate.
+    pub rotating_motions: usize,
+    /// Independent rotating motions.
+    pub independent_rotating_motions: usize,
+    /// RMS angle of the rotation axes from their common axis, deg.
+    pub axis_spread_deg: f64,
+    /// Things the user should know.
+    pub warnings: Vec<String>,
+}
+
+/// The difference of two transforms (`compare(b, a)`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DifferenceOut {
+    /// Rotation angle between them, deg.
+    pub rotation_deg: f64,
+    /// The relative rotation vector, rad.
+    pub relative_rotvec: [f64; 3],
+    /// Translation difference, mm.
+    pub translation_diff: [f64; 3],
+    /// Its length, mm.
+    pub translation_norm: f64,
+}
+
+/// `χ²` of the station residuals against the stated errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StatedErrorsOut {
+    /// `rᵀΠr`.
+    pub chi2: f64,
+    /// `6n − 12`.
+    pub dof: usize,
+    /// Within the 99 % quantile.
+    pub explained: bool,
+}
+
+/// Where corners came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CornersFrom {
+    /// Detected in the image.
+    Image,
+    /// Read from the project's corner file.
+    CornerFile,
+}
+
+/// One configuration's stages.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConfigurationOut {
+    /// Its name.
+    pub name: String,
+    /// Its image, as written in the project.
+    pub image: String,
+    /// The board's detection.
+    pub detection: DetectionOut,
+    /// The board's pose, with its covariance.
+    pub camera_from_board: TransformOut,
+    /// How well the board pose fits.
+    pub board_pose: BoardPoseFitOut,
+    /// The flange's pose in the tracker, with its covariance.
+    pub tracker_from_flange: TransformOut,
+    /// Where the flange pose came from and how well its markers fit.
+    pub flange_markers: MarkersFitOut,
+    /// The static chain's estimate (eq. 4), with its covariance.
+    pub flange_from_camera: TransformOut,
+    /// The robot's pose, if given.
+    pub robot: Option<RobotOut>,
+}
+
+/// A board detection.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DetectionOut {
+    /// Corners found.
+    pub corners: usize,
+    /// The labelling was ambiguous.
+    pub labelling_ambiguous: bool,
+    /// Edge sharpness, px.
+    pub sharpness_px: Option<f64>,
+    /// Corner (0, 0), px.
+    pub corner_0_0_px: [f64; 2],
+    /// Width and height, px.
+    pub image_size: [u32; 2],
+    /// Where the corners came from.
+    pub corners_from: CornersFrom,
+    /// The corners, px, board order.
+    pub corners_px: Vec<[f64; 2]>,
+}
+
+/// The fit of a board pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BoardPoseFitOut {
+    /// RMS reprojection error, px.
+    pub rms_px: f64,
+    /// Residual `projected − observed` per corner, px.
+    pub residuals_px: Vec<[f64; 2]>,
+    /// The planar pose ambiguity.
+    pub planar_ambiguity: AmbiguityOut,
+}
+
+/// The other planar solution of a board pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AmbiguityOut {
+    /// It fits almost as well: the pose is not certain.
+    pub ambiguous: bool,
+    /// Its RMS, px, if it is a distinct minimum.
+    pub second_rms_px: Option<f64>,
+}
+
+/// Where a frame came from and how well its markers fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct MarkersFitOut {
+    /// `given`, `markers`, …
+    pub source: String,
+    /// RMS marker residual, mm (`null`: given).
+    pub rms: Option<f64>,
+    /// Largest marker residual, mm.
+    pub max_residual: Option<f64>,
+}
+
+/// A robot pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RobotOut {
+    /// Where it came from.
+    pub source: Option<String>,
+    /// The flange's pose in the robot base.
+    pub base_from_flange: TransformOut,
+}
+
+/// A configuration or image left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SkippedOut {
+    /// The configuration (`intrinsics` for an intrinsics image).
+    pub configuration: String,
+    /// The file that failed.
+    pub file: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// The labelling check of a symmetric board.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "status", rename_all = "lowercase")]
+pub enum LabellingOut {
+    /// The board has no symmetry.
+    Unambiguous,
+    /// Symmetric with one configuration: nothing to check against.
+    Unchecked,
+    /// Symmetric, and the configurations agree with the image-based labels.
+    Consistent {
+        /// Largest rotation between two configurations' estimates, deg.
+        spread_deg: f64,
+        /// Smallest rotation between them with one configuration's labels turned, deg.
+        nearest_turned_deg: f64,
+    },
+}
+
+/// A camera model: the OpenCV/ROS intrinsics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CameraModelOut {
+    /// Image width, px.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_width: Option<u32>,
+    /// Image height, px.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_height: Option<u32>,
+    /// `[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`.
+    pub camera_matrix: [[f64; 3]; 3],
+    /// `plumb_bob`, `rational_polynomial`, … or `none`.
+    pub distortion_model: String,
+    /// OpenCV order: k1, k2, p1, p2, k3, k4, k5, k6.
+    pub dist_coeffs: Vec<f64>,
+    /// Reprojection RMS, px.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_px: Option<f64>,
+}
+
+/// The camera stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CameraOut {
+    /// `images` or `file`.
+    pub source: String,
+    /// The model used.
+    pub camera: CameraModelOut,
+    /// Reprojection RMS, px.
+    pub rms_px: Option<f64>,
+    /// 1σ of each parameter (`fx`, `cx`, `k1`, …), where the calibration has a covariance.
+    pub std_dev: Option<BTreeMap<String, f64>>,
+    /// The intrinsics images.
+    pub views: Vec<ViewOut>,
+}
+
+/// One intrinsics image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ViewOut {
+    /// The image, as written in the project.
+    pub image: String,
+    /// RMS reprojection error, px.
+    pub rms_px: f64,
+    /// Flagged as an outlier view.
+    pub outlier: bool,
+    /// Where the corners came from.
+    pub corners_from: CornersFrom,
+    /// The corners, px.
+    pub corners_px: Vec<[f64; 2]>,
+    /// Residual `projected − observed` per corner, px.
+    pub residuals_px: Vec<[f64; 2]>,
+}
+
+/// The residuals of one fitted shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FitOut {
+    /// What was fitted.
+    pub name: String,
+    /// `plane`, `circle` or `cylinder`.
+    pub shape: String,
+    /// Signed residual of every probed point, mm.
+    pub residuals: Vec<f64>,
+    /// `false` for a point rejected as an outlier.
+    pub inliers: Vec<bool>,
+}
+
+/// Angles between the block's faces, deg.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FaceAnglesOut {
+    /// Primary–secondary.
+    pub primary_secondary: f64,
+    /// Primary–tertiary.
+    pub primary_tertiary: f64,
+    /// Secondary–tertiary.
+    pub secondary_tertiary: f64,
+}
+
+/// The world (block) stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct WorldOut {
+    /// Where it came from.
+    pub source: String,
+    /// The block's frame in the tracker, with its covariance.
+    pub tracker_from_world: TransformOut,
+    /// RMS residual of the fits, mm.
+    pub rms: Option<f64>,
+    /// Largest residual, mm.
+    pub max_residual: Option<f64>,
+    /// Angles between the faces.
+    pub face_angles_deg: Option<FaceAnglesOut>,
+    /// The fitted faces.
+    pub fits: Vec<FitOut>,
+}
+
+/// The board's placement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BoardInWorldOut {
+    /// Where it came from.
+    pub source: String,
+    /// The board in the block's frame, if placed on it.
+    pub world_from_board: Option<TransformOut>,
+    /// The board in the tracker, with its covariance.
+    pub tracker_from_board: TransformOut,
+    /// RMS residual, mm.
+    pub rms: Option<f64>,
+    /// Largest residual, mm.
+    pub max_residual: Option<f64>,
+}
+
+/// A marker's position in the flange frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct MarkerOut {
+    /// Its id (`#k` when the file has none).
+    pub id: String,
+    /// Position, mm.
+    pub position: [f64; 3],
+}
+
+/// The flange frame stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FlangeOut {
+    /// Where it came from.
+    pub source: String,
+    /// The flange in the reference configuration, if measured there.
+    pub reference_tracker_from_flange: Option<TransformOut>,
+    /// RMS residual, mm.
+    pub rms: Option<f64>,
+    /// Largest residual, mm.
+    pub max_residual: Option<f64>,
+    /// The markers in the flange frame.
+    pub markers_in_flange: Vec<MarkerOut>,
+    /// The covariance of the flange frame's construction, in the flange frame.
+    pub frame_covariance_in_flange: Option<CovarianceOut>,
+    /// The fitted face, circle and cylinder.
+    pub fits: Vec<FitOut>,
+}
+
+impl RunResults {
+    /// Read a results.json document; `Err` is serde's message (the field and, for text, the
+    /// line and column).
+    pub fn from_json_str(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
     }
-    let rows: Vec<Vec<f64>> = (0..6).map(|i| (0..6).map(|j| c[(i, j)]).collect()).collect();
-    let (rot, trans) = crate::uncertainty::frame_sigmas(c, se3);
-    let rot: Vec<f64> = rot.iter().map(|r| r.to_degrees()).collect();
-    let trans: Vec<f64> = trans.iter().copied().collect();
-    let (region_r, region_t) = crate::uncertainty::frame_regions_95(c, se3);
-    let region = |r: &crate::uncertainty::Region95, scale: f64| {
-        json!({
-            "semi_axes": r.semi_axes.iter().map(|a| a * scale).collect::<Vec<_>>(),
-            "directions": (0..3).map(|k| r.directions.column(k).iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>(),
-        })
-    };
-    json!({
-        "convention": "left perturbation T = exp(δ)·T̂, δ = (ω [rad], v [mm]), in the parent frame",
-        "values": rows,
-        "std_rotation_deg": rot,
-        "std_translation": trans,
-        "region_95": {
-            "comment": "95 % ellipsoids (χ²₃ = 7.81) of the rotation (deg) and of the translation, parent frame: semi-axes largest first, each with its unit direction",
-            "rotation_deg": region(&region_r, 1f64.to_degrees()),
-            "translation": region(&region_t, 1.0),
-        },
-    })
 }
 
-/// An estimate object.
-pub fn estimate_json<A: crate::geometry::Frame, B: crate::geometry::Frame>(e: &Estimate<A, B>) -> Result<Value> {
-    Ok(json!({
-        "transform": t(A::NAME, B::NAME, e.transform.se3())?,
-        "covariance": covariance_json(e.covariance.as_ref(), e.transform.se3()),
-    }))
+/// The JSON Schema (draft 2020-12) of results.json, generated from [`RunResults`].
+pub fn results_schema() -> serde_json::Value {
+    let schema = schemars::schema_for!(RunResults);
+    serde_json::to_value(schema).expect("a schema serializes")
 }
 
-fn mean_json(m: &Mean, names: &[String], covariance: Option<&Matrix6<f64>>) -> Result<Value> {
-    let inputs: Vec<Value> = m
-        .deviations
-        .iter()
-        .zip(names)
-        .map(|(d, n)| json!({"configuration": n, "rotation_deg": d.rotation_deg, "translation": d.translation}))
-        .collect();
-    Ok(json!({
-        "method": m.method.name(),
-        "flange_from_camera": {"transform": t("flange", "camera", &m.mean)?, "covariance": covariance_json(covariance, &m.mean)},
-        "spread": {"rms_rotation_deg": m.rms_rotation_deg, "rms_translation": m.rms_translation, "configurations": inputs},
-    }))
-}
-
-/// The whole document.
-pub fn results_json(r: &RunResult) -> Result<Value> {
-    let project = r
-        .project
-        .file_name()
-        .map_or_else(String::new, |n| n.to_string_lossy().to_string());
-    let std_dev = r.camera.std_dev.as_ref().map(|s| {
-        s.iter()
-            .map(|(k, v)| (k.clone(), json!(v)))
-            .collect::<Map<String, Value>>()
-    });
-    let camera = json!({
-        "source": r.camera.source,
-        "camera": camera_json(&r.camera.camera, r.camera.rms_px)?,
-        "rms_px": r.camera.rms_px,
-        "std_dev": std_dev,
-        "views": r.camera.views.iter().map(|v| json!({
-            "image": v.image,
-            "rms_px": v.rms_px,
-            "outlier": v.outlier,
-            "corners_from": corners_from(v.from_corner_file),
-            "corners_px": xy_list(v.corners_px.iter().map(|p| (p.x, p.y))),
-            "residuals_px": xy_list(v.residuals_px.iter().map(|e| (e.x, e.y))),
-        })).collect::<Vec<_>>(),
-    });
-    let world = json!({
-        "source": r.world.source,
-        "tracker_from_world": estimate_json(&r.world.tracker_from_world)?,
-        "rms": r.world.residuals.map(|x| x.0),
-        "max_residual": r.world.residuals.map(|x| x.1),
-        "face_angles_deg": r.world.face_angles.map(|a| json!({
-            "primary_secondary": a.primary_secondary,
-            "primary_tertiary": a.primary_tertiary,
-            "secondary_tertiary": a.secondary_tertiary,
-        })),
-        "fits": fits_json(&r.world.fits),
-    });
-    let board = json!({
-        "source": r.board_in_world.source,
-        "world_from_board": match &r.board_in_world.world_from_board {
-            Some(wb) => t("world", "board", wb.se3())?,
-            None => Value::Null,
-        },
-        "tracker_from_board": estimate_json(&r.board_in_world.tracker_from_board)?,
-        "rms": r.board_in_world.residuals.map(|x| x.0),
-        "max_residual": r.board_in_world.residuals.map(|x| x.1),
-    });
-    let markers: Map<String, Value> = r
-        .flange
-        .markers_in_flange
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            (
-                p.id.clone().unwrap_or_else(|| format!("#{}", i + 1)),
-                json!([p.position.x, p.position.y, p.position.z]),
-            )
-        })
-        .collect();
-    let flange = json!({
-        "source": r.flange.source,
-        "reference_tracker_from_flange": match &r.flange.reference {
-            Some(e) => estimate_json(e)?,
-            None => Value::Null,
-        },
-        "rms": r.flange.residuals.map(|x| x.0),
-        "max_residual": r.flange.residuals.map(|x| x.1),
-        "markers_in_flange": markers,
-        "frame_covariance_in_flange": covariance_json(r.flange.frame_covariance.as_ref(), &Se3::identity()),
-        "fits": fits_json(&r.flange.fits),
-    });
-    let mut configurations = Vec::new();
-    for c in &r.configurations {
-        let p = &c.board_pose;
-        configurations.push(json!({
-            "name": c.name,
-            "image": c.image,
-            "detection": {
-                "corners": c.detection.corners,
-                "labelling_ambiguous": c.detection.ambiguous,
-                "sharpness_px": c.detection.sharpness_px,
-                "corner_0_0_px": [c.detection.origin_px.x, c.detection.origin_px.y],
-                "image_size": [c.detection.image_size.0, c.detection.image_size.1],
-                "corners_from": corners_from(c.detection.from_corner_file),
-                "corners_px": xy_list(c.detection.corners_px.iter().map(|p| (p.x, p.y))),
-            },
-            "camera_from_board": {
-                "transform": t("camera", "board", &p.camera_from_board)?,
-                "covariance": covariance_json(p.covariance.as_ref(), &p.camera_from_board),
-                "rms_px": p.rms_px,
-                "residuals_px": xy_list(p.residuals.iter().map(|e| (e.x, e.y))),
-                "planar_ambiguity": {"ambiguous": p.ambiguous, "second_rms_px": p.alternative.map(|a| a.1)},
-            },
-            "tracker_from_flange": {
-                "transform": t("tracker", "flange", c.tracker_from_flange.transform.se3())?,
-                "covariance": covariance_json(c.tracker_from_flange.covariance.as_ref(), c.tracker_from_flange.transform.se3()),
-                "source": c.flange_source,
-                "rms": c.marker_residuals.map(|x| x.0),
-                "max_residual": c.marker_residuals.map(|x| x.1),
-            },
-            "flange_from_camera": estimate_json(&c.flange_from_camera)?,
-            "robot": match &c.base_from_flange {
-                Some(b) => json!({"source": c.robot_source, "base_from_flange": t("base", "flange", b)?}),
-                None => Value::Null,
-            },
-        }));
-    }
-    let names: Vec<String> = r.configurations.iter().map(|c| c.name.clone()).collect();
-    let s = &r.static_result;
-    let mut static_doc = mean_json(&s.mean, &names, s.covariance.as_ref())?;
-    static_doc["uncertainty_budget"] = json!({
-        "comment": "each error source's share of the mean's covariance (first order; sources shared by the configurations counted once)",
-        "contributions": s.budget.contributions.iter().map(|(name, c)| {
-            let (r, t) = crate::uncertainty::frame_sigmas(c, &s.mean.mean);
-            json!({"source": name, "std_rotation_deg": r.iter().map(|x| x.to_degrees()).collect::<Vec<_>>(),
-                   "std_translation": t.iter().copied().collect::<Vec<_>>()})
-        }).collect::<Vec<_>>(),
-        "omitted": s.budget.omitted,
-    });
-    static_doc["configurations"] = json!(
-        r.configurations
-            .iter()
-            .map(|c| Ok(json!({"name": c.name, "flange_from_camera": t("flange", "camera", c.flange_from_camera.transform.se3())?,
-                "covariance": covariance_json(c.flange_from_camera.covariance.as_ref(), c.flange_from_camera.transform.se3())})))
-            .collect::<Result<Vec<Value>>>()?
-    );
-    let beside = |m: &Mean| -> Result<Value> {
-        let c = crate::geometry::compare(&s.mean.mean, &m.mean);
-        Ok(json!({
-            "flange_from_camera": t("flange", "camera", &m.mean)?,
-            "rotation_from_result_deg": c.rotation_deg,
-            "translation_from_result": c.translation_norm,
-        }))
-    };
-    static_doc["rodrigues"] = beside(&s.rodrigues)?;
-    static_doc["geodesic"] = beside(&s.geodesic)?;
-    let labelling = match &r.labelling {
-        Labelling::Unambiguous => json!({"status": "unambiguous"}),
-        Labelling::Unchecked => json!({"status": "unchecked"}),
-        Labelling::Consistent { spread_deg, turned_deg } => {
-            json!({"status": "consistent", "spread_deg": spread_deg, "nearest_turned_deg": turned_deg})
-        }
-    };
-    let axxb = match &r.verification {
-        Verification::Absent(why) => json!({"status": "absent", "reason": why}),
-        Verification::Refused(why) => json!({"status": "refused", "reason": why}),
-        Verification::Solved {
-            solution,
-            report,
-            comparison: c,
-            labelling_warning,
-        } => json!({
-            "status": "solved",
-            "method": solution.method,
-            "flange_from_camera": t("flange", "camera", &solution.x)?,
-            "covariance": covariance_json(solution.covariance.as_ref(), &solution.x),
-            "base_from_board": t("base", "board", &solution.consistency.y)?,
-            "residuals": {
-                "rms_rotation_deg": solution.consistency.rms_rotation_deg,
-                "rms_translation": solution.consistency.rms_translation,
-                "configurations": solution.consistency.pairs.iter().map(|p| json!({"configuration": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation})).collect::<Vec<_>>(),
-            },
-            "checks": {
-                "stations": report.stations,
-                "motions": report.motions,
-                "rotating_motions": report.rotating_motions,
-                "independent_rotating_motions": report.independent_rotating_motions,
-                "axis_spread_deg": report.axis_spread_deg,
-                "warnings": report.warnings,
-            },
-            "static_minus_traditional": {
-                "rotation_deg": c.rotation_deg,
-                "relative_rotvec": [c.relative_rotvec.x, c.relative_rotvec.y, c.relative_rotvec.z],
-                "translation_diff": [c.translation_diff.x, c.translation_diff.y, c.translation_diff.z],
-                "translation_norm": c.translation_norm,
-            },
-            "stated_errors": solution.noise.and_then(|n| n.stated).map(|c| json!({
-                "chi2": c.chi2,
-                "dof": c.dof,
-                "explained": c.explained,
-            })),
-            "warning": labelling_warning,
-        }),
-    };
-    Ok(json!({
-        "comment": "handeye run: every stage of the static method (Wang, Ping, Xu & Li) from the project's files; lengths mm",
-        "project": project,
-        "name": r.name,
-        "units": "mm",
-        "board": r.board,
-        "static": static_doc,
-        "axxb": axxb,
-        "configurations": configurations,
-        "skipped": r.skipped.iter().map(|s| json!({"configuration": s.configuration, "file": s.file, "reason": s.reason})).collect::<Vec<_>>(),
-        "labelling": labelling,
-        "camera": camera,
-        "world": world,
-        "board_in_world": board,
-        "flange": flange,
-        "warnings": r.warnings,
-    }))
-}
+#[cfg(feature = "images")]
+mod build;
+#[cfg(feature = "images")]
+pub use build::{results, results_json};

@@ -1,7 +1,7 @@
 //! The calibration report: one self-contained HTML file from a `results.json` document.
 //!
 //! [`report_html`] turns the document written by `handeye run` (see
-//! [`crate::project::results_json`]) into a page that works offline: every chart is inline SVG
+//! [`crate::project::RunResults`]) into a page that works offline: every chart is inline SVG
 //! drawn with plotters' SVG backend, thumbnails are inline `data:` PNGs, and there are no scripts,
 //! fonts or style sheets from anywhere else. It shows what the document has and says so where it
 //! has nothing (an estimate without covariance, corners read from a corner file, a run without
@@ -17,8 +17,9 @@
 //! * the probe measurements: residuals of the fitted planes, circle and cylinder.
 //!
 //! ```no_run
-//! let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string("results/results.json")?)?;
-//! let html = handeye::report::report_html(&doc, &handeye::report::ReportOptions { image_root: Some(".".into()) })?;
+//! let text = std::fs::read_to_string("results/results.json")?;
+//! let doc = handeye::report::read_results(&text)?;
+//! let html = handeye::report::report_html(&doc, &handeye::report::ReportOptions { image_root: Some(".".into()) });
 //! handeye::io::write_atomic("report.html".as_ref(), html.as_bytes())?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -32,9 +33,8 @@ mod thumbs;
 
 use std::path::PathBuf;
 
-use serde_json::Value;
-
 use crate::error::InputError;
+use crate::project::results::RunResults;
 
 /// Options of [`report_html`].
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -44,54 +44,22 @@ pub struct ReportOptions {
     pub image_root: Option<PathBuf>,
 }
 
-/// The fields every results.json has (the JSON Schema in `schema/results.schema.json` requires
-/// them too).
-const REQUIRED: [(&str, &str); 6] = [
-    ("/static/flange_from_camera", "object"),
-    ("/configurations", "array"),
-    ("/camera", "object"),
-    ("/axxb/status", "string"),
-    ("/warnings", "array"),
-    ("/board", "string"),
-];
-
-/// Check that `doc` looks like a results.json document, naming the first missing field.
-pub fn check_document(doc: &Value) -> Result<(), InputError> {
-    if !doc.is_object() {
-        return Err(
-            InputError::new("not a results.json document: the top level is not a JSON object")
-                .help("pass the results.json written by `handeye run`"),
-        );
-    }
-    for (pointer, kind) in REQUIRED {
-        let v = doc.pointer(pointer);
-        let ok = match kind {
-            "object" => v.is_some_and(Value::is_object),
-            "array" => v.is_some_and(Value::is_array),
-            _ => v.is_some_and(Value::is_string),
+/// Read the text of a results.json document into its type; a document that is not JSON, lacks
+/// a field or has one of the wrong type is refused with serde's message (field, line, column).
+pub fn read_results(text: &str) -> Result<RunResults, InputError> {
+    RunResults::from_json_str(text).map_err(|e| {
+        let what = if e.is_syntax() || e.is_eof() {
+            "not JSON"
+        } else {
+            "not a results.json document"
         };
-        if !ok {
-            let field = pointer.trim_start_matches('/').replace('/', ".");
-            return Err(InputError::new(format!(
-                "not a results.json document: `{field}` is {} (expected {kind})",
-                if v.is_some() { "of another type" } else { "missing" }
-            ))
-            .item(field)
-            .help("pass the results.json written by `handeye run` (or `handeye demo`)"));
-        }
-    }
-    if data::se3(&doc["static"]["flange_from_camera"]).is_none() {
-        return Err(
-            InputError::new("not a results.json document: `static.flange_from_camera` has no transform")
-                .item("static.flange_from_camera")
-                .help("pass the results.json written by `handeye run`"),
-        );
-    }
-    Ok(())
+        InputError::new(format!("{what}: {e}"))
+            .item(format!("line {}, column {}", e.line(), e.column()))
+            .help("pass the results.json written by `handeye run` (or `handeye demo`) of this version")
+    })
 }
 
 /// The report as one HTML document (see the module documentation).
-pub fn report_html(doc: &Value, options: &ReportOptions) -> Result<String, InputError> {
-    check_document(doc)?;
-    Ok(sections::page(doc, options))
+pub fn report_html(doc: &RunResults, options: &ReportOptions) -> String {
+    sections::page(doc, options)
 }

@@ -3,14 +3,14 @@
 use std::fmt::Write as _;
 use std::str::FromStr;
 
-use nalgebra::{Matrix3, Point3, Vector3};
-use serde_json::Value;
-
 use super::ReportOptions;
-use super::data::{self, f, se3, sigmas, v3, xy_list};
+use super::data::{self, sigmas};
 use super::html::{esc, num, vec3};
 use super::plot::{self, Chart, Item, Marker};
 use crate::geometry::{Se3, so3};
+use crate::io::TransformOut;
+use crate::project::results::{AxxbOut, CornersFrom, LabellingOut, RunResults};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 /// 95 % of a 2-D normal lies inside k = √χ²₂(0.95) standard ellipses.
 const K95_2D: f64 = 2.447_746_830_680_816;
@@ -23,8 +23,8 @@ figure{margin:0}figcaption{font-size:.85em;color:#555;max-width:260px}.note{colo
 ul.warn li{margin:.3em 0}.ok{color:#2a7a2a}.bad{color:#b00}nav a{margin-right:1em}code{background:#f4f4f4;padding:0 .2em}";
 
 /// The whole page.
-pub fn page(doc: &Value, options: &ReportOptions) -> String {
-    let title = match doc.get("name").and_then(Value::as_str) {
+pub fn page(doc: &RunResults, options: &ReportOptions) -> String {
+    let title = match &doc.name {
         Some(n) => format!("Hand-eye calibration report: {n}"),
         None => "Hand-eye calibration report".to_string(),
     };
@@ -56,10 +56,6 @@ pub fn page(doc: &Value, options: &ReportOptions) -> String {
     h
 }
 
-fn arr(v: &Value) -> &[Value] {
-    v.as_array().map_or(&[], Vec::as_slice)
-}
-
 fn rotvec_deg_angle(t: &Se3) -> f64 {
     so3::angle(&t.rotation).to_degrees()
 }
@@ -71,22 +67,23 @@ fn sigma_cells(v: Option<([f64; 3], [f64; 3])>) -> String {
     }
 }
 
-fn result(doc: &Value) -> String {
-    let st = &doc["static"];
-    let fc = &st["flange_from_camera"];
+fn result(doc: &RunResults) -> String {
+    let st = &doc.static_result;
+    let fc = &st.flange_from_camera;
     let mut h = "<section id=\"result\"><h2>Result: flange_from_camera</h2>\n".to_string();
     let _ = writeln!(
         h,
         "<p>Project <code>{}</code>, board <code>{}</code>, lengths in {}. \
          <code>flange_from_camera</code> maps camera coordinates to flange coordinates (the camera's pose on the flange), \
          the {} mean over {} configuration(s) of the static method (paper eq. 4).</p>",
-        esc(doc.get("project").and_then(Value::as_str).unwrap_or("?")),
-        esc(doc["board"].as_str().unwrap_or("?")),
-        esc(doc.get("units").and_then(Value::as_str).unwrap_or("mm")),
-        esc(st.get("method").and_then(Value::as_str).unwrap_or("")),
-        arr(&doc["configurations"]).len()
+        esc(&doc.project),
+        esc(&doc.board),
+        esc(doc.units.name()),
+        esc(&st.method),
+        doc.configurations.len()
     );
-    if let Some(t) = se3(fc) {
+    {
+        let t = fc.se3_mm();
         let w = t.rotvec();
         let _ = writeln!(
             h,
@@ -103,31 +100,24 @@ fn result(doc: &Value) -> String {
         h += "<p class=\"note\">results.json has no covariance for the mean: its uncertainty is not shown. \
               The spread of the configurations below is an empirical check.</p>\n";
     }
-    if let Some(sp) = st.get("spread") {
-        let _ = writeln!(
-            h,
-            "<p>Spread of the configurations about the mean: RMS {}° in rotation, {} mm in translation.</p>",
-            num(sp.get("rms_rotation_deg").and_then(f), 4),
-            num(sp.get("rms_translation").and_then(f), 3)
-        );
-    }
+    let _ = writeln!(
+        h,
+        "<p>Spread of the configurations about the mean: RMS {}° in rotation, {} mm in translation.</p>",
+        num(Some(st.spread.rms_rotation_deg), 4),
+        num(Some(st.spread.rms_translation), 3)
+    );
     h + "</section>\n"
 }
 
 /// The static result's error budget: each source's 1σ share (the norm of its per-axis σ), one
 /// chart for rotation and one for translation, the per-axis table, and what was left out.
-fn budget(doc: &Value) -> String {
-    let b = &doc["static"]["uncertainty_budget"];
+fn budget(doc: &RunResults) -> String {
+    let b = &doc.static_result.uncertainty_budget;
     let mut h = "<section id=\"budget\"><h2>Error budget of the static result</h2>\n".to_string();
-    let rows: Vec<(String, [f64; 3], [f64; 3])> = arr(&b["contributions"])
+    let rows: Vec<(String, [f64; 3], [f64; 3])> = b
+        .contributions
         .iter()
-        .filter_map(|c| {
-            Some((
-                c["source"].as_str()?.to_string(),
-                v3(&c["std_rotation_deg"])?,
-                v3(&c["std_translation"])?,
-            ))
-        })
+        .map(|c| (c.source.clone(), c.std_rotation_deg, c.std_translation))
         .collect();
     if rows.is_empty() {
         h += "<p class=\"note\">results.json has no error budget (no source had a covariance).</p>\n";
@@ -169,7 +159,7 @@ fn budget(doc: &Value) -> String {
         );
     }
     h += "</table>\n";
-    let omitted: Vec<&str> = arr(&b["omitted"]).iter().filter_map(Value::as_str).collect();
+    let omitted = &b.omitted;
     if !omitted.is_empty() {
         h += "<p>Not in the budget (no uncertainty was given for them, so the σ above is too small by their share):</p><ul>";
         for o in omitted {
@@ -181,63 +171,50 @@ fn budget(doc: &Value) -> String {
 }
 
 /// Every warning in the document, in words.
-pub fn warning_list(doc: &Value) -> Vec<String> {
-    let mut out: Vec<String> = arr(&doc["warnings"])
-        .iter()
-        .filter_map(|w| w.as_str().map(String::from))
-        .collect();
-    for s in arr(&doc["skipped"]) {
+pub fn warning_list(doc: &RunResults) -> Vec<String> {
+    let mut out: Vec<String> = doc.warnings.clone();
+    for s in &doc.skipped {
         out.push(format!(
             "{} ({}) was left out: {}",
-            if s["configuration"] == "intrinsics" {
+            if s.configuration == "intrinsics" {
                 "An intrinsics image".to_string()
             } else {
-                format!("Configuration {}", s["configuration"].as_str().unwrap_or("?"))
+                format!("Configuration {}", s.configuration)
             },
-            s["file"].as_str().unwrap_or("?"),
-            s["reason"].as_str().unwrap_or("")
+            s.file,
+            s.reason
         ));
     }
-    let ax = &doc["axxb"];
-    match ax["status"].as_str() {
-        Some("absent") => out.push(format!(
-            "The AX=XB verification did not run: {}.",
-            ax["reason"].as_str().unwrap_or("no reason given")
+    match &doc.axxb {
+        AxxbOut::Absent { reason } => out.push(format!("The AX=XB verification did not run: {reason}.")),
+        AxxbOut::Refused { reason } => out.push(format!(
+            "The AX=XB verification refused the robot data (no number is given rather than a wrong one): {reason}."
         )),
-        Some("refused") => out.push(format!(
-            "The AX=XB verification refused the robot data (no number is given rather than a wrong one): {}.",
-            ax["reason"].as_str().unwrap_or("no reason given")
-        )),
-        _ => {}
-    }
-    for w in arr(&ax["checks"]["warnings"]) {
-        if let Some(w) = w.as_str() {
-            out.push(format!("AX=XB: {w}"));
+        AxxbOut::Solved(ax) => {
+            out.extend(ax.checks.warnings.iter().map(|w| format!("AX=XB: {w}")));
+            out.extend(ax.warning.clone());
         }
     }
-    if let Some(w) = ax["warning"].as_str() {
-        out.push(w.to_string());
-    }
-    if doc["labelling"]["status"] == "unchecked" {
+    if doc.labelling == LabellingOut::Unchecked {
         out.push(
             "The board looks the same after a half turn and there is only one configuration: nothing checks that corner (0, 0) is the corner world_from_board refers to."
                 .into(),
         );
     }
-    for c in arr(&doc["configurations"]) {
-        let name = c["name"].as_str().unwrap_or("?");
-        let pa = &c["camera_from_board"]["planar_ambiguity"];
-        if pa["ambiguous"] == true {
+    for c in &doc.configurations {
+        let name = &c.name;
+        let pa = &c.board_pose.planar_ambiguity;
+        if pa.ambiguous {
             out.push(format!(
                 "Configuration {name}: the board pose has a second solution almost as good (RMS {} px): the board is seen too face-on for a certain pose.",
-                num(pa["second_rms_px"].as_f64(), 3)
+                num(pa.second_rms_px, 3)
             ));
         }
     }
     out
 }
 
-fn warnings(doc: &Value) -> String {
+fn warnings(doc: &RunResults) -> String {
     let list = warning_list(doc);
     let mut h = "<section id=\"warnings\"><h2>Warnings</h2>\n".to_string();
     if list.is_empty() {
@@ -256,35 +233,39 @@ fn warnings(doc: &Value) -> String {
     h + "</section>\n"
 }
 
-fn comparison(doc: &Value) -> String {
+fn comparison(doc: &RunResults) -> String {
     let mut h = "<section id=\"comparison\"><h2>Static method against AX=XB (paper Table II)</h2>\n".to_string();
-    let ax = &doc["axxb"];
-    if ax["status"] != "solved" {
-        let _ = write!(
-            h,
-            "<p class=\"note\">No AX=XB result ({}): {}.</p>\n</section>\n",
-            esc(ax["status"].as_str().unwrap_or("?")),
-            esc(ax["reason"].as_str().unwrap_or("no reason given"))
-        );
-        return h;
-    }
+    let ax = match &doc.axxb {
+        AxxbOut::Solved(ax) => ax,
+        AxxbOut::Absent { reason } | AxxbOut::Refused { reason } => {
+            let status = if matches!(doc.axxb, AxxbOut::Absent { .. }) {
+                "absent"
+            } else {
+                "refused"
+            };
+            let _ = write!(
+                h,
+                "<p class=\"note\">No AX=XB result ({}): {}.</p>\n</section>\n",
+                esc(status),
+                esc(reason)
+            );
+            return h;
+        }
+    };
     h += "<p>The traditional route solves AX=XB from the robot's poses (forward kinematics) and the board poses; \
           the static route needs no robot model. Their difference is the paper's Table II.</p>\n";
-    let st_fc = &doc["static"]["flange_from_camera"];
-    let ax_fc = &ax["flange_from_camera"];
+    let st_fc = &doc.static_result.flange_from_camera;
+    let ax_fc = &ax.flange_from_camera;
     let st_sig = sigmas(st_fc);
-    let ax_sig = sigmas(ax_fc).or_else(|| sigmas(ax));
+    let ax_sig = sigmas(ax_fc);
     h += "<table><tr><th class=\"l\">flange_from_camera</th><th>rotation vector (rad)</th><th>translation (mm)</th>\
           <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\n";
     for (label, v, sig) in [
         ("static (this project)".to_string(), st_fc, st_sig),
-        (
-            format!("AX=XB ({})", ax["method"].as_str().unwrap_or("?")),
-            ax_fc,
-            ax_sig,
-        ),
+        (format!("AX=XB ({})", ax.method), ax_fc, ax_sig),
     ] {
-        if let Some(t) = se3(v) {
+        {
+            let t = v.se3_mm();
             let w = t.rotvec();
             let _ = writeln!(
                 h,
@@ -297,7 +278,7 @@ fn comparison(doc: &Value) -> String {
         }
     }
     h += "</table>\n";
-    let d = &ax["static_minus_traditional"];
+    let d = &ax.static_minus_traditional;
     let diff_sigma = match (st_sig, ax_sig) {
         (Some((_, a)), Some((_, b))) => Some([0, 1, 2].map(|i| (a[i] * a[i] + b[i] * b[i]).sqrt())),
         _ => None,
@@ -307,9 +288,9 @@ fn comparison(doc: &Value) -> String {
     let _ = writeln!(
         h,
         "<tr><td class=\"l\">this project</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-        num(d["rotation_deg"].as_f64(), 4),
-        v3(&d["translation_diff"]).map_or("–".into(), |v| vec3(&v, 3)),
-        num(d["translation_norm"].as_f64(), 3),
+        num(Some(d.rotation_deg), 4),
+        vec3(&d.translation_diff, 3),
+        num(Some(d.translation_norm), 3),
         diff_sigma.map_or("<span class=\"note\">not in results.json</span>".into(), |s| vec3(
             &s, 3
         ))
@@ -318,18 +299,18 @@ fn comparison(doc: &Value) -> String {
     if diff_sigma.is_some() {
         h += "<p class=\"note\">σ of the difference treats the two results as independent.</p>\n";
     }
-    let res = &ax["residuals"];
+    let res = &ax.residuals;
     let _ = writeln!(
         h,
         "<p>AX=XB residuals: RMS {}° / {} mm over {} configurations; {} stations, {} motions ({} independent rotating), \
          rotation axes spread {}°.</p>",
-        num(res["rms_rotation_deg"].as_f64(), 4),
-        num(res["rms_translation"].as_f64(), 3),
-        arr(&res["configurations"]).len(),
-        ax["checks"]["stations"],
-        ax["checks"]["motions"],
-        ax["checks"]["independent_rotating_motions"],
-        num(ax["checks"]["axis_spread_deg"].as_f64(), 1)
+        num(Some(res.rms_rotation_deg), 4),
+        num(Some(res.rms_translation), 3),
+        res.configurations.len(),
+        ax.checks.stations,
+        ax.checks.motions,
+        ax.checks.independent_rotating_motions,
+        num(Some(ax.checks.axis_spread_deg), 1)
     );
     h + "</section>\n"
 }
@@ -344,16 +325,16 @@ struct Deviation {
     trans_cov: Option<Matrix3<f64>>,
 }
 
-fn deviation(name: &str, v: &Value, mean: &Se3) -> Option<Deviation> {
-    let t = se3(v)?;
-    let c = data::covariance(v);
-    Some(Deviation {
+fn deviation(name: &str, v: &TransformOut, mean: &Se3) -> Deviation {
+    let t = v.se3_mm();
+    let c = v.covariance_mm();
+    Deviation {
         name: name.to_string(),
         rot: so3::log(&(t.rotation * mean.rotation.inverse())).map(f64::to_degrees),
         trans: t.translation - mean.translation,
         rot_cov: c.as_ref().map(data::rotation_covariance_deg),
         trans_cov: c.as_ref().map(|c| data::translation_covariance(c, &t.translation)),
-    })
+    }
 }
 
 fn sub2(m: &Matrix3<f64>, i: usize, j: usize) -> [[f64; 2]; 2] {
@@ -405,52 +386,41 @@ fn deviation_charts(devs: &[Deviation], rotation: bool) -> String {
     h + "</div>\n"
 }
 
-fn configurations(doc: &Value) -> String {
+fn configurations(doc: &RunResults) -> String {
     let mut h = "<section id=\"configurations\"><h2>Each configuration and the mean</h2>\n".to_string();
     h += "<p>Each configuration gives one estimate of flange_from_camera by the static chain (eq. 4); the result is their mean. \
           “From the mean” is the rotation angle and distance of each estimate from the mean.</p>\n";
-    let Some(mean) = se3(&doc["static"]["flange_from_camera"]) else {
-        return h + "</section>\n";
-    };
-    let spread = arr(&doc["static"]["spread"]["configurations"]);
+    let mean = doc.static_result.flange_from_camera.se3_mm();
+    let spread = &doc.static_result.spread.configurations;
     h += "<table><tr><th class=\"l\">configuration</th><th class=\"l\">image</th><th>corners</th><th>board RMS (px)</th>\
           <th>markers RMS (mm)</th><th>rotation vector (rad)</th><th>translation (mm)</th><th>from the mean</th>\
           <th>1σ rotation (°)</th><th>1σ translation (mm)</th></tr>\n";
     let mut devs = Vec::new();
-    for c in arr(&doc["configurations"]) {
-        let name = c["name"].as_str().unwrap_or("?");
-        let fc = &c["flange_from_camera"];
-        let Some(t) = se3(fc) else { continue };
+    for c in &doc.configurations {
+        let name = c.name.as_str();
+        let fc = &c.flange_from_camera;
+        let t = fc.se3_mm();
         let w = t.rotvec();
-        let from_mean = spread
-            .iter()
-            .find(|s| s["configuration"] == name)
-            .map_or("–".into(), |s| {
-                format!(
-                    "{}° / {} mm",
-                    num(s["rotation_deg"].as_f64(), 4),
-                    num(s["translation"].as_f64(), 3)
-                )
-            });
+        let from_mean = spread.iter().find(|s| s.configuration == name).map_or("–".into(), |s| {
+            format!("{}° / {} mm", num(Some(s.rotation_deg), 4), num(Some(s.translation), 3))
+        });
         let _ = writeln!(
             h,
             "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}</tr>",
             esc(name),
-            esc(c["image"].as_str().unwrap_or("")),
-            c["detection"]["corners"],
-            num(c["camera_from_board"]["rms_px"].as_f64(), 4),
-            c["tracker_from_flange"]["rms"]
-                .as_f64()
-                .map_or("given".into(), |v| format!("{v:.4}")),
+            esc(&c.image),
+            c.detection.corners,
+            num(Some(c.board_pose.rms_px), 4),
+            c.flange_markers.rms.map_or("given".into(), |v| format!("{v:.4}")),
             vec3(&[w.x, w.y, w.z], 6),
             vec3(&[t.translation.x, t.translation.y, t.translation.z], 3),
             from_mean,
             sigma_cells(sigmas(fc))
         );
-        devs.extend(deviation(name, fc, &mean));
+        devs.push(deviation(name, fc, &mean));
     }
     h += "</table>\n";
-    devs.extend(deviation("mean", &doc["static"]["flange_from_camera"], &mean));
+    devs.push(deviation("mean", &doc.static_result.flange_from_camera, &mean));
     let any_cov = devs.iter().any(|d| d.trans_cov.is_some());
     let _ = write!(
         h,
@@ -475,16 +445,13 @@ struct Frame {
     pose: Se3,
 }
 
-fn frames(doc: &Value) -> String {
+fn frames(doc: &RunResults) -> String {
     let mut h = "<section id=\"frames\"><h2>Frames in 3-D</h2>\n".to_string();
-    let mut list = Vec::new();
-    if let Some(t) = se3(&doc["world"]["tracker_from_world"]) {
-        list.push(Frame {
-            name: "world (block)".into(),
-            pose: t,
-        });
-    }
-    let board = se3(&doc["board_in_world"]["tracker_from_board"]);
+    let mut list = vec![Frame {
+        name: "world (block)".into(),
+        pose: doc.world.tracker_from_world.se3_mm(),
+    }];
+    let board = Some(doc.board_in_world.tracker_from_board.se3_mm());
     if let Some(t) = board {
         list.push(Frame {
             name: "board".into(),
@@ -492,29 +459,23 @@ fn frames(doc: &Value) -> String {
         });
     }
     let mut sight = Vec::new();
-    for c in arr(&doc["configurations"]) {
-        let name = c["name"].as_str().unwrap_or("?");
-        if let Some(tf) = se3(&c["tracker_from_flange"]) {
-            list.push(Frame {
-                name: format!("flange {name}"),
-                pose: tf,
-            });
-            if let Some(fc) = se3(&c["flange_from_camera"]) {
-                let cam = tf * fc;
-                if let Some(b) = board {
-                    sight.push((cam.translation, b.translation));
-                }
-                list.push(Frame {
-                    name: format!("camera {name}"),
-                    pose: cam,
-                });
-            }
+    for c in &doc.configurations {
+        let name = &c.name;
+        let tf = c.tracker_from_flange.se3_mm();
+        list.push(Frame {
+            name: format!("flange {name}"),
+            pose: tf,
+        });
+        let cam = tf * c.flange_from_camera.se3_mm();
+        if let Some(b) = board {
+            sight.push((cam.translation, b.translation));
         }
+        list.push(Frame {
+            name: format!("camera {name}"),
+            pose: cam,
+        });
     }
-    let outline: Vec<Vector3<f64>> = match (
-        crate::board::BoardSpec::from_str(doc["board"].as_str().unwrap_or("")),
-        board,
-    ) {
+    let outline: Vec<Vector3<f64>> = match (crate::board::BoardSpec::from_str(&doc.board), board) {
         (Ok(spec), Some(b)) => match spec.square() {
             Ok(sq) => {
                 let (w, hh) = ((spec.cols as f64 - 1.0) * sq, (spec.rows as f64 - 1.0) * sq);
@@ -614,26 +575,32 @@ struct View {
     configuration: bool,
 }
 
-fn views(doc: &Value) -> Vec<View> {
-    let mut out: Vec<View> = arr(&doc["camera"]["views"])
+fn pairs(list: &[[f64; 2]]) -> Vec<(f64, f64)> {
+    list.iter().map(|p| (p[0], p[1])).collect()
+}
+
+fn views(doc: &RunResults) -> Vec<View> {
+    let mut out: Vec<View> = doc
+        .camera
+        .views
         .iter()
         .map(|v| View {
-            name: v["image"].as_str().unwrap_or("?").to_string(),
-            corners: xy_list(&v["corners_px"]),
-            residuals: xy_list(&v["residuals_px"]),
-            rms: v["rms_px"].as_f64(),
-            outlier: v["outlier"] == true,
-            from_corner_file: v["corners_from"] == "corner_file",
+            name: v.image.clone(),
+            corners: pairs(&v.corners_px),
+            residuals: pairs(&v.residuals_px),
+            rms: Some(v.rms_px),
+            outlier: v.outlier,
+            from_corner_file: v.corners_from == CornersFrom::CornerFile,
             configuration: false,
         })
         .collect();
-    out.extend(arr(&doc["configurations"]).iter().map(|c| View {
-        name: c["image"].as_str().unwrap_or("?").to_string(),
-        corners: xy_list(&c["detection"]["corners_px"]),
-        residuals: xy_list(&c["camera_from_board"]["residuals_px"]),
-        rms: c["camera_from_board"]["rms_px"].as_f64(),
+    out.extend(doc.configurations.iter().map(|c| View {
+        name: c.image.clone(),
+        corners: pairs(&c.detection.corners_px),
+        residuals: pairs(&c.board_pose.residuals_px),
+        rms: Some(c.board_pose.rms_px),
         outlier: false,
-        from_corner_file: c["detection"]["corners_from"] == "corner_file",
+        from_corner_file: c.detection.corners_from == CornersFrom::CornerFile,
         configuration: true,
     }));
     out
@@ -643,34 +610,35 @@ fn short(name: &str) -> String {
     name.rsplit('/').next().unwrap_or(name).to_string()
 }
 
-fn camera(doc: &Value) -> String {
-    let cam = &doc["camera"];
+fn camera(doc: &RunResults) -> String {
+    let cam = &doc.camera;
     let mut h = "<section id=\"camera\"><h2>Camera</h2>\n".to_string();
-    let model = &cam["camera"];
-    let k = &model["camera_matrix"];
-    let sd = &cam["std_dev"];
+    let model = &cam.camera;
+    let k = &model.camera_matrix;
+    let sd = |n: &str| cam.std_dev.as_ref().and_then(|s| s.get(n).copied());
+    let size = |v: Option<u32>| v.map_or("null".to_string(), |v| v.to_string());
     let _ = writeln!(
         h,
         "<p>Intrinsics {} ({} × {} px), reprojection RMS {} px. σ from the calibration's covariance where it has one.</p>",
-        if cam["source"] == "images" {
+        if cam.source == "images" {
             "calibrated from the images below (Zhang, then Levenberg–Marquardt)"
         } else {
             "read from a camera file"
         },
-        model["image_width"],
-        model["image_height"],
-        num(cam["rms_px"].as_f64(), 4)
+        size(model.image_width),
+        size(model.image_height),
+        num(cam.rms_px, 4)
     );
     h += "<table><tr><th class=\"l\">parameter</th><th>value</th><th>1σ</th></tr>\n";
     let mut params: Vec<(&str, Option<f64>)> = vec![
-        ("fx", k.pointer("/0/0").and_then(f)),
-        ("fy", k.pointer("/1/1").and_then(f)),
-        ("cx", k.pointer("/0/2").and_then(f)),
-        ("cy", k.pointer("/1/2").and_then(f)),
+        ("fx", Some(k[0][0])),
+        ("fy", Some(k[1][1])),
+        ("cx", Some(k[0][2])),
+        ("cy", Some(k[1][2])),
     ];
     let dnames = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
-    for (i, d) in arr(&model["dist_coeffs"]).iter().enumerate() {
-        params.push((dnames.get(i).copied().unwrap_or("d"), f(d)));
+    for (i, d) in model.dist_coeffs.iter().enumerate() {
+        params.push((dnames.get(i).copied().unwrap_or("d"), Some(*d)));
     }
     for (n, v) in params {
         let unit = if n.starts_with('f') || n.starts_with('c') {
@@ -682,7 +650,7 @@ fn camera(doc: &Value) -> String {
             h,
             "<tr><td class=\"l\">{n}{unit}</td><td>{}</td><td>{}</td></tr>",
             num(v, 6),
-            num(sd.get(n).and_then(f), 6)
+            num(sd(n), 6)
         );
     }
     h += "</table>\n";
@@ -747,8 +715,8 @@ fn camera(doc: &Value) -> String {
         .filter(|v| !v.configuration && !v.corners.is_empty())
         .collect();
     let (w, ih) = (
-        model["image_width"].as_f64().unwrap_or(0.0),
-        model["image_height"].as_f64().unwrap_or(0.0),
+        model.image_width.map_or(0.0, f64::from),
+        model.image_height.map_or(0.0, f64::from),
     );
     if intr.is_empty() {
         h += "<p class=\"note\">No intrinsics images with corners in results.json (the camera came from a file, or \
@@ -783,7 +751,7 @@ fn camera(doc: &Value) -> String {
     h + "</section>\n"
 }
 
-fn images(doc: &Value, options: &ReportOptions) -> String {
+fn images(doc: &RunResults, options: &ReportOptions) -> String {
     let mut h = "<section id=\"images\"><h2>Images with the detected corners</h2>\n".to_string();
     let vs = views(doc);
     h += "<p>Each image scaled down, with its detected corners (green rings); corner (0, 0) is the red dot, and the red \
@@ -848,40 +816,41 @@ fn thumbnail(_: &std::path::Path, _: &[(f64, f64)], _: &str) -> Result<String, S
     Err("handeye was built without the `images` feature".into())
 }
 
-fn measurements(doc: &Value) -> String {
+fn measurements(doc: &RunResults) -> String {
     let mut h =
         "<section id=\"measurements\"><h2>Probe measurements: fitted planes, circle and cylinder</h2>\n".to_string();
     h += "<p>The world frame comes from planes fitted to three faces of the block, the flange frame from a plane fitted to \
           its face and a circle (and cylinder) to its rim. Residual = signed distance of each probed point from the fitted \
           shape (mm); crosses are points rejected as outliers.</p>\n";
-    let w = &doc["world"];
-    let fl = &doc["flange"];
+    let w = &doc.world;
+    let fl = &doc.flange;
+    let b = &doc.board_in_world;
     let _ = write!(
         h,
         "<table><tr><th class=\"l\">frame</th><th class=\"l\">source</th><th>RMS (mm)</th><th>max (mm)</th><th class=\"l\">notes</th></tr>\n\
          <tr><td class=\"l\">world (block)</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td></tr>\n\
          <tr><td class=\"l\">board</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\"></td></tr>\n\
          <tr><td class=\"l\">flange</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\"></td></tr>\n</table>\n",
-        esc(w["source"].as_str().unwrap_or("?")),
-        num(w["rms"].as_f64(), 4),
-        num(w["max_residual"].as_f64(), 4),
-        match w["face_angles_deg"].as_object() {
+        esc(&w.source),
+        num(w.rms, 4),
+        num(w.max_residual, 4),
+        match &w.face_angles_deg {
             Some(a) => format!(
                 "angles between faces: {}°, {}°, {}°",
-                num(a.get("primary_secondary").and_then(f), 3),
-                num(a.get("primary_tertiary").and_then(f), 3),
-                num(a.get("secondary_tertiary").and_then(f), 3)
+                num(Some(a.primary_secondary), 3),
+                num(Some(a.primary_tertiary), 3),
+                num(Some(a.secondary_tertiary), 3)
             ),
             None => String::new(),
         },
-        esc(doc["board_in_world"]["source"].as_str().unwrap_or("?")),
-        num(doc["board_in_world"]["rms"].as_f64(), 4),
-        num(doc["board_in_world"]["max_residual"].as_f64(), 4),
-        esc(fl["source"].as_str().unwrap_or("?")),
-        num(fl["rms"].as_f64(), 4),
-        num(fl["max_residual"].as_f64(), 4),
+        esc(&b.source),
+        num(b.rms, 4),
+        num(b.max_residual, 4),
+        esc(&fl.source),
+        num(fl.rms, 4),
+        num(fl.max_residual, 4),
     );
-    let fits: Vec<&Value> = arr(&w["fits"]).iter().chain(arr(&fl["fits"])).collect();
+    let fits: Vec<_> = w.fits.iter().chain(&fl.fits).collect();
     if fits.is_empty() {
         h += "<p class=\"note\">No fits in results.json: the frames were given, not probed (or results.json was written by \
               an older handeye).</p>\n";
@@ -889,18 +858,10 @@ fn measurements(doc: &Value) -> String {
     }
     h += "<div class=\"row\">";
     for fit in fits {
-        let res: Vec<f64> = arr(&fit["residuals"])
-            .iter()
-            .map(|v| v.as_f64().unwrap_or(f64::NAN))
-            .collect();
-        let inl: Vec<bool> = arr(&fit["inliers"]).iter().map(|v| v != false).collect();
-        let name = fit["name"].as_str().unwrap_or("?");
-        let mut c = Chart::new(
-            format!("{name} ({})", fit["shape"].as_str().unwrap_or("?")),
-            "point",
-            "residual (mm)",
-            (330, 240),
-        );
+        let res = &fit.residuals;
+        let inl = &fit.inliers;
+        let name = &fit.name;
+        let mut c = Chart::new(format!("{name} ({})", fit.shape), "point", "residual (mm)", (330, 240));
         let (used, rejected): (Vec<_>, Vec<_>) = res
             .iter()
             .enumerate()

@@ -31,7 +31,7 @@ use std::path::Path;
 pub use cell::{Cell, CellSpec, Configuration, Preset, View, build, inverse_kinematics};
 pub use monte_carlo::{MonteCarloOptions, MonteCarloReport, SettingSummary, monte_carlo};
 pub use noise::{Gaussian, ImageNoise, NoiseModel};
-pub use truth::{TruthError, TruthReport, compare_with_truth};
+pub use truth::{DemoOut, TruthError, TruthOut, TruthReport, compare_with_truth};
 pub use write::{
     CORNER_FILE, GROUND_TRUTH_FILE, PROJECT_FILE, Views, Written, ground_truth_json, project_toml, write_project,
     write_project_with,

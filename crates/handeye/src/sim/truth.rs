@@ -13,7 +13,7 @@ use crate::io::{LengthUnit, ReadOptions, parse_transform_value};
 use crate::project::{RunResult, Verification};
 
 /// The error of one estimate against the truth.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct TruthError {
     /// What was estimated (`static (chordal mean)`, `c2 camera_from_board`, …).
     pub what: String,
@@ -34,6 +34,42 @@ pub struct TruthReport {
     pub intermediate: Vec<TruthError>,
     /// Intrinsics: `(name, estimate − truth)` for fx, fy, cx, cy (px).
     pub intrinsics: Vec<(String, f64)>,
+}
+
+/// What `demo --json` writes: the folder, its results.json and every estimate's error.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct DemoOut {
+    /// The simulated folder.
+    pub directory: String,
+    /// Its results.json.
+    pub results: crate::project::RunResults,
+    /// Every estimate against the truth.
+    pub errors_against_truth: TruthOut,
+}
+
+/// [`TruthReport`] as written.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+pub struct TruthOut {
+    /// The static result.
+    #[serde(rename = "static")]
+    pub static_result: TruthError,
+    /// The other means, each configuration's flange_from_camera, AX=XB.
+    pub hand_eye: Vec<TruthError>,
+    /// The intermediate transforms.
+    pub intermediate: Vec<TruthError>,
+    /// Intrinsics: estimate − truth (px) by name.
+    pub intrinsics_px: std::collections::BTreeMap<String, f64>,
+}
+
+impl From<&TruthReport> for TruthOut {
+    fn from(t: &TruthReport) -> Self {
+        Self {
+            static_result: t.static_result.clone(),
+            hand_eye: t.hand_eye.clone(),
+            intermediate: t.intermediate.clone(),
+            intrinsics_px: t.intrinsics.iter().cloned().collect(),
+        }
+    }
 }
 
 fn transform(v: &Value, item: &str, path: &Path) -> Result<Se3> {

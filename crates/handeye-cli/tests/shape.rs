@@ -1,0 +1,232 @@
+//! One transform shape and one covariance shape in every output: the demo's results.json and
+//! the `--json` of the commands on the files in `examples/`. Every key named `*_from_*` holds the
+//! transform object (exactly its keys) and every `covariance` is `null` or the covariance object
+//! (exactly its keys).
+
+mod common;
+use common::handeye;
+
+use std::path::PathBuf;
+
+use serde_json::Value;
+
+const TRANSFORM_KEYS: [&str; 8] = [
+    "parent",
+    "child",
+    "units",
+    "matrix",
+    "rotvec",
+    "translation",
+    "quaternion_wxyz",
+    "covariance",
+];
+const COVARIANCE_KEYS: [&str; 5] = [
+    "convention",
+    "values",
+    "std_rotation_deg",
+    "std_translation",
+    "region_95",
+];
+
+fn ex(path: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(path)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = handeye().args(args).output().expect("run handeye");
+    assert!(
+        out.status.success(),
+        "handeye {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("handeye {args:?}: not JSON: {e}"))
+}
+
+fn keys(v: &Value) -> Option<Vec<&str>> {
+    let mut k: Vec<&str> = v.as_object()?.keys().map(String::as_str).collect();
+    k.sort_unstable();
+    Some(k)
+}
+
+fn sorted<const N: usize>(k: [&'static str; N]) -> Vec<&'static str> {
+    let mut k = k.to_vec();
+    k.sort_unstable();
+    k
+}
+
+/// Every place in `v` (at `path`) where the shape is wrong; counts the transforms seen.
+fn walk(v: &Value, path: &str, seen: &mut usize, wrong: &mut Vec<String>) {
+    match v {
+        Value::Object(map) => {
+            for (k, child) in map {
+                let at = format!("{path}.{k}");
+                if k.contains("_from_") && !child.is_null() {
+                    *seen += 1;
+                    if keys(child) != Some(sorted(TRANSFORM_KEYS)) {
+                        wrong.push(format!("{at}: keys {:?}", keys(child)));
+                    }
+                }
+                if k == "covariance" && !child.is_null() && keys(child) != Some(sorted(COVARIANCE_KEYS)) {
+                    wrong.push(format!("{at}: keys {:?}", keys(child)));
+                }
+                walk(child, &at, seen, wrong);
+            }
+        }
+        Value::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                walk(item, &format!("{path}[{i}]"), seen, wrong);
+            }
+        }
+        _ => {}
+    }
+}
+
+fn check(name: &str, doc: &Value, at_least: usize) {
+    let (mut seen, mut wrong) = (0, Vec::new());
+    walk(doc, "", &mut seen, &mut wrong);
+    assert!(wrong.is_empty(), "{name}: {}", wrong.join("\n"));
+    assert!(
+        seen >= at_least,
+        "{name}: only {seen} transforms found, expected {at_least}"
+    );
+}
+
+#[test]
+fn the_walk_finds_a_wrong_shape() {
+    let bad = serde_json::json!({"a": {"flange_from_camera": {"transform": {}, "covariance": null}}});
+    let (mut seen, mut wrong) = (0, Vec::new());
+    walk(&bad, "", &mut seen, &mut wrong);
+    assert_eq!(seen, 1);
+    assert_eq!(wrong.len(), 1, "{wrong:?}");
+    let cov = serde_json::json!({"x": [{"covariance": {"tangent": "", "matrix": []}}]});
+    let mut wrong = Vec::new();
+    walk(&cov, "", &mut seen, &mut wrong);
+    assert_eq!(wrong, [".x[0].covariance: keys Some([\"matrix\", \"tangent\"])"]);
+}
+
+#[test]
+fn the_demo_results_have_one_transform_and_one_covariance_shape() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = dir.path().join("cell");
+    let doc = json(&["demo", "--json", "--out", &cell.to_string_lossy()]);
+    // The demo's world, board, flange, static and AX=XB results, three configurations' four each.
+    check("demo --json", &doc, 20);
+    let text = std::fs::read_to_string(cell.join("results/results.json")).expect("results.json");
+    let results: Value = serde_json::from_str(&text).expect("JSON");
+    check("results.json", &results, 20);
+    assert_eq!(doc["results"], results);
+    let file: Value = serde_json::from_str(
+        &std::fs::read_to_string(cell.join("results/flange_from_camera.json")).expect("flange_from_camera.json"),
+    )
+    .expect("JSON");
+    check(
+        "flange_from_camera.json",
+        &serde_json::json!({"flange_from_camera": file}),
+        1,
+    );
+}
+
+#[test]
+fn every_command_writes_one_transform_shape() {
+    let paper = |f: &str| ex(&format!("paper/{f}"));
+    let measure = |f: &str| ex(&format!("measure/{f}"));
+    let joints = ex("axxb/ur5e_joints.csv");
+    let ball = measure("ball.txt");
+    let primary = measure("block.csv#primary");
+    let secondary = measure("block.csv#secondary");
+    let tertiary = measure("block.csv#tertiary");
+    let board = measure("board.yaml");
+    let board_points = measure("board_probed.csv");
+    let cylinder = measure("flange.csv#cylinder");
+    let face = measure("flange.csv#face");
+    let pin = measure("flange.csv#pin");
+    let markers_ref = measure("markers_flange.csv");
+    let markers_seen = measure("markers_measured.txt");
+    let camera_from_board = paper("camera_from_board.json");
+    let estimates = paper("estimates.json");
+    let tracker_from_flange = paper("tracker_from_flange.json");
+    let tracker_from_world = paper("tracker_from_world.json");
+    let world_from_board = paper("world_from_board.yaml");
+    let statics = [
+        "static",
+        "--tracker-from-flange",
+        &tracker_from_flange,
+        "--tracker-from-world",
+        &tracker_from_world,
+        "--world-from-board",
+        &world_from_board,
+        "--camera-from-board",
+        &camera_from_board,
+        "--json",
+    ];
+    let cases: Vec<(Vec<&str>, usize)> = vec![
+        (statics.to_vec(), 2),
+        (vec!["paper", "--json"], 1),
+        (vec!["average", &estimates, "--json"], 0),
+        (vec!["compare", &tracker_from_flange, &tracker_from_flange, "--json"], 0),
+        (vec!["invert", &tracker_from_flange, "--json"], 0),
+        (vec!["convert", &tracker_from_flange, "--to", "matrix", "--json"], 0),
+        (vec!["fit", "sphere", &ball, "--json"], 0),
+        (vec!["fit", "plane", &primary, "--json"], 0),
+        (
+            vec![
+                "frame",
+                "block",
+                "--primary",
+                &primary,
+                "--secondary",
+                &secondary,
+                "--tertiary",
+                &tertiary,
+                "--sigma",
+                "0.05",
+                "--json",
+            ],
+            1,
+        ),
+        (
+            vec![
+                "frame",
+                "flange",
+                "--face",
+                &face,
+                "--cylinder",
+                &cylinder,
+                "--x-ref",
+                &pin,
+                "--sigma",
+                "0.05",
+                "--json",
+            ],
+            1,
+        ),
+        (
+            vec!["frame", "board", "--board", &board, "--points", &board_points, "--json"],
+            1,
+        ),
+        (
+            vec![
+                "register",
+                "--reference",
+                &markers_ref,
+                "--measured",
+                &markers_seen,
+                "--child",
+                "flange",
+                "--json",
+            ],
+            1,
+        ),
+        (
+            vec!["fk", "--robot", "ur5e", "--joints", &joints, "--degrees", "--json"],
+            0,
+        ),
+    ];
+    for (args, at_least) in &cases {
+        check(&format!("handeye {}", args.join(" ")), &json(args), *at_least);
+    }
+}
