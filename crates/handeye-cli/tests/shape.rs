@@ -58,13 +58,20 @@ fn sorted<const N: usize>(k: [&'static str; N]) -> Vec<&'static str> {
     k
 }
 
+/// Whether `key` holds a transform: `a_from_b` (`a` one word) with an object value;
+/// `translation_from_result` or `distance_from_axis` are numbers, not transforms.
+fn names_a_transform(key: &str, value: &Value) -> bool {
+    let word = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric());
+    key.split_once("_from_").is_some_and(|(a, _)| word(a)) && value.is_object()
+}
+
 /// Every place in `v` (at `path`) where the shape is wrong; counts the transforms seen.
 fn walk(v: &Value, path: &str, seen: &mut usize, wrong: &mut Vec<String>) {
     match v {
         Value::Object(map) => {
             for (k, child) in map {
                 let at = format!("{path}.{k}");
-                if k.contains("_from_") && !child.is_null() {
+                if names_a_transform(k, child) {
                     *seen += 1;
                     if keys(child) != Some(sorted(TRANSFORM_KEYS)) {
                         wrong.push(format!("{at}: keys {:?}", keys(child)));
@@ -97,6 +104,8 @@ fn check(name: &str, doc: &Value, at_least: usize) {
 
 #[test]
 fn the_walk_finds_a_wrong_shape() {
+    assert!(!names_a_transform("rotation_from_result_deg", &Value::from(1.0)));
+    assert!(names_a_transform("flange_from_camera", &serde_json::json!({})));
     let bad = serde_json::json!({"a": {"flange_from_camera": {"transform": {}, "covariance": null}}});
     let (mut seen, mut wrong) = (0, Vec::new());
     walk(&bad, "", &mut seen, &mut wrong);

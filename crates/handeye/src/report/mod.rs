@@ -44,19 +44,54 @@ pub struct ReportOptions {
     pub image_root: Option<PathBuf>,
 }
 
-/// Read the text of a results.json document into its type; a document that is not JSON, lacks
-/// a field or has one of the wrong type is refused with serde's message (field, line, column).
-pub fn read_results(text: &str) -> Result<RunResults, InputError> {
-    RunResults::from_json_str(text).map_err(|e| {
-        let what = if e.is_syntax() || e.is_eof() {
-            "not JSON"
-        } else {
-            "not a results.json document"
+/// The fields every results.json has, checked first so that a document of another kind is
+/// refused naming the field.
+const REQUIRED: [(&str, &str); 6] = [
+    ("/static/flange_from_camera", "object"),
+    ("/configurations", "array"),
+    ("/camera", "object"),
+    ("/axxb/status", "string"),
+    ("/warnings", "array"),
+    ("/board", "string"),
+];
+
+fn not_results(what: String) -> InputError {
+    InputError::new(format!("not a results.json document: {what}"))
+        .help("pass the results.json written by `handeye run` (or `handeye demo`) of this version")
+}
+
+/// The first of [`REQUIRED`] that `doc` lacks.
+fn check_required(doc: &serde_json::Value) -> Result<(), InputError> {
+    for (pointer, kind) in REQUIRED {
+        let v = doc.pointer(pointer);
+        let ok = match kind {
+            "object" => v.is_some_and(serde_json::Value::is_object),
+            "array" => v.is_some_and(serde_json::Value::is_array),
+            _ => v.is_some_and(serde_json::Value::is_string),
         };
-        InputError::new(format!("{what}: {e}"))
+        if !ok {
+            let field = pointer.trim_start_matches('/').replace('/', ".");
+            let state = if v.is_some() { "of another type" } else { "missing" };
+            return Err(not_results(format!("`{field}` is {state} (expected {kind})")).item(field));
+        }
+    }
+    Ok(())
+}
+
+/// Read the text of a results.json document into its type: text that is not JSON is refused
+/// with its line and column, a document without one of the core fields naming the field, and
+/// any other mismatch with serde's message (the field that does not match).
+pub fn read_results(text: &str) -> Result<RunResults, InputError> {
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        InputError::new(format!("not JSON: {e}"))
             .item(format!("line {}, column {}", e.line(), e.column()))
-            .help("pass the results.json written by `handeye run` (or `handeye demo`) of this version")
-    })
+            .help("pass the results.json written by `handeye run` (or `handeye demo`)")
+    })?;
+    if !doc.is_object() {
+        return Err(not_results("the top level is not a JSON object".into()));
+    }
+    check_required(&doc)?;
+    serde_json::from_value(doc).map_err(|e| not_results(e.to_string()))
 }
 
 /// The report as one HTML document (see the module documentation).
