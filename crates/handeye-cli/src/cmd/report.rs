@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use handeye::io::OutputSet;
-use handeye::report::{ReportOptions, report_html};
+use handeye::project::RunResults;
+use handeye::report::{ReportOptions, read_results, report_html};
 use handeye::{Error, InputError};
-use serde_json::Value;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,27 +22,24 @@ pub struct Args {
 }
 
 /// The report of `doc` as HTML text; image paths are relative to `image_root`.
-pub fn report_text(doc: &Value, image_root: Option<&Path>) -> Result<String, Error> {
+pub fn report_text(doc: &RunResults, image_root: Option<&Path>) -> Result<String, Error> {
     Ok(report_html(
         doc,
         &ReportOptions {
             image_root: image_root.map(Path::to_path_buf),
         },
-    )?)
+    ))
 }
 
 /// The folder the images of `doc` (read from `results`) are relative to.
-fn guess_image_root(doc: &Value, results: &Path) -> Option<PathBuf> {
+fn guess_image_root(doc: &RunResults, results: &Path) -> Option<PathBuf> {
     let dir = results.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf);
     let dir = if dir.as_os_str().is_empty() {
         PathBuf::from(".")
     } else {
         dir
     };
-    let first = doc["configurations"]
-        .as_array()
-        .and_then(|c| c.first())
-        .and_then(|c| c["image"].as_str())?;
+    let first = &doc.configurations.first()?.image;
     [dir.join(".."), dir].into_iter().find(|d| d.join(first).is_file())
 }
 
@@ -53,7 +50,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
     outputs.check()?;
     let text = handeye::io::document::read_text(&args.results)
         .map_err(|e| Error::from(e.help("pass the results.json written by `handeye run`")))?;
-    let doc: Value = handeye::io::document::parse_json_strict(&text).map_err(|e| {
+    // Duplicate keys are refused before the typed read.
+    handeye::io::document::parse_json_strict(&text).map_err(|e| {
         Error::from(
             InputError::new(format!("not JSON: {e}"))
                 .file(&args.results)
@@ -61,6 +59,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
                 .help("pass the results.json written by `handeye run`"),
         )
     })?;
+    let doc = read_results(&text).map_err(|e| Error::from(e.file(&args.results)))?;
     let root = match &args.images {
         Some(d) => Some(d.clone()),
         None => guess_image_root(&doc, &args.results),

@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::io::{LengthUnit, OutputSet};
-use handeye::project::{Labelling, RunOptions, RunResult, Timing, Verification, read_project, results_json, run};
-use serde_json::Value;
+use handeye::project::{
+    Labelling, RunOptions, RunResult, RunResults, Timing, Verification, read_project, results, run,
+};
 
 use crate::output;
 
@@ -52,7 +53,7 @@ pub struct Settings<'a> {
 /// What a run produced.
 pub struct Outcome {
     pub result: RunResult,
-    pub document: Value,
+    pub document: RunResults,
     pub results_file: PathBuf,
     pub transform_file: PathBuf,
     pub timings: Vec<Timing>,
@@ -95,13 +96,13 @@ pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
     outputs.check()?;
     let result = run(&p, &RunOptions { skip_bad })?;
     let write_start = std::time::Instant::now();
-    let document = results_json(&result)?;
+    let document = results(&result)?;
     let mut outputs = OutputSet::new();
     outputs.folder(&dir);
     for input in crate::inputs::project_inputs(&p) {
         outputs.protect(input);
     }
-    outputs.add(&results_file, output::json_text(&document));
+    outputs.add(&results_file, output::json_of(&document));
     let transform = handeye::io::transform_to_json(
         Some("flange"),
         Some("camera"),
@@ -145,7 +146,7 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
         eprintln!("warning: {w}");
     }
     if args.json {
-        print!("{}", output::json_text(&o.document));
+        print!("{}", output::json_of(&o.document));
         if args.timings {
             eprint!("{}", timings_text(&o.timings));
         }
