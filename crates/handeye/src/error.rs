@@ -8,13 +8,34 @@
 
 use std::fmt;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// What kind of error, for programs that handle some kinds (a missing file, data that disagree)
+/// differently. New kinds may be added.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// A file that does not exist.
+    MissingFile,
+    /// A file that exists but cannot be read (permissions, not UTF-8, a folder).
+    UnreadableFile,
+    /// A field, line or value with the wrong shape, range or name (the default of an input
+    /// error).
+    BadField,
+    /// A matrix that is not a rigid transform.
+    NotRigid,
+    /// Data that cannot determine the result ([`Error::Degenerate`]).
+    Degenerate,
+    /// Data that disagree with the result beyond their stated errors ([`Error::Inconsistent`]).
+    Inconsistent,
+}
 
 /// Result alias used throughout the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 /// A problem with the input: a file that cannot be read, a field with the wrong shape, a matrix
 /// that is not a rigid transform. Builder methods attach the file, the item and a hint.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct InputError {
     /// The file the problem is in, if it came from a file.
     pub file: Option<PathBuf>,
@@ -24,6 +45,22 @@ pub struct InputError {
     pub message: String,
     /// What the user can do about it.
     pub help: Option<String>,
+    /// Its kind: [`ErrorKind::BadField`] unless set.
+    kind: ErrorKind,
+    /// The I/O error, when a file could not be read.
+    source: Option<Arc<std::io::Error>>,
+}
+
+impl PartialEq for InputError {
+    /// Equal in every field; I/O sources compare by their kind.
+    fn eq(&self, other: &Self) -> bool {
+        self.file == other.file
+            && self.item == other.item
+            && self.message == other.message
+            && self.help == other.help
+            && self.kind == other.kind
+            && self.source.as_ref().map(|e| e.kind()) == other.source.as_ref().map(|e| e.kind())
+    }
 }
 
 impl InputError {
@@ -34,7 +71,31 @@ impl InputError {
             item: None,
             message: message.into(),
             help: None,
+            kind: ErrorKind::BadField,
+            source: None,
         }
+    }
+    /// A file that could not be read: [`ErrorKind::MissingFile`] when it does not exist,
+    /// [`ErrorKind::UnreadableFile`] otherwise; keeps `e` as the source. The message is
+    /// `cannot read {what}: {e}`.
+    pub fn io(path: impl AsRef<Path>, what: &str, e: std::io::Error) -> Self {
+        let kind = match e.kind() {
+            std::io::ErrorKind::NotFound => ErrorKind::MissingFile,
+            _ => ErrorKind::UnreadableFile,
+        };
+        let mut x = Self::new(format!("cannot read {what}: {e}")).file(path);
+        x.kind = kind;
+        x.source = Some(Arc::new(e));
+        x
+    }
+    /// Set the kind.
+    pub fn kind(mut self, kind: ErrorKind) -> Self {
+        self.kind = kind;
+        self
+    }
+    /// The kind ([`ErrorKind::BadField`] unless set).
+    pub fn error_kind(&self) -> ErrorKind {
+        self.kind
     }
     /// Attach the file (kept if one is already set).
     pub fn file(mut self, file: impl AsRef<Path>) -> Self {
@@ -76,7 +137,11 @@ impl fmt::Display for InputError {
     }
 }
 
-impl std::error::Error for InputError {}
+impl std::error::Error for InputError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        self.source.as_deref().map(|e| e as &(dyn std::error::Error + 'static))
+    }
+}
 
 /// The error type of the library.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -84,7 +149,7 @@ impl std::error::Error for InputError {}
 pub enum Error {
     /// Bad input: unreadable or malformed file, wrong shape, unknown convention. Exit code 2.
     #[error("{0}")]
-    Input(InputError),
+    Input(#[source] InputError),
     /// The input was read but cannot determine the result (parallel planes, rotations about one
     /// axis only, inputs whose mean is undefined). Never replaced by a number. Exit code 1.
     #[error("{what} cannot be determined: {reason}")]
@@ -114,6 +179,47 @@ impl Error {
         match self {
             Error::Input(_) => 2,
             Error::Degenerate { .. } | Error::Inconsistent { .. } => 1,
+        }
+    }
+
+    /// What kind of error this is.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Input(e) => e.kind,
+            Error::Degenerate { .. } => ErrorKind::Degenerate,
+            Error::Inconsistent { .. } => ErrorKind::Inconsistent,
+        }
+    }
+
+    /// The error with the library's option fields, written `` the option `field` `` (or
+    /// `` `field` ``) in its text, renamed to a program's names for them (a command's flags):
+    /// `names` holds `(field, name)` pairs.
+    pub fn with_option_names(self, names: &[(&str, &str)]) -> Self {
+        let rename = |text: String| {
+            names.iter().fold(text, |t, (field, name)| {
+                t.replace(&format!("the option `{field}`"), name)
+                    .replace(&format!("`{field}`"), name)
+            })
+        };
+        match self {
+            Error::Input(mut e) => {
+                e.message = rename(e.message);
+                e.help = e.help.map(rename);
+                Error::Input(e)
+            }
+            Error::Degenerate { what, reason } => Error::Degenerate {
+                what,
+                reason: rename(reason),
+            },
+            Error::Inconsistent {
+                what,
+                disagreement,
+                likely_cause,
+            } => Error::Inconsistent {
+                what,
+                disagreement: rename(disagreement),
+                likely_cause: likely_cause.map(rename),
+            },
         }
     }
 
@@ -182,6 +288,38 @@ mod tests {
     fn index_items_nest_without_dot() {
         let e = InputError::new("not a number").item("[1][3]").item("matrix");
         assert_eq!(e.item.as_deref(), Some("matrix[1][3]"));
+    }
+
+    #[test]
+    fn kinds_tell_errors_apart_and_keep_the_io_source() {
+        let missing = std::fs::read("/nonexistent/handeye/x.json").unwrap_err();
+        let e = Error::from(InputError::io("/nonexistent/handeye/x.json", "the file", missing));
+        assert_eq!(e.kind(), ErrorKind::MissingFile);
+        let source = std::error::Error::source(&e).and_then(std::error::Error::source);
+        let io = source
+            .and_then(|s| s.downcast_ref::<std::io::Error>())
+            .expect("io source");
+        assert_eq!(io.kind(), std::io::ErrorKind::NotFound);
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/handeye/x.json: cannot read the file"),
+            "{e}"
+        );
+        assert_eq!(Error::from(InputError::new("x")).kind(), ErrorKind::BadField);
+        let rigid = InputError::new("not orthonormal").kind(ErrorKind::NotRigid);
+        assert_eq!(Error::from(rigid).kind(), ErrorKind::NotRigid);
+        assert_eq!(Error::degenerate("a", "b").kind(), ErrorKind::Degenerate);
+        assert_eq!(Error::inconsistent("a", "b", None).kind(), ErrorKind::Inconsistent);
+    }
+
+    #[test]
+    fn option_fields_are_renamed_to_flags() {
+        let e = Error::from(InputError::new("no board").help("use the option `skip_bad` to leave it out"))
+            .with_option_names(&[("skip_bad", "--skip-bad")]);
+        assert!(e.to_string().contains("help: use --skip-bad to leave it out"), "{e}");
+        let e = Error::inconsistent("m", "use the option `accept_inconsistent`", None)
+            .with_option_names(&[("accept_inconsistent", "--accept-inconsistent")]);
+        assert!(e.to_string().contains("use --accept-inconsistent"), "{e}");
     }
 
     #[test]

@@ -58,4 +58,4 @@ pub mod solve;
 pub mod stats;
 pub mod uncertainty;
 
-pub use error::{Error, InputError, Result};
+pub use error::{Error, ErrorKind, InputError, Result};

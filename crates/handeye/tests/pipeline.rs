@@ -107,6 +107,14 @@ fn the_paper_cell_is_calibrated_within_a_tenth_of_a_degree_and_half_a_millimetre
         }
         println!("  intrinsics {:?}", report.intrinsics);
         assert!(e.rotation_deg < 0.1 && e.translation_mm < 0.5, "seed {seed}: {e:?}");
+        // The configurations agree within their predicted errors.
+        let c = &r.consistency;
+        println!("  consistency χ² {:?} for {} dof (limit {:?})", c.chi2, c.dof, c.limit);
+        assert!(
+            c.consistent && c.chi2.is_some_and(|x| x < c.limit.unwrap_or(0.0)),
+            "seed {seed}: {c:?}"
+        );
+        assert_eq!(c.dof, 12);
         assert_eq!(r.configurations.len(), 3);
         assert!(r.skipped.is_empty());
         assert!(matches!(r.labelling, handeye::project::Labelling::Consistent { .. }));
@@ -249,11 +257,18 @@ fn project_errors_name_the_configuration_and_the_file() {
         .expect("png");
     let e = err(&blank);
     assert!(
-        e.contains("configuration `c1`") && e.contains("c1.png") && e.contains("--skip-bad"),
+        e.contains("configuration `c1`") && e.contains("c1.png") && e.contains("`skip_bad`") && !e.contains("--"),
         "{e}"
     );
     let p = read_project(&blank).expect("project");
-    let r = run(&p, &RunOptions { skip_bad: true }).expect("skips");
+    let r = run(
+        &p,
+        &RunOptions {
+            skip_bad: true,
+            ..RunOptions::default()
+        },
+    )
+    .expect("skips");
     assert_eq!(
         r.configurations.iter().map(|c| c.name.as_str()).collect::<Vec<_>>(),
         ["c2", "c3"]
@@ -345,4 +360,99 @@ fn a_corner_file_replaces_detection_and_exact_corners_give_exact_board_poses() {
     let e = run(&read_project(&project).expect("project"), &RunOptions::default()).expect_err("c2 has no image");
     let e = e.to_string();
     assert!(e.contains("configuration `c2`") && e.contains("c2.png"), "{e}");
+}
+
+/// Write `world_from_board · change` (`change` in the board frame) as the project's
+/// `world_from_board.json`.
+fn change_world_from_board(project: &Path, change: &handeye::geometry::Se3) {
+    let file = project.with_file_name("world_from_board.json");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&file).expect("wb")).expect("json");
+    let m: Vec<Vec<f64>> = serde_json::from_value(doc["matrix"].clone()).expect("matrix");
+    let wb = nalgebra::Matrix4::from_fn(|i, j| m[i][j]);
+    let changed = wb * change.to_matrix();
+    let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| changed[(i, j)]).collect()).collect();
+    let out = serde_json::json!({"parent": "world", "child": "board", "units": "mm", "matrix": rows});
+    std::fs::write(&file, out.to_string()).expect("write");
+}
+
+#[test]
+fn inconsistent_configurations_are_refused_naming_them_and_the_likely_causes() {
+    use handeye::geometry::{Se3, so3};
+    let base = tempfile::tempdir().expect("tmp");
+    let half = handeye::project::run::half_turn(8, 6, 30.0);
+    let cases: Vec<(&str, Box<dyn Fn(&Path)>)> = vec![
+        (
+            "swapped",
+            Box::new(|p| edit(p, "chessboard:8x6:30mm", "chessboard:6x8:30mm")),
+        ),
+        (
+            "tiny",
+            Box::new(|p| edit(p, "chessboard:8x6:30mm", "chessboard:8x6:3mm")),
+        ),
+        ("opposite", Box::new(move |p| change_world_from_board(p, &half))),
+        (
+            "z_out",
+            Box::new(|p| {
+                let flip = Se3::new(so3::axis_rotation(0, std::f64::consts::PI), nalgebra::Vector3::zeros());
+                change_world_from_board(p, &flip)
+            }),
+        ),
+    ];
+    for (name, spoil) in &cases {
+        let project = fast_copy(seed1(), &base.path().join(name));
+        spoil(&project);
+        let p = read_project(&project).expect("project");
+        let e = run(&p, &RunOptions::default()).expect_err(name);
+        assert_eq!(e.kind(), handeye::ErrorKind::Inconsistent, "{name}: {e}");
+        assert_eq!(e.exit_code(), 1);
+        let text = e.to_string();
+        println!("{name}: {text}");
+        for needle in [
+            "χ²",
+            "`c",
+            "predicted 1σ",
+            "board spec",
+            "world_from_board",
+            "unit",
+            "`accept_inconsistent`",
+        ] {
+            assert!(text.contains(needle), "{name}: no `{needle}` in {text}");
+        }
+        // Accepted: the numbers, flagged.
+        let options = RunOptions {
+            accept_inconsistent: true,
+            ..RunOptions::default()
+        };
+        let r = run(&p, &options).expect("accepted");
+        let c = &r.consistency;
+        assert!(!c.consistent && c.chi2 > c.limit, "{name}: {c:?}");
+        assert!(
+            r.warnings.iter().any(|w| w.contains("inconsistent")),
+            "{:?}",
+            r.warnings
+        );
+    }
+}
+
+/// Swapping the block's primary and secondary faces turns the world frame by 180° about
+/// (x + z)/√2: the result is wrong by that turn, and the configurations see it only as far as
+/// the camera sees the board differently in them. In the paper's cell they do: refused.
+#[test]
+fn swapped_block_faces_are_seen_by_the_spread_of_the_paper_cell() {
+    let base = tempfile::tempdir().expect("tmp");
+    let project = fast_copy(seed1(), base.path());
+    edit(&project, "probe/block.csv#primary", "probe/block.csv#PRIMARY");
+    edit(&project, "probe/block.csv#secondary", "probe/block.csv#primary");
+    edit(&project, "probe/block.csv#PRIMARY", "probe/block.csv#secondary");
+    let p = read_project(&project).expect("project");
+    let e = run(&p, &RunOptions::default()).expect_err("inconsistent");
+    assert_eq!(e.kind(), handeye::ErrorKind::Inconsistent, "{e}");
+    let options = RunOptions {
+        accept_inconsistent: true,
+        ..RunOptions::default()
+    };
+    let r = run(&p, &options).expect("accepted");
+    let report = compare_with_truth(&r, &base.path().join(GROUND_TRUTH_FILE)).expect("truth");
+    assert!(!r.consistency.consistent);
+    assert!(report.static_result.rotation_deg > 20.0, "{:?}", report.static_result);
 }

@@ -96,32 +96,21 @@ pub fn run(args: &Args) -> Result<(), Error> {
             d.path.display().to_string()
         };
         let mut entry = json!({"path": d.path.display().to_string(), "found": d.found()});
-        if let Some((w, h)) = camera.image_size
-            && d.found()
-            && (d.width, d.height) != (w, h)
-        {
-            failures.push(format!(
-                "{}: the image is {}×{} but the camera was calibrated at {w}×{h}",
-                d.path.display(),
-                d.width,
-                d.height
-            ));
-            entry["error"] = json!("image size differs from the camera's");
-            entries.push(entry);
-            continue;
-        }
-        if !d.found() {
-            failures.push(format!("{}: {}", d.path.display(), images::status_text(d)));
-            entry["reason"] = json!(images::status_text(d));
-            entries.push(entry);
-            continue;
-        }
-        if !d.complete {
-            failures.push(format!(
-                "{}: only part of the board is visible, so the board frame is unknown",
-                d.path.display()
-            ));
-            entry["reason"] = json!("partial board");
+        if let Err(why) = handeye::camera::usable_for_pose(d, &camera) {
+            let (text, reason) = match &why {
+                handeye::camera::Unusable::Size { .. } => (why.to_string(), "image size differs from the camera's"),
+                handeye::camera::Unusable::Partial => (
+                    "only part of the board is visible, so the board frame is unknown".to_string(),
+                    "partial board",
+                ),
+                _ => (images::status_text(d), ""),
+            };
+            failures.push(format!("{}: {text}", d.path.display()));
+            match why {
+                handeye::camera::Unusable::Size { .. } => entry["error"] = json!(reason),
+                handeye::camera::Unusable::Partial => entry["reason"] = json!(reason),
+                _ => entry["reason"] = json!(text),
+            }
             entries.push(entry);
             continue;
         }

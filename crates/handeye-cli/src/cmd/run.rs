@@ -20,6 +20,10 @@ pub struct Args {
     /// Leave out a configuration (or intrinsics image) that fails, and say so, instead of stopping.
     #[arg(long)]
     skip_bad: bool,
+    /// Write the results even when the configurations disagree more than their predicted errors
+    /// explain (the χ² consistency test fails; results.json says so), instead of exit code 1.
+    #[arg(long)]
+    accept_inconsistent: bool,
     /// Print one JSON document (results.json) on stdout instead of the summary.
     #[arg(long)]
     json: bool,
@@ -40,12 +44,27 @@ pub struct Outcome {
     pub timings: Vec<Timing>,
 }
 
+/// The library's option fields, as this command's flags.
+const FLAGS: [(&str, &str); 2] = [
+    ("skip_bad", "--skip-bad"),
+    ("accept_inconsistent", "--accept-inconsistent"),
+];
+
 /// Read the project, run it, write results.json and flange_from_camera.json into `out`.
 pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Outcome, Error> {
+    let options = RunOptions {
+        skip_bad,
+        ..RunOptions::default()
+    };
+    execute_with(project, out, &options)
+}
+
+/// [`execute`] with every option of the run.
+pub fn execute_with(project: &Path, out: Option<&Path>, options: &RunOptions) -> Result<Outcome, Error> {
     let read_start = std::time::Instant::now();
     let p = read_project(project)?;
     let read_seconds = read_start.elapsed().as_secs_f64();
-    let result = run(&p, &RunOptions { skip_bad })?;
+    let result = run(&p, options).map_err(|e| e.with_option_names(&FLAGS))?;
     let write_start = std::time::Instant::now();
     let document = results_json(&result)?;
     let dir = match out {
@@ -88,7 +107,11 @@ pub fn execute(project: &Path, out: Option<&Path>, skip_bad: bool) -> Result<Out
 }
 
 pub fn run_command(args: &Args) -> Result<(), Error> {
-    let o = execute(&args.project, args.out.as_deref(), args.skip_bad)?;
+    let options = RunOptions {
+        skip_bad: args.skip_bad,
+        accept_inconsistent: args.accept_inconsistent,
+    };
+    let o = execute_with(&args.project, args.out.as_deref(), &options)?;
     for w in &o.result.warnings {
         eprintln!("warning: {w}");
     }

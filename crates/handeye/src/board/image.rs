@@ -13,11 +13,7 @@ use crate::error::InputError;
 
 /// Read and decode an image file to 8-bit grey.
 pub fn read_gray(path: &Path) -> Result<GrayImage, InputError> {
-    let bytes = std::fs::read(path).map_err(|e| {
-        InputError::new(format!("cannot read the image: {e}"))
-            .file(path)
-            .help("check the path")
-    })?;
+    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, "the image", e).help("check the path"))?;
     decode_gray(&bytes).map_err(|e| e.file(path))
 }
 

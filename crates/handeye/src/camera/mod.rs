@@ -8,6 +8,8 @@ pub mod calibrate;
 pub mod file;
 pub mod model;
 pub mod pose;
+#[cfg(feature = "images")]
+pub mod usable;
 pub mod zhang;
 
 pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, parse_fixed};
@@ -16,4 +18,6 @@ pub use calibrate::{ImageCalibration, calibrate_detections};
 pub use file::{CameraFile, CameraFormat, camera_json, opencv_yaml_text, read_camera_file, ros_yaml_text};
 pub use model::{CameraModel, DistortionModel};
 pub use pose::{BoardPose, board_pose, pose_sensitivity};
+#[cfg(feature = "images")]
+pub use usable::{Unusable, usable_for_pose};
 pub use zhang::{PlanarView, ZhangEstimate, zhang};

@@ -8,7 +8,7 @@
 
 use nalgebra::{Matrix3, Matrix4, Rotation3};
 
-use crate::error::InputError;
+use crate::error::{ErrorKind, InputError};
 use crate::geometry::Se3;
 
 /// Default tolerance on `max |RᵀR − I|` and `|det R − 1|` for matrices read from files.
@@ -37,14 +37,16 @@ pub fn project_to_rotation(r: &Matrix3<f64>, tolerance: f64) -> Result<(Rotation
         return Err(InputError::new(format!(
             "the rotation block is a reflection or singular (det R = {det:.6}), not a rotation"
         ))
-        .help("a right-handed rotation has det R = +1; check the sign of one axis (a left-handed frame) and the matrix layout (row-major)"));
+        .help("a right-handed rotation has det R = +1; check the sign of one axis (a left-handed frame) and the matrix layout (row-major)")
+        .kind(ErrorKind::NotRigid));
     }
     if orthogonality_error > tolerance || (det - 1.0).abs() > tolerance {
         return Err(InputError::new(format!(
             "the rotation block is not orthonormal: max |RᵀR − I| = {orthogonality_error:.3e}, det R = {det:.6} \
              (tolerance {tolerance:e})"
         ))
-        .help("check that the matrix is complete, row-major and not transposed; if its values are only coarsely rounded, raise the tolerance (--rigid-tolerance)"));
+        .help("check that the matrix is complete, row-major and not transposed; if its values are only coarsely rounded, raise the tolerance (--rigid-tolerance)")
+        .kind(ErrorKind::NotRigid));
     }
     let svd = r.svd(true, true);
     let (u, v_t) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
@@ -72,7 +74,8 @@ pub fn rigid_from_matrix(m: &Matrix4<f64>, tolerance: f64) -> Result<(Se3, Rigid
         return Err(InputError::new(format!(
             "the bottom row is {bottom:?}, a rigid transform has [0, 0, 0, 1]"
         ))
-        .help("write the homogeneous matrix row by row; a 3×4 [R|t] needs the row [0, 0, 0, 1] added"));
+        .help("write the homogeneous matrix row by row; a 3×4 [R|t] needs the row [0, 0, 0, 1] added")
+        .kind(ErrorKind::NotRigid));
     }
     let (rotation, report) = project_to_rotation(&m.fixed_view::<3, 3>(0, 0).into_owned(), tolerance)?;
     Ok((Se3::new(rotation, m.fixed_view::<3, 1>(0, 3).into_owned()), report))

@@ -42,9 +42,7 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
             std::io::ErrorKind::InvalidData => "the file must be UTF-8 text",
             _ => "check that the file exists and is readable",
         };
-        InputError::new(format!("cannot read the file: {e}"))
-            .file(path)
-            .help(help)
+        InputError::io(path, "the file", e).help(help)
     })
 }
 

@@ -90,18 +90,7 @@ pub fn corner_views(
             ));
             continue;
         };
-        let problem = match &d.status {
-            DetectStatus::Unreadable(e) => Some(format!("cannot be read: {}", e.message)),
-            DetectStatus::NotFound(why) => Some(format!("no board found: {why}")),
-            DetectStatus::Found if !d.complete => Some("only part of the board is visible".to_string()),
-            DetectStatus::Found => match camera.image_size {
-                Some((w, h)) if (d.width, d.height) != (w, h) => Some(format!(
-                    "the image is {}×{} but the camera was calibrated at {w}×{h}",
-                    d.width, d.height
-                )),
-                _ => None,
-            },
-        };
+        let problem = crate::camera::usable_for_pose(&d, camera).err();
         if let Some(p) = problem {
             let source = if from_corner_file { " (corner file)" } else { "" };
             failures.push(format!("pair {id}: {}{source}: {p}", image.display()));

@@ -15,6 +15,8 @@ pub mod file;
 pub mod results;
 #[cfg(feature = "images")]
 pub mod run;
+#[cfg(feature = "images")]
+pub mod stages;
 
 pub use file::{
     BoardSource, CameraSource, ConfigurationSpec, FileRef, FlangePose, FlangeSource, Project, RobotPose, RobotSpec,
@@ -24,6 +26,6 @@ pub use file::{
 pub use results::results_json;
 #[cfg(feature = "images")]
 pub use run::{
-    ConfigurationResult, Estimate, FitResiduals, Labelling, RunOptions, RunResult, Skipped, StaticResult, Timing,
-    Verification, run,
+    ConfigurationResult, Consistency, Estimate, FitResiduals, Labelling, RunOptions, RunResult, Skipped, StaticResult,
+    Timing, Verification, run,
 };

@@ -1,0 +1,161 @@
+//! Stage 5, **intrinsics**: the camera from the intrinsics images (Zhang + Levenberg–Marquardt),
+//! or from a camera file.
+
+use std::path::PathBuf;
+
+use nalgebra::{Point2, Vector2};
+
+use crate::board::{BoardDetection, DetectStatus};
+use crate::camera::{CalibrationOptions, CameraModel, calibrate_detections, read_camera_file};
+use crate::error::{Error, InputError, Result};
+use crate::project::file::{CameraSource, FileRef, Project};
+
+use super::common::{Notes, Skipped, in_field};
+use super::detect::{Detected, Detections, project_reason};
+
+/// One intrinsics image's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntrinsicsView {
+    /// The image, as written in the project.
+    pub image: String,
+    /// Its RMS reprojection error, px.
+    pub rms_px: f64,
+    /// Flagged as an outlier view.
+    pub outlier: bool,
+    /// The detected corners, px, in the calibration's corner order.
+    pub corners_px: Vec<Point2<f64>>,
+    /// Residual `projected − observed` of each corner, px, in the same order.
+    pub residuals_px: Vec<Vector2<f64>>,
+    /// The corners came from the project's corner file, not from the image.
+    pub from_corner_file: bool,
+}
+
+/// The camera stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraResult {
+    /// The camera used for the board poses.
+    pub camera: CameraModel,
+    /// `images` or `file`.
+    pub source: String,
+    /// RMS reprojection error of the calibration (or the file's), px.
+    pub rms_px: Option<f64>,
+    /// Standard deviations of the intrinsics, by name.
+    pub std_dev: Option<Vec<(String, f64)>>,
+    /// Covariance of the intrinsics in [`Self::std_dev`]'s order (calibrated from images).
+    pub covariance: Option<nalgebra::DMatrix<f64>>,
+    /// Per intrinsics image.
+    pub views: Vec<IntrinsicsView>,
+}
+
+/// The camera of `project`: read from its camera file, or calibrated from the intrinsics images
+/// found in `detections`. With `skip_bad`, an image without the board is left out (in
+/// `notes.skipped`); outlier views are warned about.
+pub fn intrinsics(
+    project: &Project,
+    detections: &Detections,
+    skip_bad: bool,
+    notes: &mut Notes,
+) -> Result<CameraResult> {
+    match &project.camera {
+        CameraSource::File(f) => {
+            let c = read_camera_file(&f.path).map_err(|e| in_field(e.into(), project, f, "the camera file"))?;
+            Ok(CameraResult {
+                camera: c.camera,
+                source: "file".into(),
+                rms_px: c.rms_px,
+                std_dev: None,
+                covariance: None,
+                views: Vec::new(),
+            })
+        }
+        CameraSource::Images { options, .. } => calibrated(project, &detections.intrinsics, options, skip_bad, notes),
+    }
+}
+
+/// The detections usable for the calibration; an image without the board is an error, or left
+/// out with `skip_bad`.
+fn usable(
+    project: &Project,
+    images: &[(FileRef, Detected)],
+    skip_bad: bool,
+    notes: &mut Notes,
+) -> Result<Vec<BoardDetection>> {
+    let mut usable = Vec::new();
+    for (f, d) in images {
+        match &d.detection.status {
+            DetectStatus::Unreadable(e) => {
+                return Err(in_field(e.clone().into(), project, f, "an intrinsics image"));
+            }
+            DetectStatus::NotFound(why) => {
+                let reason = format!("the board is not found: {}", project_reason(why));
+                if !skip_bad {
+                    return Err(in_field(
+                        InputError::new(reason)
+                            .help("check the image, or use the option `skip_bad` to calibrate without it")
+                            .into(),
+                        project,
+                        f,
+                        "an intrinsics image",
+                    ));
+                }
+                notes.skipped.push(Skipped {
+                    configuration: "intrinsics".into(),
+                    file: f.display(),
+                    reason,
+                });
+            }
+            DetectStatus::Found => usable.push(d.detection.clone()),
+        }
+    }
+    Ok(usable)
+}
+
+fn calibrated(
+    project: &Project,
+    images: &[(FileRef, Detected)],
+    options: &CalibrationOptions,
+    skip_bad: bool,
+    notes: &mut Notes,
+) -> Result<CameraResult> {
+    let usable = usable(project, images, skip_bad, notes)?;
+    let cal = calibrate_detections(&usable, &project.board, options).map_err(|e| match e {
+        Error::Input(ie) => Error::Input(ie.item("camera.images")),
+        other => other,
+    })?;
+    let name_of = |p: &PathBuf| -> String {
+        images
+            .iter()
+            .find(|(f, _)| &f.path == p)
+            .map_or_else(|| p.display().to_string(), |(f, _)| f.display())
+    };
+    let views = cal
+        .paths
+        .iter()
+        .zip(&cal.calibration.views)
+        .map(|(p, v)| {
+            let i = images.iter().position(|(_, d)| &d.detection.path == p);
+            IntrinsicsView {
+                image: name_of(p),
+                rms_px: v.rms_px,
+                outlier: v.outlier,
+                corners_px: i.map_or_else(Vec::new, |i| images[i].1.detection.points()),
+                residuals_px: v.residuals.clone(),
+                from_corner_file: i.is_some_and(|i| images[i].1.from_corner_file),
+            }
+        })
+        .collect::<Vec<_>>();
+    for v in views.iter().filter(|v| v.outlier) {
+        notes.warnings.push(format!(
+            "intrinsics image {}: RMS {:.3} px, an outlier view",
+            v.image, v.rms_px
+        ));
+    }
+    Ok(CameraResult {
+        camera: cal.calibration.camera,
+        source: "images".into(),
+        rms_px: Some(cal.calibration.rms_px),
+        std_dev: cal.calibration.std_dev.clone(),
+        covariance: cal.calibration.covariance.clone(),
+        views,
+    })
+}
