@@ -375,12 +375,15 @@ fn change_world_from_board(project: &Path, change: &handeye::geometry::Se3) {
     std::fs::write(&file, out.to_string()).expect("write");
 }
 
+/// An edit that spoils a project.
+type Spoil = Box<dyn Fn(&Path)>;
+
 #[test]
 fn inconsistent_configurations_are_refused_naming_them_and_the_likely_causes() {
     use handeye::geometry::{Se3, so3};
     let base = tempfile::tempdir().expect("tmp");
     let half = handeye::project::run::half_turn(8, 6, 30.0);
-    let cases: Vec<(&str, Box<dyn Fn(&Path)>)> = vec![
+    let cases: Vec<(&str, Spoil)> = vec![
         (
             "swapped",
             Box::new(|p| edit(p, "chessboard:8x6:30mm", "chessboard:6x8:30mm")),

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::board::corner_file::{known_or_detected, read_corner_file};
-use crate::board::{BoardDetection, BoardSpec, DetectStatus};
+use crate::board::{BoardDetection, BoardSpec};
 use crate::camera::CameraModel;
 use crate::error::{Error, InputError};
 use crate::motion::pairs::PoseSet;
