@@ -64,4 +64,4 @@ pub mod solve;
 pub mod stats;
 pub mod uncertainty;
 
-pub use error::{Error, InputError, Result};
+pub use error::{Error, ErrorKind, InputError, Result};

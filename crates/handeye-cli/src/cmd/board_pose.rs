@@ -70,32 +70,22 @@ pub fn run(args: &Args) -> Result<(), Error> {
         };
         let path = d.path.display().to_string();
         let mut entry = ImagePoseOut::without_pose(&path, d.found());
-        if let Some((w, h)) = camera.image_size
-            && d.found()
-            && (d.width, d.height) != (w, h)
-        {
-            failures.push(format!(
-                "{}: the image is {}×{} but the camera was calibrated at {w}×{h}",
-                d.path.display(),
-                d.width,
-                d.height
-            ));
-            entry.error = Some("image size differs from the camera's".into());
-            entries.push(entry);
-            continue;
-        }
-        if !d.found() {
-            failures.push(format!("{}: {}", d.path.display(), images::status_text(d)));
-            entry.reason = Some(images::status_text(d));
-            entries.push(entry);
-            continue;
-        }
-        if !d.complete {
-            failures.push(format!(
-                "{}: only part of the board is visible, so the board frame is unknown",
-                d.path.display()
-            ));
-            entry.reason = Some("partial board".into());
+        if let Err(why) = handeye::camera::usable_for_pose(d, &camera) {
+            let text = match &why {
+                handeye::camera::Unusable::Size { .. } => why.to_string(),
+                handeye::camera::Unusable::Partial => {
+                    "only part of the board is visible, so the board frame is unknown".to_string()
+                }
+                _ => images::status_text(d),
+            };
+            failures.push(format!("{}: {text}", d.path.display()));
+            match why {
+                handeye::camera::Unusable::Size { .. } => {
+                    entry.error = Some("image size differs from the camera's".into())
+                }
+                handeye::camera::Unusable::Partial => entry.reason = Some("partial board".into()),
+                _ => entry.reason = Some(text),
+            }
             entries.push(entry);
             continue;
         }

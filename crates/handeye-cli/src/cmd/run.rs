@@ -21,6 +21,10 @@ pub struct Args {
     /// Leave out a configuration (or intrinsics image) that fails, and say so, instead of stopping.
     #[arg(long)]
     skip_bad: bool,
+    /// Write the results even when the configurations disagree more than their predicted errors
+    /// explain (the χ² consistency test fails; results.json says so), instead of exit code 1.
+    #[arg(long)]
+    accept_inconsistent: bool,
     /// Print one JSON document (results.json) on stdout instead of the summary.
     #[arg(long)]
     json: bool,
@@ -44,6 +48,9 @@ pub struct Settings<'a> {
     pub out: Option<&'a Path>,
     /// Leave out what fails instead of stopping.
     pub skip_bad: bool,
+    /// Return the numbers even when the configurations disagree beyond their predicted errors
+    /// (flagged in results.json).
+    pub accept_inconsistent: bool,
     /// Also write the report here.
     pub report: Option<&'a Path>,
     /// Refuse project files outside the project's folder.
@@ -59,6 +66,12 @@ pub struct Outcome {
     pub timings: Vec<Timing>,
 }
 
+/// The library's option fields, as this command's flags.
+const FLAGS: [(&str, &str); 2] = [
+    ("skip_bad", "--skip-bad"),
+    ("accept_inconsistent", "--accept-inconsistent"),
+];
+
 /// Read the project, run it, write results.json and flange_from_camera.json into `out` (and the
 /// report to `report`), all together or none: every output is checked before the first is
 /// written, and none may be an input of the project.
@@ -66,6 +79,7 @@ pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
     let Settings {
         out,
         skip_bad,
+        accept_inconsistent,
         report,
         confine,
     } = *settings;
@@ -94,7 +108,11 @@ pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
         outputs.add(r, Vec::new());
     }
     outputs.check()?;
-    let result = run(&p, &RunOptions { skip_bad })?;
+    let options = RunOptions {
+        skip_bad,
+        accept_inconsistent,
+    };
+    let result = run(&p, &options).map_err(|e| e.with_option_names(&FLAGS))?;
     let write_start = std::time::Instant::now();
     let document = results(&result)?;
     let mut outputs = OutputSet::new();
@@ -138,6 +156,7 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
         &Settings {
             out: args.out.as_deref(),
             skip_bad: args.skip_bad,
+            accept_inconsistent: args.accept_inconsistent,
             report: args.report.as_deref(),
             confine: args.confine,
         },

@@ -95,9 +95,7 @@ fn open_error(path: &Path, e: std::io::Error) -> InputError {
         std::io::ErrorKind::NotFound => "check the path (relative paths start at the current directory)",
         _ => "check that the file exists and is readable",
     };
-    InputError::new(format!("cannot read the file: {e}"))
-        .file(path)
-        .help(help)
+    InputError::io(path, "the file", e).help(help)
 }
 
 /// A short name for the kind of a file that is not a regular file.
