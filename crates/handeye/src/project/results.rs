@@ -37,6 +37,9 @@ pub struct RunResults {
     /// The static method's result: the mean over the configurations.
     #[serde(rename = "static")]
     pub static_result: StaticOut,
+    /// The χ² test of the configurations' spread against their predicted covariances:
+    /// `consistent: false` only in a run that accepted inconsistent data.
+    pub consistency: crate::project::run::Consistency,
     /// The AX=XB verification.
     pub axxb: AxxbOut,
     /// Each configuration's stages.

@@ -346,6 +346,7 @@ pub fn results(r: &RunResult) -> Result<RunResults> {
         units: MM,
         board: r.board.clone(),
         static_result: static_out(r)?,
+        consistency: r.consistency.clone(),
         axxb: axxb(&r.verification)?,
         configurations: r.configurations.iter().map(configuration).collect::<Result<Vec<_>>>()?,
         skipped: r
