@@ -283,14 +283,21 @@ fn project_errors_name_the_configuration_and_the_file() {
         r.verification
     );
 
-    // A camera rolled by 180° in one configuration: the symmetric board labels the other
-    // corner as (0, 0) there; the run refuses and names it.
+    // One configuration's image turned by 180° while its flange pose stays: the symmetric board
+    // labels the other corner as (0, 0) there, and the camera appears rolled against the flange,
+    // which no labelling explains (turning c2's labels does not bring it in line). The
+    // configurations' spread fails the consistency test, and `c2`, the farthest from the mean,
+    // is named first.
     let rolled = case("rolled");
     let img = rolled.with_file_name("images").join("c2.png");
     let turned = image::imageops::rotate180(&image::open(&img).expect("png").to_luma8());
     turned.save(&img).expect("png");
-    let e = err(&rolled);
-    assert!(e.contains("half turn") && e.contains("`c2`"), "{e}");
+    let p = read_project(&rolled).expect("project parses");
+    let e = run(&p, &RunOptions::default()).expect_err("must fail");
+    assert_eq!(e.kind(), handeye::ErrorKind::Inconsistent, "{e}");
+    let e = e.to_string();
+    let first = ["`c1` is", "`c2` is", "`c3` is"].map(|c| e.find(c).unwrap_or(usize::MAX));
+    assert!(first[1] < first[0] && first[1] < first[2], "{e}");
 }
 
 #[test]

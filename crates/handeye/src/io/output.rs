@@ -251,23 +251,6 @@ pub struct RigidityOut {
     pub correction: f64,
 }
 
-impl InputOut {
-    /// The input `name` read from `file` as `record`.
-    pub fn new(name: &str, file: &str, record: &crate::io::TransformRecord) -> Self {
-        Self {
-            name: name.to_string(),
-            file: file.to_string(),
-            units: record.unit,
-            rotation_format: record.format.to_string(),
-            rigidity: record.rigidity.map(|r| RigidityOut {
-                orthogonality_error: r.orthogonality_error,
-                determinant: r.determinant,
-                correction: r.correction,
-            }),
-        }
-    }
-}
-
 /// A 3-vector as a list.
 pub fn list3(v: &Vector3<f64>) -> [f64; 3] {
     v3(v)

@@ -682,6 +682,25 @@ impl TransformFile {
     }
 }
 
+/// The output record of an input transform (its file's unit, format and rigidity); here, beside
+/// [`TransformRecord`], so that the output types do not depend on the reader.
+impl crate::io::output::InputOut {
+    /// The input `name` read from `file` as `record`.
+    pub fn new(name: &str, file: &str, record: &TransformRecord) -> Self {
+        Self {
+            name: name.to_string(),
+            file: file.to_string(),
+            units: record.unit,
+            rotation_format: record.format.to_string(),
+            rigidity: record.rigidity.map(|r| crate::io::output::RigidityOut {
+                orthogonality_error: r.orthogonality_error,
+                determinant: r.determinant,
+                correction: r.correction,
+            }),
+        }
+    }
+}
+
 /// The canonical JSON object of a transform (translation given in millimetres, written in
 /// `unit`): the serialization of [`TransformOut`] without a covariance — `parent`, `child`,
 /// `units`, `matrix` (4×4 row-major), `rotvec` (rad), `translation`, `quaternion_wxyz` (w ≥ 0),
