@@ -466,3 +466,43 @@ fn swapped_block_faces_are_seen_by_the_spread_of_the_paper_cell() {
     assert!(!r.consistency.consistent);
     assert!(report.static_result.rotation_deg > 20.0, "{:?}", report.static_result);
 }
+
+/// `[probe] tip_radius = r`: the points are ball centres, so each block face moves into the
+/// block by r (the world origin, where three orthogonal faces meet, by r·√3) and the flange face
+/// back towards the robot by r (the flange origin by r along −z); the axes do not change.
+#[test]
+fn probe_tip_radius_moves_the_probed_frames_by_the_radius() {
+    let base = tempfile::tempdir().expect("tmp");
+    let plain = fast_copy(seed1(), &base.path().join("plain"));
+    let tipped = fast_copy(seed1(), &base.path().join("tipped"));
+    edit(&tipped, "[probe]", "[probe]\ntip_radius = 1.5");
+    let a = run(&read_project(&plain).expect("project"), &RunOptions::default()).expect("run");
+    // The simulated points are surface points: a tip radius they do not have moves the
+    // configurations apart by about 0.5 mm, which the consistency test refuses.
+    let tipped = read_project(&tipped).expect("project");
+    let e = run(&tipped, &RunOptions::default()).expect_err("a wrong tip radius is inconsistent");
+    assert_eq!(e.kind(), handeye::ErrorKind::Inconsistent, "{e}");
+    let accept = RunOptions {
+        accept_inconsistent: true,
+        ..RunOptions::default()
+    };
+    let b = run(&tipped, &accept).expect("run");
+    assert!(!b.consistency.consistent);
+    let (wa, wb) = (
+        a.world.tracker_from_world.transform.se3(),
+        b.world.tracker_from_world.transform.se3(),
+    );
+    let moved = wa.inverse() * *wb; // the new world frame in the old one
+    let angle = handeye::geometry::so3::angle(&moved.rotation);
+    assert!(angle < 1e-6, "{angle}");
+    let d = moved.translation;
+    assert!((d.norm() - 1.5 * 3f64.sqrt()).abs() < 0.01, "{d}");
+    assert!(d.iter().all(|x| (x.abs() - 1.5).abs() < 0.01), "{d}");
+    let fa = a.flange.reference.expect("probed flange").transform;
+    let fb = b.flange.reference.expect("probed flange").transform;
+    let moved = fa.se3().inverse() * *fb.se3();
+    let angle = handeye::geometry::so3::angle(&moved.rotation);
+    assert!(angle < 1e-6, "{angle}");
+    let d = moved.translation;
+    assert!((d - nalgebra::Vector3::new(0.0, 0.0, -1.5)).norm() < 0.01, "{d}");
+}

@@ -174,6 +174,11 @@ pub struct Project {
     pub probe_sigma: Option<f64>,
     /// σ of a marker per coordinate (mm); `None` estimates it.
     pub marker_sigma: Option<f64>,
+    /// The probe's tip (ball) radius (mm): the tracker reports the ball's centre, so every probed
+    /// surface of the block and the flange is moved by it against its outward normal. 0: the
+    /// points are surface points. Negative: a bore probed from inside (see
+    /// [`FitOptions::tip_radius`](crate::measure::FitOptions::tip_radius)).
+    pub probe_tip_radius: f64,
     /// The mean over configurations.
     pub mean: MeanMethod,
     /// The robot, for the verification.
@@ -537,10 +542,22 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
     };
 
     // [probe], [static]
-    let (mut probe_sigma, mut marker_sigma) = (None, None);
+    let (mut probe_sigma, mut marker_sigma, mut probe_tip_radius) = (None, None, 0.0);
     if let Some(v) = root.get("probe") {
         let p = cx.table(v, "probe")?;
-        cx.keys(p, "probe", &["sigma", "marker_sigma"])?;
+        cx.keys(p, "probe", &["sigma", "marker_sigma", "tip_radius"])?;
+        if let Some(r) = cx.number(p, "tip_radius", "probe")? {
+            let r = r * units.in_mm();
+            crate::measure::fit::check_tip_radius(r).map_err(|e| match e {
+                crate::Error::Input(i) => {
+                    let mut i = i.file(path);
+                    i.item = Some("probe.tip_radius".into());
+                    i
+                }
+                other => cx.err("probe.tip_radius", other.to_string()),
+            })?;
+            probe_tip_radius = r;
+        }
         for (key, slot) in [("sigma", &mut probe_sigma), ("marker_sigma", &mut marker_sigma)] {
             if let Some(s) = cx.number(p, key, "probe")? {
                 if s <= 0.0 {
@@ -757,6 +774,7 @@ pub fn parse_project(text: &str, path: &Path) -> Result<Project, InputError> {
         board_placement_sigma,
         probe_sigma,
         marker_sigma,
+        probe_tip_radius,
         mean,
         robot,
         configurations,

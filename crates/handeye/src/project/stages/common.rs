@@ -161,9 +161,11 @@ pub(crate) fn check_scale<A: crate::geometry::Frame, B: crate::geometry::Frame>(
     Ok(())
 }
 
-pub(crate) fn fit_options(sigma: Option<f64>) -> FitOptions {
+/// The fits' options: the probe's σ (mm, `None`: estimated) and its tip radius (mm).
+pub(crate) fn fit_options(sigma: Option<f64>, tip_radius: f64) -> FitOptions {
     FitOptions {
         sigma,
+        tip_radius,
         ..FitOptions::default()
     }
 }

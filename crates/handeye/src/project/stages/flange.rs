@@ -69,7 +69,7 @@ fn probed(project: &Project, [face, cylinder, x_ref]: [&FileRef; 3], markers: &F
         &cp.positions(),
         &xp.positions(),
         &FlangeOptions {
-            fit: fit_options(project.probe_sigma),
+            fit: fit_options(project.probe_sigma, project.probe_tip_radius),
             ..FlangeOptions::default()
         },
     )

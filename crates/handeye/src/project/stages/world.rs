@@ -61,7 +61,7 @@ fn probed(project: &Project, [primary, secondary, tertiary]: [&FileRef; 3]) -> R
         &faces[1].positions(),
         &faces[2].positions(),
         &BlockOptions {
-            fit: fit_options(project.probe_sigma),
+            fit: fit_options(project.probe_sigma, project.probe_tip_radius),
             ..BlockOptions::default()
         },
     )
