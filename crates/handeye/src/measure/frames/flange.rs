@@ -116,6 +116,78 @@ pub fn flange_frame(
     x_ref: &[Point3<f64>],
     options: &FlangeOptions,
 ) -> Result<FlangeFrame> {
+    check_flange_inputs(cylinder, x_ref, options)?;
+    let sigma = Sigma::from_option(options.fit.sigma);
+    let tip = options.fit.tip_radius;
+    crate::measure::fit::check_tip_radius(tip)?;
+    // 1–2. The face, its normal away from the cylinder points.
+    let face_fit = oriented_face(face, cylinder, options)?;
+    let plane = face_fit.shape;
+    // 3. The circle of the projected cylinder points (outliers judged in the face plane).
+    let (circle, cyl_inliers, cyl_used) = flange_circle(&plane, cylinder, sigma, &options.fit)?;
+    let arc_deg = circle.circle.coverage(&cyl_used).to_degrees();
+    // 4. The x-reference.
+    let hole = pin_hole(&plane, x_ref, sigma, &options.fit)?;
+    let x_point = match &hole {
+        Some((c, _)) => c.circle.center,
+        None => plane.project(&x_ref[0]),
+    };
+    let origin = circle.circle.center;
+    let x_distance = check_xref_distance(&origin, &x_point, circle.circle.radius, options.min_xref_fraction)?;
+    let frame = flange_from(&plane, &origin, &x_point)?;
+    // Residual statistics and σ (of the ball centres; the reported circle is the surface's).
+    let mut circle_fit = finish(circle.circle, cylinder, cyl_inliers.clone(), circle.covariance.clone());
+    if tip != 0.0 {
+        circle_fit.shape = circle_fit.shape.compensate_tip(tip, None)?;
+    }
+    let hole_fit = hole
+        .as_ref()
+        .map(|(c, inl)| finish(c.circle, x_ref, inl.clone(), c.covariance.clone()));
+    let stats = ResidualStats::of(&face_fit, &circle_fit, hole_fit.as_ref());
+    let pooled = stats.pooled_sigma(options.fit.sigma);
+    let covariance = match pooled {
+        Some((s, _)) => Some(flange_covariance(
+            &plane,
+            face,
+            &face_fit.inliers,
+            &cyl_used,
+            &circle,
+            hole.as_ref().map(|(c, inl)| (select(x_ref, inl), c)),
+            &x_point,
+            s,
+        )?),
+        None => None,
+    };
+    // 5. The 3-D cylinder, for the axis-to-normal angle.
+    let cylinder_fit = axis_cylinder(&plane, &circle.circle, &cyl_used, cylinder, &cyl_inliers, sigma, tip);
+    let axis_to_normal_deg = cylinder_fit
+        .as_ref()
+        .ok()
+        .map(|c| angle_between_lines(&c.shape.axis_direction, &plane.normal).to_degrees());
+    Ok(FlangeFrame {
+        tracker_from_flange: Transform::from_se3(frame),
+        covariance,
+        face: face_fit,
+        circle: circle_fit,
+        x_ref: match hole_fit {
+            Some(h) => XRef::Hole(h),
+            None => XRef::Point(x_ref[0]),
+        },
+        x_ref_point: x_point,
+        x_ref_distance: x_distance,
+        arc_deg,
+        cylinder: cylinder_fit,
+        axis_to_normal_deg,
+        rms: stats.rms(),
+        max_residual: stats.max,
+        sigma: pooled,
+    })
+}
+
+/// Checks, in this order: the minimum x-reference fraction is finite and in `[0, 1)`; the
+/// x-reference has 1 or at least 3 points; the cylinder and x-reference points are finite.
+/// Refuses anything else with an input error naming the item.
+fn check_flange_inputs(cylinder: &[Point3<f64>], x_ref: &[Point3<f64>], options: &FlangeOptions) -> Result<()> {
     let frac = options.min_xref_fraction;
     if !(frac.is_finite() && (0.0..1.0).contains(&frac)) {
         return Err(InputError::new(format!(
@@ -134,15 +206,21 @@ pub fn flange_frame(
     }
     crate::measure::fit::check_finite(cylinder)?;
     crate::measure::fit::check_finite(x_ref)?;
-    let sigma = Sigma::from_option(options.fit.sigma);
+    Ok(())
+}
+
+/// The face plane fitted to the face points as ball centres (tip radius 0, no outward hint),
+/// its normal (and residual signs) turned away from the mean of the cylinder points, then moved
+/// back against the normal by the tip radius. Refuses fewer than 3 cylinder points, and cylinder
+/// points whose mean signed distance from the face is within `3·rms + 1e-9` mm of it (side
+/// unknown).
+fn oriented_face(face: &[Point3<f64>], cylinder: &[Point3<f64>], options: &FlangeOptions) -> Result<Fit<Plane>> {
     let tip = options.fit.tip_radius;
-    crate::measure::fit::check_tip_radius(tip)?;
     let centres = FitOptions {
         tip_radius: 0.0,
         outward: None,
         ..options.fit.clone()
     };
-    // 1–2. The face, its normal away from the cylinder points.
     let mut face_fit = fit::<Plane>(face, &centres).map_err(|e| rename(e, "the flange face"))?;
     if cylinder.len() < Circle::MIN_POINTS {
         return Err(Error::degenerate(
@@ -169,132 +247,160 @@ pub fn flange_frame(
     }
     // Ball centres lie in front of the face by the tip radius: move the plane back.
     face_fit.shape.point -= face_fit.shape.normal * tip;
-    let plane = face_fit.shape;
-    // 3. The circle of the projected cylinder points (outliers judged in the face plane).
+    Ok(face_fit)
+}
+
+/// The circle (ball centres) fitted in the face plane to the cylinder points, with outliers
+/// judged on the points projected onto the plane; returns it, the inlier mask and the used
+/// points. Refuses a failed rejection or fit (named "the flange circle") and an arc below
+/// `min_arc_deg` (named "the flange cylinder").
+fn flange_circle(
+    plane: &Plane,
+    cylinder: &[Point3<f64>],
+    sigma: Sigma,
+    fit_options: &FitOptions,
+) -> Result<(CircleInPlane, Vec<bool>, Vec<Point3<f64>>)> {
     let projected: Vec<Point3<f64>> = cylinder.iter().map(|p| plane.project(p)).collect();
-    let cyl_inliers = match &options.fit.robust {
+    let cyl_inliers = match &fit_options.robust {
         Some(r) => reject::inliers::<Circle>(&projected, sigma, r).map_err(|e| rename(e, "the flange circle"))?,
         None => vec![true; cylinder.len()],
     };
     let cyl_used: Vec<Point3<f64>> = select(cylinder, &cyl_inliers);
     let circle =
-        fit_circle_in_plane(&plane, &cyl_used, None, sigma, true).map_err(|e| rename(e, "the flange circle"))?;
-    check_arc(&circle.circle, &cyl_used, options.fit.min_arc_deg).map_err(|e| rename(e, "the flange cylinder"))?;
-    let arc_deg = circle.circle.coverage(&cyl_used).to_degrees();
-    // 4. The x-reference.
-    let hole = if x_ref.len() >= 3 {
-        let inliers = match &options.fit.robust {
-            Some(r) => {
-                reject::inliers::<Circle>(&x_ref.iter().map(|p| plane.project(p)).collect::<Vec<_>>(), sigma, r)?
-            }
-            None => vec![true; x_ref.len()],
-        };
-        let used = select(x_ref, &inliers);
-        let c = fit_circle_in_plane(&plane, &used, None, sigma, true).map_err(|e| rename(e, "the pin-hole circle"))?;
-        check_arc(&c.circle, &used, options.fit.min_arc_deg).map_err(|e| rename(e, "the pin-hole circle"))?;
-        Some((c, inliers))
-    } else {
-        None
+        fit_circle_in_plane(plane, &cyl_used, None, sigma, true).map_err(|e| rename(e, "the flange circle"))?;
+    check_arc(&circle.circle, &cyl_used, fit_options.min_arc_deg).map_err(|e| rename(e, "the flange cylinder"))?;
+    Ok((circle, cyl_inliers, cyl_used))
+}
+
+/// With at least 3 x-reference points: the pin-hole circle fitted in the face plane (outliers
+/// judged on the projected points) and its inlier mask; `None` for a single probed point.
+/// Refuses a failed rejection, a failed fit or an arc below `min_arc_deg` (fit and arc named
+/// "the pin-hole circle").
+fn pin_hole(
+    plane: &Plane,
+    x_ref: &[Point3<f64>],
+    sigma: Sigma,
+    fit_options: &FitOptions,
+) -> Result<Option<(CircleInPlane, Vec<bool>)>> {
+    if x_ref.len() < 3 {
+        return Ok(None);
+    }
+    let inliers = match &fit_options.robust {
+        Some(r) => reject::inliers::<Circle>(&x_ref.iter().map(|p| plane.project(p)).collect::<Vec<_>>(), sigma, r)?,
+        None => vec![true; x_ref.len()],
     };
-    let x_point = match &hole {
-        Some((c, _)) => c.circle.center,
-        None => plane.project(&x_ref[0]),
-    };
-    let origin = circle.circle.center;
+    let used = select(x_ref, &inliers);
+    let c = fit_circle_in_plane(plane, &used, None, sigma, true).map_err(|e| rename(e, "the pin-hole circle"))?;
+    check_arc(&c.circle, &used, fit_options.min_arc_deg).map_err(|e| rename(e, "the pin-hole circle"))?;
+    Ok(Some((c, inliers)))
+}
+
+/// The distance (mm) from the origin to the projected x-reference. Refuses a distance below
+/// `frac` times the flange radius (the x-reference is too near the axis to set a direction).
+fn check_xref_distance(origin: &Point3<f64>, x_point: &Point3<f64>, radius: f64, frac: f64) -> Result<f64> {
     let x_distance = (x_point - origin).norm();
-    if x_distance < frac * circle.circle.radius {
+    if x_distance < frac * radius {
         return Err(Error::degenerate(
             "the flange frame's x axis",
             format!(
-                "the x-reference is {x_distance:.3} mm from the flange axis (flange radius {:.3} mm): on the axis, it \
-                 cannot set a direction; probe the locating pin hole or a point near the rim",
-                circle.circle.radius
+                "the x-reference is {x_distance:.3} mm from the flange axis (flange radius {radius:.3} mm): on the \
+                 axis, it cannot set a direction; probe the locating pin hole or a point near the rim"
             ),
         ));
     }
-    let frame = flange_from(&plane, &origin, &x_point)?;
-    // Residual statistics and σ (of the ball centres; the reported circle is the surface's).
-    let mut circle_fit = finish(circle.circle, cylinder, cyl_inliers.clone(), circle.covariance.clone());
-    if tip != 0.0 {
-        circle_fit.shape = circle_fit.shape.compensate_tip(tip, None)?;
+    Ok(x_distance)
+}
+
+/// Pooled residual statistics of the used (inlier) points of the face, circle and pin-hole fits,
+/// accumulated in that order; each fit counts 3 parameters against its degrees of freedom.
+struct ResidualStats {
+    /// Sum of squared residuals (mm²).
+    ssq: f64,
+    /// Number of used residuals.
+    count: usize,
+    /// Largest absolute used residual (mm).
+    max: f64,
+    /// Degrees of freedom: used points minus 3, per fit, floored at 0.
+    dof: usize,
+}
+
+impl ResidualStats {
+    /// The statistics of the face, circle and (when present) pin-hole fits.
+    fn of(face: &Fit<Plane>, circle: &Fit<Circle>, hole: Option<&Fit<Circle>>) -> Self {
+        let mut stats = Self {
+            ssq: 0.0,
+            count: 0,
+            max: 0.0,
+            dof: 0,
+        };
+        stats.add(&face.residuals, &face.inliers, 3);
+        stats.add(&circle.residuals, &circle.inliers, 3);
+        if let Some(h) = hole {
+            stats.add(&h.residuals, &h.inliers, 3);
+        }
+        stats
     }
-    let hole_fit = hole
-        .as_ref()
-        .map(|(c, inl)| finish(c.circle, x_ref, inl.clone(), c.covariance.clone()));
-    let mut ssq = 0.0;
-    let (mut count, mut max, mut dof) = (0usize, 0.0_f64, 0usize);
-    let mut add = |res: &[f64], inl: &[bool], params: usize| {
+
+    /// Adds the inlier residuals of one fit with `params` parameters.
+    fn add(&mut self, res: &[f64], inl: &[bool], params: usize) {
         let mut n = 0;
         for (r, k) in res.iter().zip(inl) {
             if *k {
-                ssq += r * r;
-                max = max.max(r.abs());
+                self.ssq += r * r;
+                self.max = self.max.max(r.abs());
                 n += 1;
             }
         }
-        count += n;
-        dof += n.saturating_sub(params);
-    };
-    add(&face_fit.residuals, &face_fit.inliers, 3);
-    add(&circle_fit.residuals, &circle_fit.inliers, 3);
-    if let Some(h) = &hole_fit {
-        add(&h.residuals, &h.inliers, 3);
+        self.count += n;
+        self.dof += n.saturating_sub(params);
     }
-    let pooled = match options.fit.sigma {
-        Some(s) => Some((s, true)),
-        None if dof > 0 => Some(((ssq / dof as f64).sqrt(), false)),
-        None => None,
-    };
-    let covariance = match pooled {
-        Some((s, _)) => Some(flange_covariance(
-            &plane,
-            face,
-            &face_fit.inliers,
-            &cyl_used,
-            &circle,
-            hole.as_ref().map(|(c, inl)| (select(x_ref, inl), c)),
-            &x_point,
-            s,
-        )?),
-        None => None,
-    };
-    // 5. The 3-D cylinder, for the axis-to-normal angle.
+
+    /// The σ to use and whether it was given: the given one, else `sqrt(ssq/dof)` when `dof > 0`,
+    /// else `None`.
+    fn pooled_sigma(&self, given: Option<f64>) -> Option<(f64, bool)> {
+        match given {
+            Some(s) => Some((s, true)),
+            None if self.dof > 0 => Some(((self.ssq / self.dof as f64).sqrt(), false)),
+            None => None,
+        }
+    }
+
+    /// RMS of the used residuals (mm), 0 with none.
+    fn rms(&self) -> f64 {
+        if self.count > 0 {
+            (self.ssq / self.count as f64).sqrt()
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The 3-D cylinder refined from the used cylinder points, started from the circle's centre and
+/// radius and the face normal, finished over all cylinder points with their inlier mask and its
+/// radius reduced by a non-zero tip radius; a failure is returned as its message, not raised.
+fn axis_cylinder(
+    plane: &Plane,
+    circle: &Circle,
+    cyl_used: &[Point3<f64>],
+    cylinder: &[Point3<f64>],
+    cyl_inliers: &[bool],
+    sigma: Sigma,
+    tip: f64,
+) -> std::result::Result<Fit<Cylinder>, String> {
     let start = Cylinder {
-        axis_point: origin,
+        axis_point: circle.center,
         axis_direction: plane.normal,
-        radius: circle.circle.radius,
+        radius: circle.radius,
     };
-    let cylinder_fit = <Cylinder as Shape>::refine(&cyl_used, Some(&start), sigma, true)
-        .map(|(c, cov)| finish(c, cylinder, cyl_inliers.clone(), cov))
+    <Cylinder as Shape>::refine(cyl_used, Some(&start), sigma, true)
+        .map(|(c, cov)| finish(c, cylinder, cyl_inliers.to_vec(), cov))
         .and_then(|mut f| {
             if tip != 0.0 {
                 f.shape = f.shape.compensate_tip(tip, None)?;
             }
             Ok(f)
         })
-        .map_err(|e| e.to_string());
-    let axis_to_normal_deg = cylinder_fit
-        .as_ref()
-        .ok()
-        .map(|c| angle_between_lines(&c.shape.axis_direction, &plane.normal).to_degrees());
-    Ok(FlangeFrame {
-        tracker_from_flange: Transform::from_se3(frame),
-        covariance,
-        face: face_fit,
-        circle: circle_fit,
-        x_ref: match hole_fit {
-            Some(h) => XRef::Hole(h),
-            None => XRef::Point(x_ref[0]),
-        },
-        x_ref_point: x_point,
-        x_ref_distance: x_distance,
-        arc_deg,
-        cylinder: cylinder_fit,
-        axis_to_normal_deg,
-        rms: if count > 0 { (ssq / count as f64).sqrt() } else { 0.0 },
-        max_residual: max,
-        sigma: pooled,
-    })
+        .map_err(|e| e.to_string())
 }
 
 fn select(points: &[Point3<f64>], keep: &[bool]) -> Vec<Point3<f64>> {
