@@ -106,6 +106,56 @@ pub fn block_frame(
     options: &BlockOptions,
 ) -> Result<BlockFrame> {
     let min_angle = options.min_face_angle_deg;
+    check_min_face_angle(min_angle)?;
+    let sets = [primary, secondary, tertiary];
+    let tip = options.fit.tip_radius;
+    crate::measure::fit::check_tip_radius(tip)?;
+    let mut fits = fit_faces(&sets, &options.fit)?;
+    check_face_angles(&fits, min_angle)?;
+    orient_outward(&sets, &mut fits)?;
+    let n: Vec<Vector3<f64>> = fits.iter().map(|f| f.shape.normal).collect();
+    // Ball centres lie outside the faces by the tip radius: move each plane inward.
+    for f in fits.iter_mut() {
+        f.shape.point -= f.shape.normal * tip;
+    }
+    let planes: Vec<Plane> = fits.iter().map(|f| f.shape).collect();
+    let frame = block_from_planes(&planes)?;
+    // Residual statistics over all faces, and one pooled σ when none is given.
+    let (ssq, count, max) = residual_stats(&fits);
+    let sigma = match options.fit.sigma {
+        Some(s) => Some((s, true)),
+        None if count > 9 => Some(((ssq / (count - 9) as f64).sqrt(), false)),
+        None => None,
+    };
+    let covariance = match sigma {
+        Some((s, _)) => Some(frame_covariance(&fits, &sets, &planes, s)?),
+        None => None,
+    };
+    let [n1, n2, n3] = [n[0], n[1], n[2]];
+    let y = frame.rotation * Vector3::y();
+    let deg = |a: &Vector3<f64>, b: &Vector3<f64>| angle_between_directions(a, b).to_degrees();
+    let faces: [Fit<Plane>; 3] = fits
+        .try_into()
+        .map_err(|_| Error::degenerate("the block frame", "three faces are needed"))?;
+    Ok(BlockFrame {
+        tracker_from_world: Transform::from_se3(frame),
+        covariance,
+        faces,
+        angles: FaceAngles {
+            primary_secondary: deg(&n1, &n2),
+            primary_tertiary: deg(&n1, &n3),
+            secondary_tertiary: deg(&n2, &n3),
+        },
+        tertiary_to_y_deg: angle_between_lines(&n3, &y).to_degrees(),
+        rms: if count > 0 { (ssq / count as f64).sqrt() } else { 0.0 },
+        max_residual: max,
+        sigma,
+    })
+}
+
+/// Refuses a minimum face angle (degrees) that is not finite and strictly between 0° and 90°
+/// (input error on `min_face_angle_deg`).
+fn check_min_face_angle(min_angle: f64) -> Result<()> {
     if !(min_angle.is_finite() && min_angle > 0.0 && min_angle < 90.0) {
         return Err(
             crate::InputError::new(format!("the minimum face angle must be in (0°, 90°), got {min_angle}°"))
@@ -113,21 +163,30 @@ pub fn block_frame(
                 .into(),
         );
     }
-    let sets = [primary, secondary, tertiary];
-    let tip = options.fit.tip_radius;
-    crate::measure::fit::check_tip_radius(tip)?;
-    // The planes through the ball centres; the tip radius is applied once they face outward.
+    Ok(())
+}
+
+/// The planes through the ball centres of the three point sets (tip radius 0, no outward hint;
+/// the tip radius is applied once they face outward), in order. Refuses a failed fit, named
+/// after its face.
+fn fit_faces(sets: &[&[Point3<f64>]; 3], fit_options: &FitOptions) -> Result<Vec<Fit<Plane>>> {
     let centres = FitOptions {
         tip_radius: 0.0,
         outward: None,
-        ..options.fit.clone()
+        ..fit_options.clone()
     };
     let mut fits = Vec::with_capacity(3);
     for (k, pts) in sets.iter().enumerate() {
         let f = fit::<Plane>(pts, &centres).map_err(|e| face_error(e, k))?;
         fits.push(f);
     }
-    // Parallel or coplanar-normal faces.
+    Ok(fits)
+}
+
+/// Refuses, in this order, two faces whose planes are less than `min_angle` degrees apart
+/// (pairs primary–secondary, primary–tertiary, secondary–tertiary), and normals so nearly
+/// coplanar that `|n₁·(n₂×n₃)| < sin(min_angle)` (no corner point).
+fn check_face_angles(fits: &[Fit<Plane>], min_angle: f64) -> Result<()> {
     let n: Vec<Vector3<f64>> = fits.iter().map(|f| f.shape.normal).collect();
     for (a, b) in [(0, 1), (0, 2), (1, 2)] {
         let angle = angle_between_lines(&n[a], &n[b]).to_degrees();
@@ -159,10 +218,16 @@ pub fn block_frame(
             ),
         ));
     }
-    // Outward normals: away from the centroid of all used points.
+    Ok(())
+}
+
+/// Turns each face's normal away from the centroid of all used (inlier) points of the three
+/// faces. Refuses a face whose plane is within `3·rms + 1e-9·|point − centroid|` mm of that
+/// centroid (outside unknown), checking the faces in order.
+fn orient_outward(sets: &[&[Point3<f64>]; 3], fits: &mut [Fit<Plane>]) -> Result<()> {
     let used: Vec<Point3<f64>> = sets
         .iter()
-        .zip(&fits)
+        .zip(fits.iter())
         .flat_map(|(pts, f)| pts.iter().zip(&f.inliers).filter(|(_, k)| **k).map(|(p, _)| *p))
         .collect();
     let g = Point3::from(used.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / used.len() as f64);
@@ -184,16 +249,14 @@ pub fn block_frame(
             flip(f);
         }
     }
-    let n: Vec<Vector3<f64>> = fits.iter().map(|f| f.shape.normal).collect();
-    // Ball centres lie outside the faces by the tip radius: move each plane inward.
-    for f in fits.iter_mut() {
-        f.shape.point -= f.shape.normal * tip;
-    }
-    let planes: Vec<Plane> = fits.iter().map(|f| f.shape).collect();
-    let frame = block_from_planes(&planes)?;
-    // Residual statistics over all faces, and one pooled σ when none is given.
+    Ok(())
+}
+
+/// Sum of squares (mm²), count and largest absolute value (mm) of the inlier residuals of all
+/// faces, accumulated face by face in order.
+fn residual_stats(fits: &[Fit<Plane>]) -> (f64, usize, f64) {
     let (mut ssq, mut count, mut max) = (0.0, 0usize, 0.0_f64);
-    for f in &fits {
+    for f in fits {
         for (r, k) in f.residuals.iter().zip(&f.inliers) {
             if *k {
                 ssq += r * r;
@@ -202,42 +265,18 @@ pub fn block_frame(
             }
         }
     }
-    let sigma = match options.fit.sigma {
-        Some(s) => Some((s, true)),
-        None if count > 9 => Some(((ssq / (count - 9) as f64).sqrt(), false)),
-        None => None,
-    };
-    let covariance = match sigma {
-        Some((s, _)) => {
-            let covs: Vec<ParameterCovariance> = fits
-                .iter()
-                .zip(&sets)
-                .map(|(f, pts)| plane_covariance_with(f, pts, s))
-                .collect::<Result<_>>()?;
-            Some(block_covariance(&planes, &covs)?)
-        }
-        None => None,
-    };
-    let [n1, n2, n3] = [n[0], n[1], n[2]];
-    let y = frame.rotation * Vector3::y();
-    let deg = |a: &Vector3<f64>, b: &Vector3<f64>| angle_between_directions(a, b).to_degrees();
-    let faces: [Fit<Plane>; 3] = fits
-        .try_into()
-        .map_err(|_| Error::degenerate("the block frame", "three faces are needed"))?;
-    Ok(BlockFrame {
-        tracker_from_world: Transform::from_se3(frame),
-        covariance,
-        faces,
-        angles: FaceAngles {
-            primary_secondary: deg(&n1, &n2),
-            primary_tertiary: deg(&n1, &n3),
-            secondary_tertiary: deg(&n2, &n3),
-        },
-        tertiary_to_y_deg: angle_between_lines(&n3, &y).to_degrees(),
-        rms: if count > 0 { (ssq / count as f64).sqrt() } else { 0.0 },
-        max_residual: max,
-        sigma,
-    })
+    (ssq, count, max)
+}
+
+/// The frame covariance for the pooled σ `s` (mm): each face's plane covariance at `s`,
+/// propagated through [`block_covariance`]. Refuses what those refuse.
+fn frame_covariance(fits: &[Fit<Plane>], sets: &[&[Point3<f64>]; 3], planes: &[Plane], s: f64) -> Result<Matrix6<f64>> {
+    let covs: Vec<ParameterCovariance> = fits
+        .iter()
+        .zip(sets)
+        .map(|(f, pts)| plane_covariance_with(f, pts, s))
+        .collect::<Result<_>>()?;
+    block_covariance(planes, &covs)
 }
 
 fn face_error(e: Error, k: usize) -> Error {
