@@ -350,10 +350,51 @@ fn parse_record_inner(
     options: &ReadOptions,
     item: String,
 ) -> Result<TransformRecord, InputError> {
+    check_known_keys(obj)?;
+    let (name, parent, child) = record_frames(obj, key_name)?;
+    let unit = match obj.get("units") {
+        Some(u) => parse_unit(u).map_err(|e| e.item("units"))?,
+        None => default_unit,
+    };
+    let tol = options.rigid_tolerance;
+    let given = given_parts(obj, tol)?;
+    let (primary_key, format, rotation) = agreed_rotation(&given.rotations, tol)?;
+    let translation = agreed_translation(&given.translations, unit, tol)?;
+    if rotation.matrix().iter().any(|x| !x.is_finite()) {
+        return Err(InputError::new("the rotation is not finite")
+            .item(primary_key)
+            .help("check the rotation's numbers"));
+    }
+    Ok(TransformRecord {
+        item,
+        name,
+        parent,
+        child,
+        unit,
+        se3: Se3::new(rotation, translation * unit.in_mm()),
+        format,
+        rigidity: given.rigidity,
+    })
+}
+
+/// Refuses the first field (in the object's key order) that is not in [`KNOWN_KEYS`].
+fn check_known_keys(obj: &Map<String, Value>) -> Result<(), InputError> {
     if let Some(k) = obj.keys().find(|k| !KNOWN_KEYS.contains(&k.as_str())) {
         return Err(InputError::new(format!("unknown field `{k}`"))
             .help(format!("a transform has the fields {}", KNOWN_KEYS.join(", "))));
     }
+    Ok(())
+}
+
+/// The record's name (its `name` field, else the key it was found under), parent and child
+/// (the `parent` and `child` fields, else the frames implied by a name `a_from_b`). Refuses a
+/// non-string `name`, `parent` or `child` (checked in that order), and a given parent or child
+/// that disagrees with the name.
+#[allow(clippy::type_complexity)]
+fn record_frames(
+    obj: &Map<String, Value>,
+    key_name: Option<String>,
+) -> Result<(Option<String>, Option<String>, Option<String>), InputError> {
     let text = |key: &str| -> Result<Option<String>, InputError> {
         obj.get(key)
             .map(|v| document::string(v).map(str::to_string).map_err(|e| e.item(key)))
@@ -379,58 +420,41 @@ fn parse_record_inner(
         parent.get_or_insert(a);
         child.get_or_insert(b);
     }
-    let unit = match obj.get("units") {
-        Some(u) => parse_unit(u).map_err(|e| e.item("units"))?,
-        None => default_unit,
-    };
-    let tol = options.rigid_tolerance;
+    Ok((name, parent, child))
+}
 
-    // Every rotation and translation the object gives, with the field it came from.
-    let mut rotations: Vec<(&str, RotationFormat, Rotation3<f64>)> = Vec::new();
-    let mut translations: Vec<(&str, Vector3<f64>)> = Vec::new();
-    let mut rigidity = None;
+/// Every rotation and translation a transform object gives, with the field it came from, in
+/// field order (matrix, translation, rotvec, quaternions, euler, vendor), and the matrix's
+/// rigidity report.
+struct GivenParts {
+    /// `(field, format, rotation)`.
+    rotations: Vec<(&'static str, RotationFormat, Rotation3<f64>)>,
+    /// `(field, translation)` in the record's unit.
+    translations: Vec<(&'static str, Vector3<f64>)>,
+    /// The rigidity report of a `matrix`, if given.
+    rigidity: Option<RigidityReport>,
+}
+
+/// Parses every rotation and translation field of the object (see [`GivenParts`]), rotations
+/// made exact within `tol`. Refuses the first malformed field, in that order, naming it.
+fn given_parts(obj: &Map<String, Value>, tol: f64) -> Result<GivenParts, InputError> {
+    let mut given = GivenParts {
+        rotations: Vec::new(),
+        translations: Vec::new(),
+        rigidity: None,
+    };
     if let Some(m) = obj.get("matrix") {
-        let rows = document::matrix_rows(m).map_err(|e| e.item("matrix"))?;
-        let shape = (rows.len(), rows.first().map_or(0, Vec::len));
-        if rows.iter().any(|r| r.len() != shape.1) {
-            return Err(InputError::new("rows of different lengths").item("matrix"));
-        }
-        match shape {
-            (4, 4) => {
-                let mm = Matrix4::from_fn(|r, c| rows[r][c]);
-                let (se3, report) = rigid_from_matrix(&mm, tol).map_err(|e| e.item("matrix"))?;
-                rotations.push(("matrix", RotationFormat::Matrix, se3.rotation));
-                translations.push(("matrix", se3.translation));
-                rigidity = Some(report);
-            }
-            (3, 3) => {
-                let (r, report) =
-                    project_to_rotation(&Matrix3::from_fn(|r, c| rows[r][c]), tol).map_err(|e| e.item("matrix"))?;
-                rotations.push(("matrix", RotationFormat::Matrix, r));
-                rigidity = Some(report);
-            }
-            (3, 4) => {
-                return Err(InputError::new("a 3×4 matrix is not a homogeneous transform")
-                    .item("matrix")
-                    .help("add the row [0, 0, 0, 1] to make it 4×4"));
-            }
-            (r, c) => {
-                return Err(InputError::new(format!(
-                    "expected a 4×4 matrix (or 3×3 with `translation`), found {r}×{c}"
-                ))
-                .item("matrix"));
-            }
-        }
+        parse_matrix_field(m, tol, &mut given)?;
     }
     if let Some(t) = obj.get("translation") {
         let v = document::numbers(t, 3).map_err(|e| e.item("translation"))?;
-        translations.push(("translation", Vector3::new(v[0], v[1], v[2])));
+        given.translations.push(("translation", Vector3::new(v[0], v[1], v[2])));
     }
     if let Some(v) = obj.get("rotvec") {
         let w = document::numbers(v, 3).map_err(|e| e.item("rotvec"))?;
         let w_norm = Vector3::new(w[0], w[1], w[2]).norm();
         check_angle_rad(w_norm, w_norm).map_err(|e| e.item("rotvec"))?;
-        rotations.push((
+        given.rotations.push((
             "rotvec",
             RotationFormat::Rotvec,
             so3::exp(&Vector3::new(w[0], w[1], w[2])),
@@ -441,7 +465,7 @@ fn parse_record_inner(
         if let Some(v) = obj.get(key) {
             let q = document::numbers(v, 4).map_err(|e| e.item(key))?;
             let wxyz = quaternion::unit_wxyz_checked([q[0], q[1], q[2], q[3]], order, tol).map_err(|e| e.item(key))?;
-            rotations.push((
+            given.rotations.push((
                 key,
                 RotationFormat::Quaternion(order),
                 quaternion::rotation_from_wxyz(wxyz),
@@ -450,16 +474,62 @@ fn parse_record_inner(
     }
     if let Some(v) = obj.get("euler") {
         let (format, r) = parse_euler(v).map_err(|e| e.item("euler"))?;
-        rotations.push(("euler", format, r));
+        given.rotations.push(("euler", format, r));
     }
     if let Some(v) = obj.get("vendor") {
         let (format, r, t) = parse_vendor(v, tol).map_err(|e| e.item("vendor"))?;
-        rotations.push(("vendor", format, r));
+        given.rotations.push(("vendor", format, r));
         if let Some(t) = t {
-            translations.push(("vendor", t));
+            given.translations.push(("vendor", t));
         }
     }
+    Ok(given)
+}
 
+/// Adds the `matrix` field's rotation (4×4 or 3×3, made exact within `tol`), its translation
+/// (4×4 only) and its rigidity report to `given`. Refuses ragged rows, a 3×4 matrix, any other
+/// shape, and what the rigidity check refuses, all on `matrix`.
+fn parse_matrix_field(m: &Value, tol: f64, given: &mut GivenParts) -> Result<(), InputError> {
+    let rows = document::matrix_rows(m).map_err(|e| e.item("matrix"))?;
+    let shape = (rows.len(), rows.first().map_or(0, Vec::len));
+    if rows.iter().any(|r| r.len() != shape.1) {
+        return Err(InputError::new("rows of different lengths").item("matrix"));
+    }
+    match shape {
+        (4, 4) => {
+            let mm = Matrix4::from_fn(|r, c| rows[r][c]);
+            let (se3, report) = rigid_from_matrix(&mm, tol).map_err(|e| e.item("matrix"))?;
+            given.rotations.push(("matrix", RotationFormat::Matrix, se3.rotation));
+            given.translations.push(("matrix", se3.translation));
+            given.rigidity = Some(report);
+        }
+        (3, 3) => {
+            let (r, report) =
+                project_to_rotation(&Matrix3::from_fn(|r, c| rows[r][c]), tol).map_err(|e| e.item("matrix"))?;
+            given.rotations.push(("matrix", RotationFormat::Matrix, r));
+            given.rigidity = Some(report);
+        }
+        (3, 4) => {
+            return Err(InputError::new("a 3×4 matrix is not a homogeneous transform")
+                .item("matrix")
+                .help("add the row [0, 0, 0, 1] to make it 4×4"));
+        }
+        (r, c) => {
+            return Err(InputError::new(format!(
+                "expected a 4×4 matrix (or 3×3 with `translation`), found {r}×{c}"
+            ))
+            .item("matrix"));
+        }
+    }
+    Ok(())
+}
+
+/// The first given rotation with its field and format. Refuses no rotation, and any other
+/// rotation more than `tol` rad from the first.
+fn agreed_rotation(
+    rotations: &[(&'static str, RotationFormat, Rotation3<f64>)],
+    tol: f64,
+) -> Result<(&'static str, RotationFormat, Rotation3<f64>), InputError> {
     let Some(&(primary_key, format, rotation)) = rotations.first() else {
         return Err(InputError::new("no rotation").help(
             "give a 4×4 `matrix`, or `translation` with one of matrix (3×3), rotvec, quaternion_wxyz, quaternion_xyzw, euler, vendor",
@@ -475,7 +545,18 @@ fn parse_record_inner(
             .help("give the rotation once, or make the representations agree (check the quaternion order and the angle unit)"));
         }
     }
-    for (key, t) in &translations {
+    Ok((primary_key, format, rotation))
+}
+
+/// The first given translation (in `unit`). Refuses, in this order, any translation that
+/// fails [`check_translation`] (on its field), no translation, and any other translation
+/// farther than `tol·max(|t|, 1)` from the first.
+fn agreed_translation(
+    translations: &[(&'static str, Vector3<f64>)],
+    unit: LengthUnit,
+    tol: f64,
+) -> Result<Vector3<f64>, InputError> {
+    for (key, t) in translations {
         check_translation(t, unit).map_err(|e| e.item(*key))?;
     }
     let Some(&(t_key, translation)) = translations.first() else {
@@ -491,21 +572,7 @@ fn parse_record_inner(
             );
         }
     }
-    if rotation.matrix().iter().any(|x| !x.is_finite()) {
-        return Err(InputError::new("the rotation is not finite")
-            .item(primary_key)
-            .help("check the rotation's numbers"));
-    }
-    Ok(TransformRecord {
-        item,
-        name,
-        parent,
-        child,
-        unit,
-        se3: Se3::new(rotation, translation * unit.in_mm()),
-        format,
-        rigidity,
-    })
+    Ok(translation)
 }
 
 fn parse_euler(v: &Value) -> Result<(RotationFormat, Rotation3<f64>), InputError> {
