@@ -80,35 +80,12 @@ pub fn parse_model(root: &Value) -> Result<KinematicModel, InputError> {
     let obj = root
         .as_object()
         .ok_or_else(|| InputError::new(format!("expected a model object, found {}", document::kind(root))))?;
-    const KEYS: [&str; 9] = [
-        "name",
-        "convention",
-        "units",
-        "angles",
-        "joints",
-        "base",
-        "tool",
-        "source",
-        "comment",
-    ];
-    if let Some(k) = obj.keys().find(|k| !KEYS.contains(&k.as_str())) {
-        return Err(InputError::new(format!("unknown field `{k}`")).help(format!("a model has {}", KEYS.join(", "))));
-    }
+    check_model_keys(obj)?;
     let name = match obj.get("name") {
         Some(v) => document::string(v).map_err(|e| e.item("name"))?.to_string(),
         None => "robot".to_string(),
     };
-    let convention: DhConvention = match obj.get("convention") {
-        Some(v) => document::string(v)
-            .map_err(|e| e.item("convention"))?
-            .parse()
-            .map_err(|e: InputError| e.item("convention"))?,
-        None => {
-            return Err(InputError::new("the model does not say its DH convention")
-                .item("convention")
-                .help("write \"convention\": \"standard\" or \"modified\""));
-        }
-    };
+    let convention = model_convention(obj)?;
     let unit: LengthUnit = match obj.get("units") {
         Some(v) => document::string(v)
             .map_err(|e| e.item("units"))?
@@ -124,80 +101,11 @@ pub fn parse_model(root: &Value) -> Result<KinematicModel, InputError> {
     if list.is_empty() {
         return Err(InputError::new("the model has no joints").item("joints"));
     }
-    let mut joints = Vec::with_capacity(list.len());
-    for (i, j) in list.iter().enumerate() {
-        let item = format!("joints[{i}]");
-        let o = j.as_object().ok_or_else(|| {
-            InputError::new(format!("expected a joint object, found {}", document::kind(j))).item(&item)
-        })?;
-        const JKEYS: [&str; 7] = ["a", "alpha", "d", "offset", "direction", "coupled_to", "name"];
-        if let Some(k) = o.keys().find(|k| !JKEYS.contains(&k.as_str())) {
-            return Err(InputError::new(format!("unknown field `{k}`"))
-                .item(&item)
-                .help(format!("a joint has {}", JKEYS.join(", "))));
-        }
-        let num = |k: &str, default: Option<f64>| -> Result<f64, InputError> {
-            match (o.get(k), default) {
-                (Some(v), _) => document::number(v).map_err(|e| e.item(k).item(&item)),
-                (None, Some(d)) => Ok(d),
-                (None, None) => Err(InputError::new(format!("missing `{k}`")).item(&item)),
-            }
-        };
-        let direction = num("direction", Some(1.0))?;
-        if direction != 1.0 && direction != -1.0 {
-            return Err(InputError::new(format!("direction {direction} is not 1 or -1")).item(&item));
-        }
-        let coupling = match o.get("coupled_to") {
-            None => None,
-            Some(c) => {
-                let joint = c
-                    .get("joint")
-                    .map(document::number)
-                    .transpose()
-                    .map_err(|e| e.item("coupled_to.joint").item(&item))?;
-                let factor = c
-                    .get("factor")
-                    .map(document::number)
-                    .transpose()
-                    .map_err(|e| e.item("coupled_to.factor").item(&item))?;
-                let k = joint.ok_or_else(|| InputError::new("missing `coupled_to.joint`").item(&item))?;
-                if k.fract() != 0.0 || k < 1.0 || k as usize > list.len() || k as usize == i + 1 {
-                    return Err(InputError::new(format!(
-                        "coupled_to.joint {k} is not another joint (1 to {})",
-                        list.len()
-                    ))
-                    .item(&item));
-                }
-                let factor = factor.unwrap_or(1.0);
-                if factor.abs() > 1e3 {
-                    return Err(InputError::new(format!(
-                        "coupling factor {factor} is not plausible (at most 1000 in magnitude)"
-                    ))
-                    .item("coupled_to.factor")
-                    .item(&item));
-                }
-                Some((k as usize - 1, factor))
-            }
-        };
-        let length = |k: &str| -> Result<f64, InputError> {
-            let v = num(k, None)?;
-            check_length_mm(v * unit.in_mm(), v, unit).map_err(|e| e.item(k).item(&item))?;
-            Ok(v * unit.in_mm())
-        };
-        let angle = |k: &str, default: Option<f64>| -> Result<f64, InputError> {
-            let v = num(k, default)?;
-            check_angle_rad(v * ang, v).map_err(|e| e.item(k).item(&item))?;
-            Ok(v * ang)
-        };
-        joints.push(Joint {
-            a: length("a")?,
-            alpha: angle("alpha", None)?,
-            d: length("d")?,
-            offset: angle("offset", Some(0.0))?,
-            direction,
-            coupling,
-        });
-    }
+    let joints = list
+        .iter()
+        .enumerate()
+        .map(|(i, j)| parse_joint(j, i, list.len(), unit, ang))
+        .collect::<Result<Vec<_>, _>>()?;
     let options = ReadOptions::default();
     let transform = |key: &str| -> Result<Se3, InputError> {
         match obj.get(key) {
@@ -216,6 +124,121 @@ pub fn parse_model(root: &Value) -> Result<KinematicModel, InputError> {
             None => String::new(),
         },
     })
+}
+
+/// Refuses the first field (in the object's key order) of a model object that is not one of
+/// the model's fields.
+fn check_model_keys(obj: &serde_json::Map<String, Value>) -> Result<(), InputError> {
+    const KEYS: [&str; 9] = [
+        "name",
+        "convention",
+        "units",
+        "angles",
+        "joints",
+        "base",
+        "tool",
+        "source",
+        "comment",
+    ];
+    if let Some(k) = obj.keys().find(|k| !KEYS.contains(&k.as_str())) {
+        return Err(InputError::new(format!("unknown field `{k}`")).help(format!("a model has {}", KEYS.join(", "))));
+    }
+    Ok(())
+}
+
+/// The model's DH convention, from its required `convention` field. Refuses a missing,
+/// non-string or unknown convention, on `convention`.
+fn model_convention(obj: &serde_json::Map<String, Value>) -> Result<DhConvention, InputError> {
+    match obj.get("convention") {
+        Some(v) => document::string(v)
+            .map_err(|e| e.item("convention"))?
+            .parse()
+            .map_err(|e: InputError| e.item("convention")),
+        None => Err(InputError::new("the model does not say its DH convention")
+            .item("convention")
+            .help("write \"convention\": \"standard\" or \"modified\"")),
+    }
+}
+
+/// Joint `i` (0-based) of `count`: lengths `a`, `d` converted from `unit` to mm, angles
+/// `alpha`, `offset` (default 0) multiplied by `ang` (rad per file unit), the direction
+/// (default 1) and the optional coupling. Refuses, on `joints[i]` and in this order, a
+/// non-object, an unknown field, a direction other than ±1, a bad coupling, and a missing or
+/// implausible `a`, `alpha`, `d`, `offset`.
+fn parse_joint(j: &Value, i: usize, count: usize, unit: LengthUnit, ang: f64) -> Result<Joint, InputError> {
+    let item = format!("joints[{i}]");
+    let o = j
+        .as_object()
+        .ok_or_else(|| InputError::new(format!("expected a joint object, found {}", document::kind(j))).item(&item))?;
+    const JKEYS: [&str; 7] = ["a", "alpha", "d", "offset", "direction", "coupled_to", "name"];
+    if let Some(k) = o.keys().find(|k| !JKEYS.contains(&k.as_str())) {
+        return Err(InputError::new(format!("unknown field `{k}`"))
+            .item(&item)
+            .help(format!("a joint has {}", JKEYS.join(", "))));
+    }
+    let num = |k: &str, default: Option<f64>| -> Result<f64, InputError> {
+        match (o.get(k), default) {
+            (Some(v), _) => document::number(v).map_err(|e| e.item(k).item(&item)),
+            (None, Some(d)) => Ok(d),
+            (None, None) => Err(InputError::new(format!("missing `{k}`")).item(&item)),
+        }
+    };
+    let direction = num("direction", Some(1.0))?;
+    if direction != 1.0 && direction != -1.0 {
+        return Err(InputError::new(format!("direction {direction} is not 1 or -1")).item(&item));
+    }
+    let coupling = match o.get("coupled_to") {
+        None => None,
+        Some(c) => Some(parse_coupling(c, i, count, &item)?),
+    };
+    let length = |k: &str| -> Result<f64, InputError> {
+        let v = num(k, None)?;
+        check_length_mm(v * unit.in_mm(), v, unit).map_err(|e| e.item(k).item(&item))?;
+        Ok(v * unit.in_mm())
+    };
+    let angle = |k: &str, default: Option<f64>| -> Result<f64, InputError> {
+        let v = num(k, default)?;
+        check_angle_rad(v * ang, v).map_err(|e| e.item(k).item(&item))?;
+        Ok(v * ang)
+    };
+    Ok(Joint {
+        a: length("a")?,
+        alpha: angle("alpha", None)?,
+        d: length("d")?,
+        offset: angle("offset", Some(0.0))?,
+        direction,
+        coupling,
+    })
+}
+
+/// Joint `i`'s (0-based, of `count`) `coupled_to` object: the coupled joint's 0-based index
+/// (written 1-based) and the factor (default 1). Refuses, in this order, a non-number `joint`
+/// or `factor`, a missing `joint`, one that is not another joint's 1-based index, and a factor
+/// over 1000 in magnitude; errors are on `item`.
+fn parse_coupling(c: &Value, i: usize, count: usize, item: &str) -> Result<(usize, f64), InputError> {
+    let joint = c
+        .get("joint")
+        .map(document::number)
+        .transpose()
+        .map_err(|e| e.item("coupled_to.joint").item(item))?;
+    let factor = c
+        .get("factor")
+        .map(document::number)
+        .transpose()
+        .map_err(|e| e.item("coupled_to.factor").item(item))?;
+    let k = joint.ok_or_else(|| InputError::new("missing `coupled_to.joint`").item(item))?;
+    if k.fract() != 0.0 || k < 1.0 || k as usize > count || k as usize == i + 1 {
+        return Err(InputError::new(format!("coupled_to.joint {k} is not another joint (1 to {count})")).item(item));
+    }
+    let factor = factor.unwrap_or(1.0);
+    if factor.abs() > 1e3 {
+        return Err(InputError::new(format!(
+            "coupling factor {factor} is not plausible (at most 1000 in magnitude)"
+        ))
+        .item("coupled_to.factor")
+        .item(item));
+    }
+    Ok((k as usize - 1, factor))
 }
 
 /// Read a joint table: one pose per line, an optional id first (a value that is not a number),
