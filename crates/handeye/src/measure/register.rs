@@ -321,8 +321,18 @@ pub(crate) fn match_by_distance(
     tol: f64,
     reference_points: &[ProbedPoint],
 ) -> Result<Vec<(usize, usize)>> {
-    let (n, m) = (reference.len(), measured.len());
-    let what = "the correspondence of measured and reference points";
+    check_match_counts(reference.len(), measured.len())?;
+    let [a, b, c] = base_triple(measured, tol)?;
+    let found = candidate_assignments(reference, measured, [a, b, c], tol);
+    unique_assignment(found, reference.len(), measured.len(), tol, reference_points)
+}
+
+/// What the distance-matching errors are about.
+const MATCH_WHAT: &str = "the correspondence of measured and reference points";
+
+/// Refuses fewer than 3 measured points, and more measured (`m`) than reference (`n`) points.
+fn check_match_counts(n: usize, m: usize) -> Result<()> {
+    let what = MATCH_WHAT;
     if m < 3 {
         return Err(Error::degenerate(
             what,
@@ -337,7 +347,16 @@ pub(crate) fn match_by_distance(
             ),
         ));
     }
-    // A well-spread base triple of measured points.
+    Ok(())
+}
+
+/// A well-spread base triple of measured point indices `[a, b, c]`: `a` farthest from the
+/// centroid, `b` farthest from `a`, `c` farthest from the line `ab` (the first index on ties
+/// broken as `max_by` does). Refuses, when `|ab|` or `c`'s distance from the line is within
+/// `tol`, a tolerance of at least 10 % of `|ab|` (input error on `match_tolerance`), else
+/// (nearly) collinear points.
+fn base_triple(measured: &[Point3<f64>], tol: f64) -> Result<[usize; 3]> {
+    let m = measured.len();
     let mc = Point3::from(measured.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / m as f64);
     let far = |from: &Point3<f64>| {
         (0..m)
@@ -361,13 +380,27 @@ pub(crate) fn match_by_distance(
     }
     if ab.norm() <= tol || off_line(c) <= tol {
         return Err(Error::degenerate(
-            what,
+            MATCH_WHAT,
             format!(
                 "the measured points are (nearly) collinear: {:.3} mm at most off their common line",
                 off_line(c)
             ),
         ));
     }
+    Ok([a, b, c])
+}
+
+/// Every distinct full assignment (reference index per measured point) with its RMS, in the
+/// order found: for each ordered reference triple whose three distances match the base
+/// triple's within `tol`, the Kabsch fit of the triple extended by [`extend`]; hypotheses whose
+/// fit or extension fails are skipped.
+fn candidate_assignments(
+    reference: &[Point3<f64>],
+    measured: &[Point3<f64>],
+    [a, b, c]: [usize; 3],
+    tol: f64,
+) -> Vec<(Vec<usize>, f64)> {
+    let n = reference.len();
     let (dab, dac, dbc) = (
         dist(&measured[a], &measured[b]),
         dist(&measured[a], &measured[c]),
@@ -400,6 +433,21 @@ pub(crate) fn match_by_distance(
             }
         }
     }
+    found
+}
+
+/// The only assignment as `(reference index, measured index)` pairs in measured order, after a
+/// stable sort by RMS. Refuses none (no assignment within `tol`) and several (the reference is
+/// too symmetric; the message names the best two and the first measured point where they
+/// differ, by reference id or 1-based number).
+fn unique_assignment(
+    mut found: Vec<(Vec<usize>, f64)>,
+    n: usize,
+    m: usize,
+    tol: f64,
+    reference_points: &[ProbedPoint],
+) -> Result<Vec<(usize, usize)>> {
+    let what = MATCH_WHAT;
     found.sort_by(|x, y| x.1.total_cmp(&y.1));
     match found.len() {
         0 => Err(Error::degenerate(
