@@ -488,6 +488,9 @@ fn probe_tip_radius_moves_the_probed_frames_by_the_radius() {
     };
     let b = run(&tipped, &accept).expect("run");
     assert!(!b.consistency.consistent);
+    // results.json flags it.
+    let doc = handeye::project::results(&b).expect("results");
+    assert!(!doc.consistency.consistent && doc.consistency.chi2 > doc.consistency.limit);
     let (wa, wb) = (
         a.world.tracker_from_world.transform.se3(),
         b.world.tracker_from_world.transform.se3(),

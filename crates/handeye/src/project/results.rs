@@ -39,7 +39,7 @@ pub struct RunResults {
     pub static_result: StaticOut,
     /// The χ² test of the configurations' spread against their predicted covariances:
     /// `consistent: false` only in a run that accepted inconsistent data.
-    pub consistency: crate::project::run::Consistency,
+    pub consistency: ConsistencyOut,
     /// The AX=XB verification.
     pub axxb: AxxbOut,
     /// Each configuration's stages.
@@ -58,6 +58,41 @@ pub struct RunResults {
     pub flange: FlangeOut,
     /// Things the user should know.
     pub warnings: Vec<String>,
+}
+
+/// The χ² test of the configurations' spread against their predicted covariances
+/// (`project::stages::consistency`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConsistencyOut {
+    /// `false` only when the test ran and failed (the run accepted inconsistent data).
+    pub consistent: bool,
+    /// The statistic `χ² = δᵀ·C⁺·δ`, when the test ran.
+    pub chi2: Option<f64>,
+    /// Its degrees of freedom (the rank of `C`), 0 when the test did not run.
+    pub dof: usize,
+    /// The 99.9 % quantile of `χ²(dof)`, when the test ran.
+    pub limit: Option<f64>,
+    /// Why the test did not run (one configuration, no covariance).
+    pub untested: Option<String>,
+    /// Per configuration, in the configurations' order.
+    pub configurations: Vec<DisagreementOut>,
+}
+
+/// One configuration's distance from the mean against its predicted σ.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DisagreementOut {
+    /// The configuration.
+    pub configuration: String,
+    /// Its rotation from the mean, degrees.
+    pub rotation_deg: f64,
+    /// Its translation from the mean, in the document's unit.
+    pub translation: f64,
+    /// Predicted 1σ of the rotation from the mean, degrees.
+    pub predicted_rotation_deg: f64,
+    /// Predicted 1σ of the translation from the mean, in the document's unit.
+    pub predicted_translation: f64,
+    /// Its own χ² (`δ_iᵀ·C_ii⁺·δ_i`).
+    pub chi2: f64,
 }
 
 /// The mean over configurations (paper eq. 4) and the means beside it.

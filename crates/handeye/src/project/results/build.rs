@@ -346,7 +346,7 @@ pub fn results(r: &RunResult) -> Result<RunResults> {
         units: MM,
         board: r.board.clone(),
         static_result: static_out(r)?,
-        consistency: r.consistency.clone(),
+        consistency: consistency_out(&r.consistency),
         axxb: axxb(&r.verification)?,
         configurations: r.configurations.iter().map(configuration).collect::<Result<Vec<_>>>()?,
         skipped: r
@@ -372,4 +372,27 @@ pub fn results(r: &RunResult) -> Result<RunResults> {
 /// [`results`] as a JSON value.
 pub fn results_json(r: &RunResult) -> Result<serde_json::Value> {
     Ok(serde_json::to_value(results(r)?).expect("results serialize"))
+}
+
+/// The consistency test as written (lengths in mm, the document's unit).
+fn consistency_out(c: &crate::project::run::Consistency) -> ConsistencyOut {
+    ConsistencyOut {
+        consistent: c.consistent,
+        chi2: c.chi2,
+        dof: c.dof,
+        limit: c.limit,
+        untested: c.untested.clone(),
+        configurations: c
+            .configurations
+            .iter()
+            .map(|d| DisagreementOut {
+                configuration: d.configuration.clone(),
+                rotation_deg: d.rotation_deg,
+                translation: d.translation_mm,
+                predicted_rotation_deg: d.predicted_rotation_deg,
+                predicted_translation: d.predicted_translation_mm,
+                chi2: d.chi2,
+            })
+            .collect(),
+    }
 }

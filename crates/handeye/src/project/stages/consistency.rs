@@ -25,7 +25,7 @@ use super::configurations::ConfigurationResult;
 use super::mean::{ErrorModel, StaticResult};
 
 /// One configuration's disagreement with the mean.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Disagreement {
     /// The configuration.
     pub configuration: String,
@@ -42,7 +42,7 @@ pub struct Disagreement {
 }
 
 /// The χ² test of the configurations' spread against their predicted covariances.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Consistency {
     /// `false` only when the test ran and failed.
     pub consistent: bool,
