@@ -17,19 +17,17 @@ fn schema_text() -> String {
 
 #[test]
 fn the_checked_in_schema_is_the_generated_one() {
+    // The same mechanism as docs/cli.md's: the variable rewrites the file instead of checking it.
+    if std::env::var_os("HANDEYE_REGENERATE_SCHEMA").is_some() {
+        std::fs::write(schema_path(), schema_text()).expect("write the schema");
+        return;
+    }
     let checked_in = std::fs::read_to_string(schema_path()).expect("schema/results.schema.json");
     assert!(
         checked_in == schema_text(),
         "schema/results.schema.json differs from the schema generated from handeye::project::RunResults; \
-         regenerate it with `cargo test -p handeye --test results_types -- --ignored write_the_schema`"
+         regenerate it with `HANDEYE_REGENERATE_SCHEMA=1 cargo test -p handeye --test results_types`"
     );
-}
-
-/// Writes schema/results.schema.json from the types (run by hand after changing them).
-#[test]
-#[ignore = "writes schema/results.schema.json; run it after changing the result types"]
-fn write_the_schema() {
-    std::fs::write(schema_path(), schema_text()).expect("write the schema");
 }
 
 #[cfg(feature = "images")]
