@@ -360,19 +360,87 @@ fn perturbed_robot(model: &KinematicModel, g: &mut Gaussian, noise: &NoiseModel)
     m
 }
 
+/// The cell's true geometry, drawn before the views.
+struct Truth {
+    /// The board's square (mm).
+    square: f64,
+    /// The board's centre in board coordinates.
+    board_centre: Vector3<f64>,
+    world_from_board: Se3,
+    flange_from_camera: Se3,
+    robot_nominal: KinematicModel,
+    robot_true: KinematicModel,
+    world_from_base: Se3,
+}
+
+/// How a view is drawn: distance and tilt ranges, the largest roll, the aim's jitter.
+struct ViewRange {
+    distance_mm: (f64, f64),
+    tilt_deg: (f64, f64),
+    roll_max_deg: f64,
+    jitter_mm: f64,
+}
+
+/// The IK start points of the UR-type robots the simulator uses.
+const IK_STARTS: [[f64; 6]; 5] = [
+    [0.0, -1.2, 1.5, -1.9, -1.57, 0.0],
+    [0.0, -1.0, 1.2, -1.8, -1.57, 1.0],
+    [0.5, -1.4, 1.8, -2.0, -1.57, -1.0],
+    [-0.5, -1.6, 2.0, -2.2, -1.3, 0.5],
+    [3.1, -2.0, -1.5, -1.2, 1.57, 0.0],
+];
+
+fn fail(seed: u64, what: &str) -> Error {
+    Error::degenerate("the simulated cell", format!("{what} (seed {seed}); try another seed"))
+}
+
 /// Draw a cell from a spec and a seed (deterministic).
 pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
     let mut g = Gaussian::new(seed);
+    let truth = draw_truth(spec, &mut g, seed)?;
+    let mut configurations = draw_configurations(spec, &truth, &mut g, seed)?;
+    let intrinsics = draw_intrinsics_views(spec, &truth, &mut g, seed)?;
+    let block = probe_block(spec, &truth, &mut g);
+    // The flange is probed in the first configuration's pose.
+    let reference = configurations
+        .first()
+        .map(|c| c.tracker_from_flange)
+        .ok_or_else(|| fail(seed, "no configuration"))?;
+    let flange = probe_flange(spec, &reference, &mut g);
+    let reference_markers = measure_markers(spec, &mut g, &reference);
+    for c in &mut configurations {
+        c.markers_measured = measure_markers(spec, &mut g, &c.tracker_from_flange);
+    }
+    let board_probe = probe_board(spec, &truth, &mut g);
+    Ok(Cell {
+        spec: spec.clone(),
+        seed,
+        world_from_board: truth.world_from_board,
+        flange_from_camera: truth.flange_from_camera,
+        robot_nominal: truth.robot_nominal,
+        robot_true: truth.robot_true,
+        world_from_base: truth.world_from_base,
+        reference_tracker_from_flange: reference,
+        configurations,
+        intrinsics,
+        block_probe: Probed { points: block },
+        flange_probe: Probed { points: flange },
+        board_probe,
+        reference_markers,
+    })
+}
+
+/// The true board, hand-eye transform and robot, and where the robot stands: beside the block,
+/// 480 mm off the board centre horizontally, its base 400 mm below the flange of a view straight
+/// down.
+fn draw_truth(spec: &CellSpec, g: &mut Gaussian, seed: u64) -> Result<Truth> {
     let noise = spec.noise;
-    let fail = |what: &str| Error::degenerate("the simulated cell", format!("{what} (seed {seed}); try another seed"));
-    let s = spec.board.square()?;
+    let square = spec.board.square()?;
     let board_centre = Vector3::new(
-        (spec.board.cols as f64 - 1.0) * s / 2.0,
-        (spec.board.rows as f64 - 1.0) * s / 2.0,
+        (spec.board.cols as f64 - 1.0) * square / 2.0,
+        (spec.board.rows as f64 - 1.0) * square / 2.0,
         0.0,
     );
-
-    // The true board, hand-eye transform and robot.
     let placement = Se3::new(
         so3::axis_rotation(2, noise.board_placement_sigma_deg.to_radians() * g.normal()),
         Vector3::new(g.normal(), g.normal(), 0.0) * noise.board_placement_sigma_mm,
@@ -380,7 +448,7 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
     let world_from_board = spec.world_from_board_nominal * placement;
     let (max_rot, max_t) = spec.flange_from_camera_variation;
     let flange_from_camera = Se3::new(
-        random_rotation(&mut g, max_rot.to_radians()) * spec.flange_from_camera_nominal.rotation,
+        random_rotation(g, max_rot.to_radians()) * spec.flange_from_camera_nominal.rotation,
         spec.flange_from_camera_nominal.translation
             + Vector3::new(
                 g.uniform(-max_t, max_t),
@@ -389,182 +457,187 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
             ),
     );
     let robot_nominal =
-        crate::robot::builtin(&spec.robot).ok_or_else(|| fail(&format!("no built-in robot `{}`", spec.robot)))?;
-    let robot_true = perturbed_robot(&robot_nominal, &mut g, &noise);
-
-    // The robot stands beside the block, 480 mm off the board centre horizontally, its base
-    // 400 mm below the flange of a view straight down.
+        crate::robot::builtin(&spec.robot).ok_or_else(|| fail(seed, &format!("no built-in robot `{}`", spec.robot)))?;
+    let robot_true = perturbed_robot(&robot_nominal, g, &noise);
     let world_from_camera_down =
         world_from_board * Se3::new(Rotation3::identity(), board_centre - Vector3::z() * 780.0);
-    let world_from_flange_down = world_from_camera_down * flange_from_camera.inverse();
-    let f = world_from_flange_down.translation;
+    let f = (world_from_camera_down * flange_from_camera.inverse()).translation;
     let world_from_base = Se3::new(
         so3::axis_rotation(2, std::f64::consts::FRAC_PI_2),
         Vector3::new(f.x, f.y + 480.0, f.z - 400.0),
     );
-    let base_from_world = world_from_base.inverse();
-    let starts: Vec<Vec<f64>> = [
-        [0.0, -1.2, 1.5, -1.9, -1.57, 0.0],
-        [0.0, -1.0, 1.2, -1.8, -1.57, 1.0],
-        [0.5, -1.4, 1.8, -2.0, -1.57, -1.0],
-        [-0.5, -1.6, 2.0, -2.2, -1.3, 0.5],
-        [3.1, -2.0, -1.5, -1.2, 1.57, 0.0],
-    ]
-    .iter()
-    .map(|q| q.to_vec())
-    .collect();
+    Ok(Truth {
+        square,
+        board_centre,
+        world_from_board,
+        flange_from_camera,
+        robot_nominal,
+        robot_true,
+        world_from_base,
+    })
+}
 
-    let camera = &spec.camera;
-    let view_pose = |g: &mut Gaussian, dist: (f64, f64), tilt: (f64, f64), azimuth: f64, roll_max: f64, jitter: f64| {
-        let d = g.uniform(dist.0, dist.1);
-        let theta = g.uniform(tilt.0, tilt.1).to_radians();
-        let dir = Vector3::new(theta.sin() * azimuth.cos(), theta.sin() * azimuth.sin(), -theta.cos());
-        let target = board_centre + Vector3::new(g.uniform(-jitter, jitter), g.uniform(-jitter, jitter), 0.0);
-        // The roll stays at least 5° away from the board's rows along the image rows: the
-        // gradient-based corner refinement this simulator was first tuned with was biased on
-        // edges within a degree or two of the pixel axes (0.045 px RMS against 0.02 px at other
-        // rolls). The point-symmetry refinement that replaced it has not been re-measured there.
-        let roll = (g.uniform(5.0, roll_max) * if g.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 }).to_radians();
-        look_at(&(target + dir * d), &target, roll).map(|b| b.inverse())
+/// A camera pose looking at the board centre (jittered) from `range`'s distance and tilt, at
+/// `azimuth` (rad): `camera_from_board`.
+fn view_pose(g: &mut Gaussian, board_centre: &Vector3<f64>, range: &ViewRange, azimuth: f64) -> Option<Se3> {
+    let (dist, tilt, jitter) = (range.distance_mm, range.tilt_deg, range.jitter_mm);
+    let d = g.uniform(dist.0, dist.1);
+    let theta = g.uniform(tilt.0, tilt.1).to_radians();
+    let dir = Vector3::new(theta.sin() * azimuth.cos(), theta.sin() * azimuth.sin(), -theta.cos());
+    let target = board_centre + Vector3::new(g.uniform(-jitter, jitter), g.uniform(-jitter, jitter), 0.0);
+    // The roll stays at least 5° away from the board's rows along the image rows: the
+    // gradient-based corner refinement this simulator was first tuned with was biased on
+    // edges within a degree or two of the pixel axes (0.045 px RMS against 0.02 px at other
+    // rolls). The point-symmetry refinement that replaced it has not been re-measured there.
+    let roll = (g.uniform(5.0, range.roll_max_deg) * if g.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 }).to_radians();
+    look_at(&(target + dir * d), &target, roll).map(|b| b.inverse())
+}
+
+/// The configurations: azimuths evenly apart from a random phase, roll 5–12° either way, each
+/// reachable by the true robot and labelled unambiguously.
+fn draw_configurations(spec: &CellSpec, truth: &Truth, g: &mut Gaussian, seed: u64) -> Result<Vec<Configuration>> {
+    let range = ViewRange {
+        distance_mm: spec.configuration_distance_mm,
+        tilt_deg: spec.configuration_tilt_deg,
+        roll_max_deg: 12.0,
+        jitter_mm: 15.0,
     };
-
-    // Configurations: azimuths 120° apart, roll 5–12° either way.
-    let mut configurations = Vec::new();
     let phase = g.uniform(0.0, std::f64::consts::TAU);
+    let mut configurations = Vec::new();
     for k in 0..spec.configurations {
         let name = format!("c{}", k + 1);
-        let mut found = None;
-        for _attempt in 0..200 {
-            let azimuth = phase + k as f64 * std::f64::consts::TAU / spec.configurations as f64 + g.uniform(-0.3, 0.3);
-            let Some(camera_from_board) = view_pose(
-                &mut g,
-                spec.configuration_distance_mm,
-                spec.configuration_tilt_deg,
-                azimuth,
-                12.0,
-                15.0,
-            ) else {
-                continue;
-            };
-            let Some(corners) = project_board(camera, &spec.board, &camera_from_board, 12.0) else {
-                continue;
-            };
-            // Corner (0, 0) must be the labelling's choice by a clear margin: nearest the
-            // image's top-left among the two corners a half turn exchanges.
-            let last = corners.len() - 1;
-            if corners[0].x + corners[0].y > corners[last].x + corners[last].y - 100.0 {
-                continue;
-            }
-            let world_from_flange = world_from_board * camera_from_board.inverse() * flange_from_camera.inverse();
-            let base_from_flange = base_from_world * world_from_flange;
-            let Some(joints) = inverse_kinematics(&robot_true, &base_from_flange, &starts) else {
-                continue;
-            };
-            found = Some((camera_from_board, corners, joints, base_from_flange, world_from_flange));
-            break;
-        }
-        let (camera_from_board, corners, joints, base_from_flange, world_from_flange) =
-            found.ok_or_else(|| fail(&format!("no reachable view for configuration {name}")))?;
-        let joints_read = joints
+        let azimuth = |g: &mut Gaussian| {
+            phase + k as f64 * std::f64::consts::TAU / spec.configurations as f64 + g.uniform(-0.3, 0.3)
+        };
+        let found = (0..200).find_map(|_| {
+            let a = azimuth(g);
+            draw_configuration(spec, truth, g, &range, a)
+        });
+        let mut c = found.ok_or_else(|| fail(seed, &format!("no reachable view for configuration {name}")))?;
+        c.joints_read = c
+            .joints
             .iter()
-            .map(|q| q + noise.joint_sigma_deg.to_radians() * g.normal())
+            .map(|q| q + spec.noise.joint_sigma_deg.to_radians() * g.normal())
             .collect();
-        configurations.push(Configuration {
-            view: View {
+        c.view.name = name.clone();
+        c.name = name;
+        configurations.push(c);
+    }
+    Ok(configurations)
+}
+
+/// One attempt at a configuration at `azimuth`: `None` when the board leaves the image, corner
+/// (0, 0) is not clearly the one nearest the image's top-left (the labelling's choice among the
+/// two a half turn exchanges), or the robot cannot reach the pose. Names and read joints are
+/// filled in by the caller.
+fn draw_configuration(
+    spec: &CellSpec,
+    truth: &Truth,
+    g: &mut Gaussian,
+    range: &ViewRange,
+    azimuth: f64,
+) -> Option<Configuration> {
+    let camera_from_board = view_pose(g, &truth.board_centre, range, azimuth)?;
+    let corners = project_board(&spec.camera, &spec.board, &camera_from_board, 12.0)?;
+    let last = corners.len() - 1;
+    if corners[0].x + corners[0].y > corners[last].x + corners[last].y - 100.0 {
+        return None;
+    }
+    let world_from_flange = truth.world_from_board * camera_from_board.inverse() * truth.flange_from_camera.inverse();
+    let base_from_flange = truth.world_from_base.inverse() * world_from_flange;
+    let starts: Vec<Vec<f64>> = IK_STARTS.iter().map(|q| q.to_vec()).collect();
+    let joints = inverse_kinematics(&truth.robot_true, &base_from_flange, &starts)?;
+    Some(Configuration {
+        view: View {
+            name: String::new(),
+            camera_from_board,
+            corners,
+        },
+        name: String::new(),
+        joints,
+        joints_read: Vec::new(),
+        base_from_flange,
+        tracker_from_flange: spec.tracker_from_world * world_from_flange,
+        markers_measured: Vec::new(),
+    })
+}
+
+/// The intrinsics views: any azimuth, roll 5–25° either way, stronger tilts.
+fn draw_intrinsics_views(spec: &CellSpec, truth: &Truth, g: &mut Gaussian, seed: u64) -> Result<Vec<View>> {
+    let range = ViewRange {
+        distance_mm: spec.intrinsics_distance_mm,
+        tilt_deg: spec.intrinsics_tilt_deg,
+        roll_max_deg: 25.0,
+        jitter_mm: 40.0,
+    };
+    let mut views = Vec::new();
+    for k in 0..spec.intrinsics_views {
+        let name = format!("view{:02}", k + 1);
+        let found = (0..500).find_map(|_| {
+            let azimuth = (k as f64 + g.uniform(0.0, 1.0)) * std::f64::consts::TAU / spec.intrinsics_views as f64;
+            let camera_from_board = view_pose(g, &truth.board_centre, &range, azimuth)?;
+            let corners = project_board(&spec.camera, &spec.board, &camera_from_board, 12.0)?;
+            Some(View {
                 name: name.clone(),
                 camera_from_board,
                 corners,
-            },
-            name,
-            joints,
-            joints_read,
-            base_from_flange,
-            tracker_from_flange: spec.tracker_from_world * world_from_flange,
-            markers_measured: Vec::new(),
+            })
         });
+        views.push(found.ok_or_else(|| fail(seed, &format!("no intrinsics view {name} fits the image")))?);
     }
+    Ok(views)
+}
 
-    // Intrinsics views: any azimuth, roll 5–25° either way, stronger tilts.
-    let mut intrinsics = Vec::new();
-    for k in 0..spec.intrinsics_views {
-        let name = format!("view{:02}", k + 1);
-        let mut found = None;
-        for _attempt in 0..500 {
-            let azimuth = (k as f64 + g.uniform(0.0, 1.0)) * std::f64::consts::TAU / spec.intrinsics_views as f64;
-            let Some(camera_from_board) = view_pose(
-                &mut g,
-                spec.intrinsics_distance_mm,
-                spec.intrinsics_tilt_deg,
-                azimuth,
-                25.0,
-                40.0,
-            ) else {
-                continue;
-            };
-            if let Some(corners) = project_board(camera, &spec.board, &camera_from_board, 12.0) {
-                found = Some(View {
-                    name: name.clone(),
-                    camera_from_board,
-                    corners,
-                });
-                break;
-            }
-        }
-        intrinsics.push(found.ok_or_else(|| fail(&format!("no intrinsics view {name} fits the image")))?);
-    }
+/// The printed sheet on the top face (squares and a 20 mm border), as world `(x0, x1, y0, y1)`.
+fn sheet_in_world(spec: &CellSpec, truth: &Truth) -> (f64, f64, f64, f64) {
+    let s = truth.square;
+    let e = s + 20.0;
+    let far = Point3::new(
+        spec.board.cols as f64 * s + 20.0,
+        spec.board.rows as f64 * s + 20.0,
+        0.0,
+    );
+    let a = truth.world_from_board.transform_point(&Point3::new(-e, -e, 0.0));
+    let b = truth.world_from_board.transform_point(&far);
+    (a.x.min(b.x), a.x.max(b.x), a.y.min(b.y), a.y.max(b.y))
+}
 
-    // Measurements.
-    let point_sigma = noise.probed_point_sigma_mm();
-    let marker_sigma = noise.marker_point_sigma_mm();
+/// The block's three faces probed (tracker frame, with the probe's noise), 15 mm from the
+/// edges; the primary face's points avoid the printed sheet (the user probes the marble).
+fn probe_block(spec: &CellSpec, truth: &Truth, g: &mut Gaussian) -> Vec<(String, Point3<f64>)> {
+    let sigma = spec.noise.probed_point_sigma_mm();
     let tw = spec.tracker_from_world;
     let [lx, ly, lz] = spec.block_mm;
-    let board_in_world = |p: Point3<f64>| world_from_board.transform_point(&p);
-    let (bx0, bx1, by0, by1) = {
-        // The printed sheet on the top face (squares and border), world coordinates.
-        let e = s + 20.0;
-        let corners = [
-            board_in_world(Point3::new(-e, -e, 0.0)),
-            board_in_world(Point3::new(
-                spec.board.cols as f64 * s + 20.0,
-                spec.board.rows as f64 * s + 20.0,
-                0.0,
-            )),
-        ];
-        (
-            corners[0].x.min(corners[1].x),
-            corners[0].x.max(corners[1].x),
-            corners[0].y.min(corners[1].y),
-            corners[0].y.max(corners[1].y),
-        )
-    };
-    let mut block = Vec::new();
+    let (bx0, bx1, by0, by1) = sheet_in_world(spec, truth);
     let edge = 15.0;
+    let mut block = Vec::new();
     let mut k = 0;
     while k < spec.block_points[0] {
         let (x, y) = (g.uniform(-lx + edge, -edge), g.uniform(edge, ly - edge));
         if x > bx0 && x < bx1 && y > by0 && y < by1 {
-            continue; // on the printed board: the user probes the marble
+            continue;
         }
         block.push((
             "primary".to_string(),
-            tw.transform_point(&Point3::new(x, y, 0.0)) + g.vec3(point_sigma),
+            tw.transform_point(&Point3::new(x, y, 0.0)) + g.vec3(sigma),
         ));
         k += 1;
     }
     for _ in 0..spec.block_points[1] {
         let p = Point3::new(0.0, g.uniform(edge, ly - edge), g.uniform(-lz + edge, -edge));
-        block.push(("secondary".to_string(), tw.transform_point(&p) + g.vec3(point_sigma)));
+        block.push(("secondary".to_string(), tw.transform_point(&p) + g.vec3(sigma)));
     }
     for _ in 0..spec.block_points[2] {
         let p = Point3::new(g.uniform(-lx + edge, -edge), 0.0, g.uniform(-lz + edge, -edge));
-        block.push(("tertiary".to_string(), tw.transform_point(&p) + g.vec3(point_sigma)));
+        block.push(("tertiary".to_string(), tw.transform_point(&p) + g.vec3(sigma)));
     }
+    block
+}
 
-    // The flange is probed in the first configuration's pose.
-    let reference = configurations
-        .first()
-        .map(|c| c.tracker_from_flange)
-        .ok_or_else(|| fail("no configuration"))?;
+/// The flange probed in the reference pose: the face's annulus (r 36–48 mm, away from the pin
+/// hole), 300° of the cylinder (the camera bracket hides the rest), and the pin hole's wall.
+fn probe_flange(spec: &CellSpec, reference: &Se3, g: &mut Gaussian) -> Vec<(String, Point3<f64>)> {
+    let sigma = spec.noise.probed_point_sigma_mm();
     let mut flange = Vec::new();
     let pin = Vector3::new(42.0, 0.0, 0.0);
     let mut k = 0;
@@ -576,65 +649,46 @@ pub fn build(spec: &CellSpec, seed: u64) -> Result<Cell> {
         }
         flange.push((
             "face".to_string(),
-            reference.transform_point(&Point3::from(p)) + g.vec3(point_sigma),
+            reference.transform_point(&Point3::from(p)) + g.vec3(sigma),
         ));
         k += 1;
     }
     let start = g.uniform(0.0, std::f64::consts::TAU);
     for _ in 0..spec.flange_points[1] {
-        // 300° of the cylinder: the camera bracket hides the rest.
         let t = start + g.uniform(0.0, 300f64.to_radians());
         let p = Point3::new(50.0 * t.cos(), 50.0 * t.sin(), g.uniform(-15.0, -3.0));
-        flange.push((
-            "cylinder".to_string(),
-            reference.transform_point(&p) + g.vec3(point_sigma),
-        ));
+        flange.push(("cylinder".to_string(), reference.transform_point(&p) + g.vec3(sigma)));
     }
     for i in 0..spec.flange_points[2] {
         let t = i as f64 / spec.flange_points[2] as f64 * std::f64::consts::TAU;
         let p = Point3::new(42.0 + 3.0 * t.cos(), 3.0 * t.sin(), g.uniform(-4.0, -1.0));
-        flange.push(("pin".to_string(), reference.transform_point(&p) + g.vec3(point_sigma)));
+        flange.push(("pin".to_string(), reference.transform_point(&p) + g.vec3(sigma)));
     }
-    let measure_markers = |g: &mut Gaussian, tracker_from_flange: &Se3| -> Vec<(String, Point3<f64>)> {
-        spec.markers_in_flange
-            .iter()
-            .map(|(id, m)| {
-                (
-                    id.clone(),
-                    tracker_from_flange.transform_point(m) + g.vec3(marker_sigma),
-                )
-            })
-            .collect()
-    };
-    let reference_markers = measure_markers(&mut g, &reference);
-    for c in &mut configurations {
-        c.markers_measured = measure_markers(&mut g, &c.tracker_from_flange);
-    }
-    let tb = tw * world_from_board;
-    let mut board_probe = Vec::new();
+    flange
+}
+
+/// The tracker's measurement of the flange markers in a flange pose (with the marker noise).
+fn measure_markers(spec: &CellSpec, g: &mut Gaussian, tracker_from_flange: &Se3) -> Vec<(String, Point3<f64>)> {
+    let sigma = spec.noise.marker_point_sigma_mm();
+    spec.markers_in_flange
+        .iter()
+        .map(|(id, m)| (id.clone(), tracker_from_flange.transform_point(m) + g.vec3(sigma)))
+        .collect()
+}
+
+/// Eight board corners probed (tracker frame), with ids `i_j`.
+fn probe_board(spec: &CellSpec, truth: &Truth, g: &mut Gaussian) -> Vec<(String, Point3<f64>)> {
+    let sigma = spec.noise.probed_point_sigma_mm();
+    let s = truth.square;
+    let tb = spec.tracker_from_world * truth.world_from_board;
+    let mut points = Vec::new();
     for (i, j) in [(0, 0), (7, 0), (0, 5), (7, 5), (3, 2), (4, 3), (1, 4), (6, 1)] {
         if i < spec.board.cols && j < spec.board.rows {
             let p = Point3::new(i as f64 * s, j as f64 * s, 0.0);
-            board_probe.push((format!("{i}_{j}"), tb.transform_point(&p) + g.vec3(point_sigma)));
+            points.push((format!("{i}_{j}"), tb.transform_point(&p) + g.vec3(sigma)));
         }
     }
-
-    Ok(Cell {
-        spec: spec.clone(),
-        seed,
-        world_from_board,
-        flange_from_camera,
-        robot_nominal,
-        robot_true,
-        world_from_base,
-        reference_tracker_from_flange: reference,
-        configurations,
-        intrinsics,
-        block_probe: Probed { points: block },
-        flange_probe: Probed { points: flange },
-        board_probe,
-        reference_markers,
-    })
+    points
 }
 
 #[cfg(test)]
