@@ -9,7 +9,7 @@ use super::html::{esc, num, vec3};
 use super::plot::{self, Chart, Item, Marker};
 use crate::geometry::{Se3, so3};
 use crate::io::TransformOut;
-use crate::project::results::{AxxbOut, CornersFrom, LabellingOut, RunResults};
+use crate::project::results::{AxxbOut, CameraModelOut, CameraOut, CornersFrom, LabellingOut, RunResults};
 use nalgebra::{Matrix3, Point3, Vector3};
 
 /// 95 % of a 2-D normal lies inside k = √χ²₂(0.95) standard ellipses.
@@ -611,7 +611,19 @@ fn short(name: &str) -> String {
 }
 
 fn camera(doc: &RunResults) -> String {
-    let cam = &doc.camera;
+    let mut h = intrinsics_table(&doc.camera);
+    let vs = views(doc);
+    if vs.is_empty() {
+        return h + "</section>\n";
+    }
+    h += &rms_bars(&vs);
+    h += &residual_scatter(&vs);
+    h += &coverage(&doc.camera.camera, &vs);
+    h + "</section>\n"
+}
+
+/// The section's heading and the intrinsics with their σ.
+fn intrinsics_table(cam: &CameraOut) -> String {
     let mut h = "<section id=\"camera\"><h2>Camera</h2>\n".to_string();
     let model = &cam.camera;
     let k = &model.camera_matrix;
@@ -654,11 +666,12 @@ fn camera(doc: &RunResults) -> String {
         );
     }
     h += "</table>\n";
-    let vs = views(doc);
-    if vs.is_empty() {
-        return h + "</section>\n";
-    }
-    // RMS bars.
+    h
+}
+
+/// RMS reprojection error per view, outliers in red.
+fn rms_bars(vs: &[View]) -> String {
+    let mut h = String::new();
     let labels: Vec<String> = vs
         .iter()
         .map(|v| {
@@ -674,9 +687,13 @@ fn camera(doc: &RunResults) -> String {
     h += "<h3>Reprojection RMS per view</h3>\n<p>Intrinsics images (their residuals from the calibration) and the \
           configurations' images (from their board pose). Red: flagged as an outlier view.</p>\n";
     h += &plot::hbars("RMS reprojection error per view", "RMS (px)", &labels, &rms, &flagged);
-    // Per-view scatter with a common scale.
+    h
+}
+
+/// Each view's corner residuals, one plot per view on a common scale.
+fn residual_scatter(vs: &[View]) -> String {
     let with_res: Vec<&View> = vs.iter().filter(|v| !v.residuals.is_empty()).collect();
-    h += "\n<h3>Corner residuals per view</h3>\n";
+    let mut h = "\n<h3>Corner residuals per view</h3>\n".to_string();
     if with_res.is_empty() {
         h += "<p class=\"note\">results.json has no per-corner residuals (written by an older handeye).</p>\n";
     } else {
@@ -708,8 +725,12 @@ fn camera(doc: &RunResults) -> String {
         }
         h += "</div>\n";
     }
-    // Coverage.
-    h += "<h3>Corner coverage of the intrinsics images</h3>\n";
+    h
+}
+
+/// Every intrinsics image's corners in image pixels.
+fn coverage(model: &CameraModelOut, vs: &[View]) -> String {
+    let mut h = "<h3>Corner coverage of the intrinsics images</h3>\n".to_string();
     let intr: Vec<&View> = vs
         .iter()
         .filter(|v| !v.configuration && !v.corners.is_empty())
@@ -748,7 +769,7 @@ fn camera(doc: &RunResults) -> String {
         }
         let _ = writeln!(h, "<figure>{}</figure>", c.svg());
     }
-    h + "</section>\n"
+    h
 }
 
 fn images(doc: &RunResults, options: &ReportOptions) -> String {
