@@ -1,5 +1,6 @@
-//! The library's architecture, checked on its source: no file-level import cycles, and no
-//! module using a module of a higher layer (the layer rule of ARCHITECTURE.md).
+//! The library's architecture, checked on its source: no file-level import cycles, no module
+//! using a module of a higher layer (the layer rule of ARCHITECTURE.md), and no function longer
+//! than [`MAX_FUNCTION_LINES`] except the solver loops listed in [`LONG_FUNCTIONS`].
 //!
 //! Every `.rs` file under `src/` is read with its comments, doc comments, string and char
 //! literals and `#[cfg(test)]` items removed. Its `crate::…`, `super::…` and `self::…` paths
@@ -34,6 +35,18 @@ const ALLOWED_CYCLE_EDGES: &[(&str, &str)] = &[
 
 /// Known layer violations, waiting for their owners (`from file -> to file`).
 const ALLOWED_LAYER_EDGES: &[(&str, &str)] = &[];
+
+/// The longest a library function may be, in lines from its `fn` to its closing brace.
+const MAX_FUNCTION_LINES: usize = 120;
+
+/// Functions allowed to be longer (`file`, `function`): a solver's inner loop, whose steps
+/// share too much state to read better apart.
+const LONG_FUNCTIONS: &[(&str, &str)] = &[
+    // Levenberg–Marquardt's iteration: the trust region, the step, the acceptance test.
+    ("solve/lm.rs", "run"),
+    // Waiting for its rewrite by serde derives (issue 12 §2).
+    ("project/file.rs", "parse_project"),
+];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
@@ -615,4 +628,73 @@ fn the_parser_reads_use_trees_and_skips_comments() {
     let m = c.resolve(&["motion".into(), "AxxbMethod".into()], 0).unwrap();
     assert_eq!(c.name(m), Path::new("motion").join("method.rs").display().to_string());
     assert_eq!(layer("motion"), Some(4));
+}
+
+/// Every function of a stripped source: its name, first line (1-based) and length in lines
+/// (from the `fn` keyword to the matching closing brace; declarations without a body skipped).
+fn functions(text: &str) -> Vec<(String, usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut from = 0;
+    while let Some(at) = find_word(&text[from..], "fn").map(|i| i + from) {
+        from = at + 2;
+        let name: String = text[from..]
+            .trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let Some(open) = text[from..].find(['{', ';']).map(|i| i + from) else {
+            break;
+        };
+        if name.is_empty() || b[open] == b';' {
+            continue;
+        }
+        let mut depth = 0usize;
+        let mut end = open;
+        for (i, &c) in b.iter().enumerate().skip(open) {
+            match c {
+                b'{' => depth += 1,
+                b'}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = i;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let line = text[..at].matches('\n').count() + 1;
+        let lines = text[at..=end].matches('\n').count() + 1;
+        out.push((name, line, lines));
+    }
+    out
+}
+
+#[test]
+fn no_library_function_is_longer_than_the_limit() {
+    let mut problems = Vec::new();
+    for f in files() {
+        let file = f.path.iter().map(|s| s.to_string_lossy()).collect::<Vec<_>>().join("/");
+        for (name, line, lines) in functions(&f.text) {
+            if lines > MAX_FUNCTION_LINES && !LONG_FUNCTIONS.contains(&(file.as_str(), name.as_str())) {
+                problems.push(format!("  {file}:{line} `{name}`: {lines} lines"));
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines (split them, or list a solver loop in LONG_FUNCTIONS):\n{}",
+        problems.join("\n")
+    );
+}
+
+/// The length counter on a made-up source: nested braces, a declaration without a body, and a
+/// function named in a string (stripped) are handled.
+#[test]
+fn the_function_counter_counts_lines_to_the_matching_brace() {
+    let text = strip(
+        "trait T { fn d(&self); }\nfn a() {\n    if x { y() }\n    let s = \"fn q() {\";\n}\npub fn b(\n    v: u8,\n) -> u8 { v }\n",
+    );
+    assert_eq!(functions(&text), [("a".to_string(), 2, 4), ("b".to_string(), 6, 3)]);
 }

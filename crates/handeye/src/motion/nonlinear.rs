@@ -470,20 +470,13 @@ fn station_covariance(
         add(&mut s0, &d, camera);
     }
     let r = DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()));
-    // Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹, the residual projector of the generalized least squares.
-    let projector = |sm: &DMatrix<f64>| -> Option<DMatrix<f64>> {
-        let s_inv = sm.clone().cholesky()?.inverse();
-        let sj = &s_inv * &j;
-        let h = j.transpose() * &sj;
-        Some(&s_inv - &sj * h.cholesky()?.inverse() * sj.transpose())
-    };
     // Both sides stated: the stated model is the covariance when the residuals are consistent
     // with it (`rᵀΠr` within the 99 % quantile of χ²(6n − 12)); otherwise the excess is
     // estimated as below, on top of it.
     let mut check = None;
     if camera.is_some() {
         let dof = m.saturating_sub(12);
-        let pi = projector(&s0)?;
+        let pi = gls_projector(&s0, &j)?;
         let chi2 = r.dot(&(&pi * &r));
         let explained = dof == 0 || chi2 <= chi2_quantile_99(dof);
         check = Some(StatedErrors { chi2, dof, explained });
@@ -491,6 +484,28 @@ fn station_covariance(
             return Some((s0, check));
         }
     }
+    reml_covariance(&s0, &j, &r, g, floors).map(|sm| (sm, check))
+}
+
+/// `Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹`, the residual projector of the generalized least squares.
+fn gls_projector(sm: &DMatrix<f64>, j: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let s_inv = sm.clone().cholesky()?.inverse();
+    let sj = &s_inv * j;
+    let h = j.transpose() * &sj;
+    Some(&s_inv - &sj * h.cholesky()?.inverse() * sj.transpose())
+}
+
+/// `S = S₀ + Σ_k θ_k·G_k` with the variances `θ_k` of the camera side's components estimated by
+/// REML (Fisher scoring, at most 50 steps, each `θ_k` at least its floor); `None` when a
+/// covariance is not positive definite or the result is not finite.
+fn reml_covariance(
+    s0: &DMatrix<f64>,
+    j: &DMatrix<f64>,
+    r: &DVector<f64>,
+    g: &[Vec<Matrix6<f64>>],
+    floors: &[f64],
+) -> Option<DMatrix<f64>> {
+    let m = s0.nrows();
     // The flange-rotation component (index 1) is the robot's, which the model now holds: the
     // other components are the camera side's, independent per station.
     let keep: Vec<usize> = (0..g.first().map_or(0, Vec::len)).filter(|&c| c != 1).collect();
@@ -515,10 +530,10 @@ fn station_covariance(
     // Start at 1e3 × the floors (σ at 3 % of the starting RMS of its kind).
     let mut theta: Vec<f64> = floors.iter().map(|f| f * 1e3).collect();
     for _ in 0..50 {
-        let pi = projector(&total(&theta))?;
-        let pir = &pi * &r;
+        let pi = gls_projector(&total(&theta), j)?;
+        let pir = &pi * r;
         let pg: Vec<DMatrix<f64>> = gs.iter().map(|gk| &pi * gk).collect();
-        let pis0 = &pi * &s0;
+        let pis0 = &pi * s0;
         let mut f = DMatrix::<f64>::zeros(kc, kc);
         let mut q = DVector::<f64>::zeros(kc);
         for a in 0..kc {
@@ -539,7 +554,7 @@ fn station_covariance(
         }
     }
     let sm = total(&theta);
-    sm.iter().all(|v| v.is_finite()).then_some((sm, check))
+    sm.iter().all(|v| v.is_finite()).then_some(sm)
 }
 
 /// `∂e_i/∂c` of a station residual `e = (log R_Δ, t_Δ)` for a left error `C = exp(c)·C_true` of
