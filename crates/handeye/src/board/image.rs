@@ -11,9 +11,14 @@ use image::{DynamicImage, GrayImage, ImageReader, Luma};
 
 use crate::error::InputError;
 
-/// Read and decode an image file to 8-bit grey.
+/// The largest image file read, in bytes (256 MiB: a 16-bit 8k × 6k TIFF is about 100 MB).
+pub const MAX_IMAGE_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Read and decode an image file to 8-bit grey. Refused (exit 2): anything that is not a
+/// regular file (a device, a FIFO, a folder), files over [`MAX_IMAGE_BYTES`], and files that do
+/// not decode (see [`decode_gray`]).
 pub fn read_gray(path: &Path) -> Result<GrayImage, InputError> {
-    let bytes = std::fs::read(path).map_err(|e| InputError::io(path, "the image", e).help("check the path"))?;
+    let bytes = crate::io::document::read_bytes(path, MAX_IMAGE_BYTES, "image")?;
     decode_gray(&bytes).map_err(|e| e.file(path))
 }
 
@@ -123,6 +128,28 @@ mod tests {
         );
         let tif = encode(DynamicImage::ImageLuma8(g.clone()), image::ImageFormat::Tiff);
         assert_eq!(decode_gray(&tif).unwrap(), g);
+    }
+
+    #[test]
+    fn devices_folders_and_missing_files_are_refused_before_reading() {
+        let dir = std::env::temp_dir();
+        let e = read_gray(&dir).unwrap_err().to_string();
+        assert!(e.contains("not a regular file (a folder)"), "{e}");
+        #[cfg(unix)]
+        {
+            let e = read_gray(Path::new("/dev/zero")).unwrap_err().to_string();
+            assert!(
+                e.contains("not a regular file (a device)") && e.contains("/dev/zero"),
+                "{e}"
+            );
+        }
+        let e = read_gray(&dir.join("handeye-no-such-image.png"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("handeye-no-such-image.png") && e.contains("check the path"),
+            "{e}"
+        );
     }
 
     #[test]

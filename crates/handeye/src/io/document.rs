@@ -44,32 +44,7 @@ pub const MAX_TEXT_BYTES: u64 = 256 * 1024 * 1024;
 /// files over [`MAX_TEXT_BYTES`], binary files (a NUL byte: `/proc/self/environ`) and text that
 /// is not UTF-8, each without quoting the content. A leading UTF-8 byte-order mark is removed.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| open_error(path, e))?;
-    let meta = file.metadata().map_err(|e| open_error(path, e))?;
-    if !meta.is_file() {
-        return Err(InputError::new(format!("not a regular file ({})", file_kind(&meta)))
-            .file(path)
-            .help("give the path of a text file"));
-    }
-    let too_big = || {
-        InputError::new(format!(
-            "the file is larger than the limit of {} MiB",
-            MAX_TEXT_BYTES >> 20
-        ))
-        .file(path)
-        .help("split the data into smaller files")
-    };
-    if meta.len() > MAX_TEXT_BYTES {
-        return Err(too_big());
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(MAX_TEXT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| open_error(path, e))?;
-    if bytes.len() as u64 > MAX_TEXT_BYTES {
-        return Err(too_big());
-    }
+    let bytes = read_bytes(path, MAX_TEXT_BYTES, "text")?;
     if bytes.contains(&0) {
         return Err(InputError::new("not a text file (it contains NUL bytes)")
             .file(path)
@@ -87,6 +62,48 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
         text.drain(..'\u{feff}'.len_utf8());
     }
     Ok(text)
+}
+
+/// Read an input file's bytes, naming it in the error. Refused (exit 2): anything that is not a
+/// regular file (after following symbolic links) and files over `limit` bytes, checked before
+/// reading and again while reading (a file that grows). `what` names the expected content
+/// (`text`, `image`) in the help.
+pub fn read_bytes(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, InputError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| open_error(path, e))?;
+    let meta = file.metadata().map_err(|e| open_error(path, e))?;
+    if !meta.is_file() {
+        return Err(InputError::new(format!("not a regular file ({})", file_kind(&meta)))
+            .file(path)
+            .help(format!("give the path of {} file", article(what))));
+    }
+    let too_big = || {
+        InputError::new(format!("the file is larger than the limit of {} MiB", limit >> 20))
+            .file(path)
+            .help(match what {
+                "text" => "split the data into smaller files".to_string(),
+                _ => format!("the limit is for one {what} file; reduce its size"),
+            })
+    };
+    if meta.len() > limit {
+        return Err(too_big());
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| open_error(path, e))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big());
+    }
+    Ok(bytes)
+}
+
+/// "a text", "an image".
+fn article(what: &str) -> String {
+    match what.chars().next() {
+        Some('a' | 'e' | 'i' | 'o' | 'u') => format!("an {what}"),
+        _ => format!("a {what}"),
+    }
 }
 
 /// The error for a file that cannot be opened or read.
