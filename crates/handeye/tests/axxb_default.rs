@@ -175,3 +175,47 @@ fn axyb_gets_the_same_default() {
         assert!(cal.rejected.iter().any(|p| &p.id == b), "{b}: {:?}", cal.rejected);
     }
 }
+
+/// A long log (600 stations, 30 gross outliers): the motions are the bounded subset of
+/// `PoseSet::motions` (linear in the stations, every station in some), and the default still
+/// rejects the outliers and lands on the truth.
+#[test]
+fn a_long_log_uses_a_bounded_set_of_motions_and_stays_accurate() {
+    let (set, x, bad) = cell(11, Setup::EyeInHand, 600, 30);
+    let motions = set.motions();
+    assert!(
+        motions.len() <= handeye::motion::MOTION_BUDGET,
+        "{} motions",
+        motions.len()
+    );
+    let mut seen = vec![0usize; 600];
+    for m in &motions {
+        seen[m.i] += 1;
+        seen[m.j] += 1;
+    }
+    assert!(seen.iter().all(|&k| k >= 10), "a station in fewer than 10 motions");
+    let cal = calibrate_axxb(
+        &set,
+        Selection::One(AxxbMethod::Nonlinear),
+        &CalibrateOptions::default(),
+        None,
+    )
+    .unwrap();
+    let (er, et) = errors(&cal.solution.x, &x);
+    assert!(er < 0.05 && et < 1.0, "{er:.4}° / {et:.3} mm from the truth");
+    let rejected: Vec<&str> = cal.rejected.iter().map(|p| p.id.as_str()).collect();
+    assert!(bad.iter().all(|b| rejected.contains(&b.as_str())), "{rejected:?}");
+    assert!(cal.consistent());
+}
+
+#[test]
+fn more_pairs_than_the_limit_are_refused() {
+    let n = handeye::motion::MAX_PAIRS + 1;
+    let pairs = (0..n)
+        .map(|i| PosePair::new(format!("p{i}"), Se3::identity(), Se3::identity()))
+        .collect();
+    let e = PoseSet::new(Setup::EyeInHand, LengthUnit::Millimetre, pairs)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("the limit is 20000") && e.contains("subset"), "{e}");
+}

@@ -36,6 +36,9 @@ pub use consistency::{ConsistencyOptions, ConsistencyTest};
 pub use dispatch::{solve_axxb, solve_axxb_unchecked, solve_axyb, solve_axyb_unchecked};
 pub use method::{AxxbMethod, AxybMethod};
 pub use options::AxxbOptions;
-pub use pairs::{Consistency, Motion, PairResidual, PosePair, PoseSet, Setup};
+pub use pairs::{
+    ALL_MOTIONS_UP_TO, Consistency, MAX_PAIRS, MOTION_BUDGET, Motion, PairResidual, PosePair, PoseSet, Setup,
+    motion_strides,
+};
 pub use pairs_file::{ImportFormat, PairViews, PoseSetFile, read_pose_set};
 pub use solution::{AxybSolution, Disagreement, HandEyeSolution, StatedErrors, StationNoise, largest_disagreement};

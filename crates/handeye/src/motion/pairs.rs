@@ -173,13 +173,20 @@ impl Motion {
 impl PoseSet {
     /// A set, refusing duplicate or empty ids and non-finite values.
     pub fn new(setup: Setup, unit: LengthUnit, pairs: Vec<PosePair>) -> Result<Self, InputError> {
+        if pairs.len() > MAX_PAIRS {
+            return Err(
+                InputError::new(format!("{} pose pairs given; the limit is {MAX_PAIRS}", pairs.len()))
+                    .help("use a subset of the log (every k-th pose): a few hundred well-spread stations determine X"),
+            );
+        }
+        let mut seen = std::collections::HashSet::with_capacity(pairs.len());
         for (k, p) in pairs.iter().enumerate() {
             if p.id.trim().is_empty() {
                 return Err(InputError::new("a pair has an empty id")
                     .item(format!("pairs[{k}]"))
                     .help("give every pair a unique id (image name, pose number)"));
             }
-            if pairs[..k].iter().any(|q| q.id == p.id) {
+            if !seen.insert(p.id.as_str()) {
                 return Err(InputError::new(format!("the id `{}` is used twice", p.id))
                     .item(format!("pairs[{k}]"))
                     .help("pairs are matched by id: give each pair a unique id"));
@@ -262,14 +269,18 @@ impl PoseSet {
         }
     }
 
-    /// The motions between every pair of stations `i < j`.
+    /// The motions the solvers and checks use: between every pair of stations `i < j` up to
+    /// [`ALL_MOTIONS_UP_TO`] stations; beyond, each station `i` with the stations `i + s` for
+    /// the strides of [`motion_strides`] (about [`MOTION_BUDGET`] motions in all, linear in the
+    /// number of stations, every station in several motions of short and long spans).
     pub fn motions(&self) -> Vec<Motion> {
         let n = self.pairs.len();
         let robot: Vec<Se3> = (0..n).map(|i| self.robot_side(i)).collect();
         let camera: Vec<Se3> = (0..n).map(|i| self.camera_side(i)).collect();
-        let mut out = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+        let strides = motion_strides(n);
+        let mut out = Vec::with_capacity(n * strides.len());
         for i in 0..n {
-            for j in i + 1..n {
+            for j in strides.iter().map(|s| i + s).take_while(|&j| j < n) {
                 out.push(Motion {
                     i,
                     j,
@@ -347,6 +358,32 @@ impl Consistency {
             rms_translation,
         }
     }
+}
+
+/// The most pose pairs a set may hold (the readers refuse more, exit 2).
+pub const MAX_PAIRS: usize = 20_000;
+
+/// Up to this many stations every pair of stations is a motion (19,900 motions at 200).
+pub const ALL_MOTIONS_UP_TO: usize = 200;
+
+/// About how many motions a larger set uses (see [`PoseSet::motions`]).
+pub const MOTION_BUDGET: usize = 20_000;
+
+/// The strides `s` of the motions `(i, i + s)`, increasing: `1..n` (every pair) up to
+/// [`ALL_MOTIONS_UP_TO`] stations; beyond, `k = max(2, MOTION_BUDGET / n)` strides from 1 to about
+/// `n / 2`, spaced quadratically (more short spans, which a drifting log pairs best, and some
+/// long ones, which carry the large rotations).
+pub fn motion_strides(n: usize) -> Vec<usize> {
+    if n <= ALL_MOTIONS_UP_TO {
+        return (1..n.max(1)).collect();
+    }
+    let k = (MOTION_BUDGET / n).max(2);
+    let longest = (n / 2) as f64;
+    let mut strides: Vec<usize> = (0..k)
+        .map(|m| 1 + ((m as f64 / (k - 1) as f64).powi(2) * (longest - 1.0)).round() as usize)
+        .collect();
+    strides.dedup();
+    strides
 }
 
 #[cfg(test)]
