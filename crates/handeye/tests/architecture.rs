@@ -26,12 +26,7 @@ const LAYERS: &[&[&str]] = &[
 /// Known file-level cycles outside `motion`, waiting for their owners (each entry the two
 /// files of one edge that closes a cycle, as `from -> to`). Reviewed by the lead; keep empty
 /// when possible.
-const ALLOWED_CYCLE_EDGES: &[(&str, &str)] = &[
-    // measure/fit/mod.rs runs the rejection of measure/reject.rs, which needs the `Shape` and
-    // `Sigma` traits defined in fit/mod.rs. Fix: move the traits into their own file (e.g.
-    // measure/fit/shape.rs). Left to the owners of the fits (hardening); listed in H1's report.
-    ("measure/reject.rs", "measure/fit/mod.rs"),
-];
+const ALLOWED_CYCLE_EDGES: &[(&str, &str)] = &[];
 
 /// Known layer violations, waiting for their owners (`from file -> to file`).
 const ALLOWED_LAYER_EDGES: &[(&str, &str)] = &[];

@@ -24,7 +24,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, InputError, Result};
-use crate::measure::fit::{Shape, Sigma};
+use crate::measure::fit::shape::{Shape, Sigma};
 use nalgebra::Point3;
 
 /// Settings of the outlier rejection.
