@@ -143,6 +143,16 @@ impl std::error::Error for InputError {
     }
 }
 
+/// `text` with the library's option fields, written `` the option `field` `` (or `` `field` ``),
+/// renamed to a program's names for them: `names` holds `(field, name)` pairs. For texts that
+/// are not errors (a detection's reason); errors have [`Error::with_option_names`].
+pub fn rename_options(text: &str, names: &[(&str, &str)]) -> String {
+    names.iter().fold(text.to_string(), |t, (field, name)| {
+        t.replace(&format!("the option `{field}`"), name)
+            .replace(&format!("`{field}`"), name)
+    })
+}
+
 /// The error type of the library.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -195,12 +205,7 @@ impl Error {
     /// `` `field` ``) in its text, renamed to a program's names for them (a command's flags):
     /// `names` holds `(field, name)` pairs.
     pub fn with_option_names(self, names: &[(&str, &str)]) -> Self {
-        let rename = |text: String| {
-            names.iter().fold(text, |t, (field, name)| {
-                t.replace(&format!("the option `{field}`"), name)
-                    .replace(&format!("`{field}`"), name)
-            })
-        };
+        let rename = |text: String| rename_options(&text, names);
         match self {
             Error::Input(mut e) => {
                 e.message = rename(e.message);

@@ -283,6 +283,20 @@ fn project_errors_name_the_configuration_and_the_file() {
         r.verification
     );
 
+    // A board spec larger than the printed board: the images show part of it. `run` has no
+    // `allow_partial` (nor any flag): the message says what the project can do instead.
+    let larger = case("larger");
+    edit(&larger, "chessboard:8x6:30mm", "chessboard:9x7:30mm");
+    let e = err(&larger);
+    assert!(
+        e.contains("configuration `c1`")
+            && !e.contains("--")
+            && !e.contains("allow_partial")
+            && !e.contains("the option"),
+        "{e}"
+    );
+    assert!(e.contains("whole board") || e.contains("board.spec"), "{e}");
+
     // One configuration's image turned by 180° while its flange pose stays: the symmetric board
     // labels the other corner as (0, 0) there, and the camera appears rolled against the flange,
     // which no labelling explains (turning c2's labels does not bring it in line). The

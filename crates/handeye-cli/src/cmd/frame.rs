@@ -389,13 +389,14 @@ fn run_flange(a: &FlangeArgs) -> Result<(), Error> {
     )
 }
 
-/// The JSON and text of a registration's residuals.
+/// The JSON and text of a registration's residuals; a unit mismatch of the measured file is
+/// refused ([`handeye::measure::check_scale`]).
 pub fn registration_report<A: Frame, B: Frame>(
     r: &Registration<A, B>,
     reference: &[handeye::measure::ProbedPoint],
     measured: &PointSet,
     unit: LengthUnit,
-) -> (Map<String, Value>, String) {
+) -> Result<(Map<String, Value>, String), Error> {
     let s = 1.0 / unit.in_mm();
     let mut extra = Map::new();
     extra.insert("rms".into(), json!(r.rms * s));
@@ -438,14 +439,11 @@ pub fn registration_report<A: Frame, B: Frame>(
             res.norm() * s
         );
     }
-    if (r.scale - 1.0).abs() > 1e-3 {
-        eprintln!(
-            "warning: the best-fitting scale between the reference and the measured points is {:.6}, not 1: check \
-             that both files use the same unit",
-            r.scale
-        );
+    // The library's one unit policy: a warning, or a unit mismatch refused.
+    if let Some(w) = handeye::measure::check_scale(r.scale).map_err(|e| e.file(&measured.path))? {
+        eprintln!("warning: {w}");
     }
-    (extra, text)
+    Ok((extra, text))
 }
 
 /// `--board`: a chessboard spec (`chessboard:…`, `checkerboard:…`) or a file.
@@ -478,7 +476,7 @@ fn run_board(a: &BoardArgs) -> Result<(), Error> {
     let unit = points_output_unit(a.register.units, &[&measured]);
     let r: Registration<Tracker, Board> = register(&spec.points, &measured.points, &a.register.options())
         .map_err(|e| in_measured_file(e, &measured.path))?;
-    let (extra, text) = registration_report(&r, &spec.points, &measured, unit);
+    let (extra, text) = registration_report(&r, &spec.points, &measured, unit)?;
     emit(
         &a.out,
         Tracker::NAME,

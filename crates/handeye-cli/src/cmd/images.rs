@@ -22,8 +22,13 @@ pub struct DetectArgs {
     pub no_refine: bool,
 }
 
+/// The detector's option fields, as the image commands' flags (in the reasons of boards not
+/// found).
+const FLAGS: [(&str, &str); 2] = [("allow_partial", "--allow-partial"), ("board", "--board")];
+
 /// Detect the board in every image, with a progress bar on a terminal. Refuses an empty or
-/// duplicated list; a path given twice would make two results with one key.
+/// duplicated list; a path given twice would make two results with one key. The reasons of
+/// boards not found name the flags.
 pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Result<Vec<BoardDetection>, Error> {
     if paths.is_empty() {
         return Err(InputError::new("no images given")
@@ -58,8 +63,13 @@ pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Re
         ProgressBar::hidden()
     };
     let detector = CalibTargetsDetector::default();
-    let results = detect_files(paths, board, &detector, &options, &|_| bar.inc(1));
+    let mut results = detect_files(paths, board, &detector, &options, &|_| bar.inc(1));
     bar.finish_and_clear();
+    for d in &mut results {
+        if let DetectStatus::NotFound(why) = &mut d.status {
+            *why = handeye::error::rename_options(why, &FLAGS);
+        }
+    }
     Ok(results)
 }
 

@@ -51,7 +51,11 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), Error> {
     args.board.square()?;
     let fixed = match &args.fix {
-        Some(list) => parse_fixed(list)?,
+        // The library names its option field `fix` as the item.
+        Some(list) => parse_fixed(list).map_err(|mut e| {
+            e.item = Some("--fix".into());
+            e
+        })?,
         None => Vec::new(),
     };
     let loss = match args.huber {

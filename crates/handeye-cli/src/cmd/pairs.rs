@@ -110,7 +110,7 @@ impl PairArgs {
 
     /// Read the pairs with the images the file names, print the file's warnings.
     pub fn load_file(&self, ctx: &Context) -> Result<PoseSetFile, Error> {
-        let file = read_pose_set(&self.pairs, self.import, self.setup, &ctx.read)?;
+        let file = read_pose_set(&self.pairs, self.import, self.setup, &ctx.read).map_err(|e| with_flags(e.into()))?;
         for w in &file.warnings {
             eprintln!("warning: {w}");
         }
@@ -127,6 +127,8 @@ const FLAGS: &[(&str, &str)] = &[
     ("CheckOptions::max_std_translation_mm =", "--max-std-translation"),
     ("CheckOptions::min_rotating_motions", "--min-motions"),
     ("CheckOptions::min_motion_rotation_deg", "--min-rotation"),
+    ("the option `setup`", "--setup"),
+    ("the option `import`", "--import"),
 ];
 
 fn flags(text: &str) -> String {

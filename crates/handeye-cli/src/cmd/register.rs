@@ -62,7 +62,7 @@ fn run_register(a: &Args) -> Result<(), Error> {
     let unit = points_output_unit(a.register.units, &[&reference, &measured]);
     let r: Registration<Tracker, Body> = register(&reference.points, &measured.points, &a.register.options())
         .map_err(|e| in_measured_file(e, &measured.path))?;
-    let (extra, text) = registration_report(&r, &reference.points, &measured, unit);
+    let (extra, text) = registration_report(&r, &reference.points, &measured, unit)?;
     emit(
         &a.out,
         &a.parent,

@@ -371,8 +371,10 @@ fn label_pass(
         Ok(l) => Ok((l, grid.len())),
         Err(e) => {
             let reason = match &e {
-                LabelError::Partial { .. } => format!("{e}; pass --allow-partial to use it"),
-                LabelError::WrongSize { .. } => format!("{e} {board}: check --board (COLSxROWS counts inner corners)"),
+                LabelError::Partial { .. } => format!("{e}; set the option `allow_partial` to use it"),
+                LabelError::WrongSize { .. } => {
+                    format!("{e} {board}: check the option `board` (COLSxROWS counts inner corners)")
+                }
                 LabelError::Invalid(_) => e.to_string(),
             };
             Err((reason, grid.len()))

@@ -50,8 +50,9 @@ impl Default for CalibrationOptions {
     }
 }
 
-/// Parse a `--fix` list: parameter names, plus `principal_point` (cx, cy), `focal` (fx, fy),
-/// `tangential` (p1, p2) and `distortion` (all coefficients).
+/// Parse a comma-separated list of held parameters (the option `fix`): parameter names, plus
+/// `principal_point` (cx, cy), `focal` (fx, fy), `tangential` (p1, p2) and `distortion` (all
+/// coefficients).
 pub fn parse_fixed(list: &str) -> Result<Vec<String>, InputError> {
     let mut out = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -65,7 +66,7 @@ pub fn parse_fixed(list: &str) -> Result<Vec<String>, InputError> {
                 vec![PARAMETER_NAMES[PARAMETER_NAMES.iter().position(|p| *p == name).unwrap_or(0)]]
             }
             _ => {
-                return Err(InputError::new(format!("unknown parameter `{item}`")).item("--fix").help(
+                return Err(InputError::new(format!("unknown parameter `{item}`")).item("fix").help(
                     "name parameters among fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6, principal_point, focal, tangential, distortion",
                 ));
             }
@@ -148,7 +149,7 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
         let i = PARAMETER_NAMES
             .iter()
             .position(|p| p == name)
-            .ok_or_else(|| InputError::new(format!("unknown parameter `{name}`")).item("--fix"))?;
+            .ok_or_else(|| InputError::new(format!("unknown parameter `{name}`")).item("fix"))?;
         if i < n_global {
             fixed.push(i);
         }

@@ -37,6 +37,7 @@ pub mod points;
 mod propagate;
 pub mod register;
 pub mod reject;
+pub mod unit_scale;
 
 pub use board_points::{BoardPoints, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
@@ -44,3 +45,4 @@ pub use frames::{BlockFrame, BlockOptions, FaceAngles, FlangeFrame, FlangeOption
 pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_points};
 pub use register::{Matching, RegisterOptions, Registration, kabsch, register};
 pub use reject::RobustOptions;
+pub use unit_scale::{SCALE_ERROR, SCALE_WARNING, check_scale};

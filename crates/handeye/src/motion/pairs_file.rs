@@ -170,7 +170,7 @@ pub fn read_pose_set(
                 "a {name} file does not say whether the camera is on the flange"
             ))
             .file(path)
-            .help("give --setup eye_in_hand or --setup eye_to_hand")
+            .help("set the option `setup` to eye_in_hand or eye_to_hand")
         })
     };
     let file = match format {
@@ -180,9 +180,9 @@ pub fn read_pose_set(
                 && s != f.set.setup
             {
                 return Err(
-                    InputError::new(format!("the file says {} but --setup says {s}", f.set.setup))
+                    InputError::new(format!("the file says {} but the option `setup` says {s}", f.set.setup))
                         .file(path)
-                        .help("drop --setup, or correct the file"),
+                        .help("drop the option `setup`, or correct the file"),
                 );
             }
             f
@@ -748,7 +748,7 @@ pub fn import_visp(dir: &Path, setup: Setup) -> Result<PoseSetFile, InputError> 
     let entries = std::fs::read_dir(dir).map_err(|e| {
         InputError::new(format!("cannot read the folder: {e}"))
             .file(dir)
-            .help("--import visp takes the folder holding the *_rPe_N.yaml and *_cPo_N.yaml files")
+            .help("importing ViSP poses (the option `import`: visp) takes the folder holding the *_rPe_N.yaml and *_cPo_N.yaml files")
     })?;
     let mut robot: Vec<(u64, PathBuf)> = Vec::new();
     let mut camera: Vec<(u64, PathBuf)> = Vec::new();

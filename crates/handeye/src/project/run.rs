@@ -131,7 +131,7 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     project.board.square()?;
     let world = world::world(project)?;
     clock.lap("world");
-    let board_in_world = board::board(project, &world)?;
+    let board_in_world = board::board(project, &world, &mut notes)?;
     clock.lap("board");
     let flange = flange::flange(project)?;
     clock.lap("flange");

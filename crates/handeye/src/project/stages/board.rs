@@ -8,7 +8,7 @@ use crate::measure::{RegisterOptions, Registration, register};
 use crate::project::file::{BoardSource, FileRef, Project};
 use crate::uncertainty::Uncertain;
 
-use super::common::{Estimate, check_scale, in_field, read_point_ref, read_transform_ref};
+use super::common::{Estimate, Notes, check_scale, in_field, read_point_ref, read_transform_ref};
 use super::world::WorldResult;
 
 /// The board stage.
@@ -27,7 +27,7 @@ pub struct BoardResult {
 /// The board of `project` in the tracker frame, from the world frame and the given
 /// `world_from_board` (its covariance: the world frame's, the placement σ enters in the mean's
 /// budget), or from probed corners.
-pub fn board(project: &Project, world: &WorldResult) -> Result<BoardResult> {
+pub fn board(project: &Project, world: &WorldResult, notes: &mut Notes) -> Result<BoardResult> {
     match &project.board_in_world {
         BoardSource::Given(f) => {
             let wb: Transform<World, Board> =
@@ -47,11 +47,11 @@ pub fn board(project: &Project, world: &WorldResult) -> Result<BoardResult> {
                 residuals: None,
             })
         }
-        BoardSource::Probed(f) => probed(project, &project.board, f),
+        BoardSource::Probed(f) => probed(project, &project.board, f, notes),
     }
 }
 
-fn probed(project: &Project, board: &BoardSpec, f: &FileRef) -> Result<BoardResult> {
+fn probed(project: &Project, board: &BoardSpec, f: &FileRef, notes: &mut Notes) -> Result<BoardResult> {
     let probed = read_point_ref(project, f, "the probed board points")?;
     let grid = crate::measure::board_points::grid_corners(board.cols, board.rows, board.square()?);
     let r: Registration<Tracker, Board> = register(
@@ -63,7 +63,7 @@ fn probed(project: &Project, board: &BoardSpec, f: &FileRef) -> Result<BoardResu
         },
     )
     .map_err(|e| in_field(e, project, f, "tracker_from_board from the probed board points"))?;
-    check_scale(&r, project, f, "the probed board points")?;
+    check_scale(&r, project, f, "the probed board points", notes)?;
     Ok(BoardResult {
         world_from_board: None,
         tracker_from_board: Estimate {

@@ -139,26 +139,23 @@ pub(crate) fn read_transform_ref(project: &Project, f: &FileRef, parent: &str, c
     Ok(r.se3)
 }
 
+/// The unit check of a registration of the file `f` ([`crate::measure::check_scale`]): a
+/// mismatch is an error naming the project field, a doubtful scale a warning in `notes`.
 pub(crate) fn check_scale<A: crate::geometry::Frame, B: crate::geometry::Frame>(
     r: &Registration<A, B>,
     project: &Project,
     f: &FileRef,
     what: &str,
+    notes: &mut Notes,
 ) -> Result<()> {
-    if (r.scale - 1.0).abs() > 0.01 {
-        return Err(in_field(
-            InputError::new(format!(
-                "unit mismatch: the measured points are {:.4} times the size of the reference points",
-                r.scale
-            ))
-            .help("one of the files is in another unit: state it with a `# units: m` (or `mm`) line")
-            .into(),
-            project,
-            f,
-            what,
-        ));
+    match crate::measure::check_scale(r.scale) {
+        Ok(None) => Ok(()),
+        Ok(Some(w)) => {
+            notes.warnings.push(format!("{what} ({}): {w}", f.display()));
+            Ok(())
+        }
+        Err(e) => Err(in_field(e.into(), project, f, what)),
     }
-    Ok(())
 }
 
 /// The fits' options: the probe's σ (mm, `None`: estimated) and its tip radius (mm).

@@ -104,7 +104,7 @@ pub fn configurations(
     let object = project.board.object_points()?;
     let mut done = Vec::new();
     for (spec, d) in project.configurations.iter().zip(&detections.configurations) {
-        match configuration(project, inputs, &object, spec, d) {
+        match configuration(project, inputs, &object, spec, d, notes) {
             Ok(c) => done.push(c),
             Err(e) if skip_bad => notes.skipped.push(Skipped {
                 configuration: spec.name.clone(),
@@ -138,13 +138,14 @@ fn configuration(
     object: &[Point3<f64>],
     spec: &ConfigurationSpec,
     detected: &Detected,
+    notes: &mut Notes,
 ) -> Result<ConfigurationResult> {
     let what = format!("configuration `{}`", spec.name);
     let d = &detected.detection;
     check_detection(project, inputs.camera, spec, detected, &what)?;
     let camera = &inputs.camera.camera;
     let pose = board_pose(camera, object, &d.points()).map_err(|e| in_field(e, project, &spec.image, &what))?;
-    let flange = flange_pose(project, inputs.flange, spec, &what)?;
+    let flange = flange_pose(project, inputs.flange, spec, &what, notes)?;
     let camera_from_board: Transform<Camera, Board> = Transform::from_se3(pose.camera_from_board);
     let fc = crate::chain::flange_from_camera(
         &flange.tracker_from_flange.transform,
@@ -230,6 +231,7 @@ fn flange_pose(
     flange: &FlangeResult,
     spec: &ConfigurationSpec,
     what: &str,
+    notes: &mut Notes,
 ) -> Result<FlangeMeasurement> {
     match &spec.flange {
         FlangePose::Given(f) => Ok(FlangeMeasurement {
@@ -249,7 +251,7 @@ fn flange_pose(
             };
             let r: Registration<Tracker, Flange> = register(&flange.markers_in_flange, &m.points, &options)
                 .map_err(|e| in_field(e, project, f, &format!("{what}: the flange markers")))?;
-            check_scale(&r, project, f, what)?;
+            check_scale(&r, project, f, what, notes)?;
             // The flange frame's own error is shared: ε in the flange frame → Ad_T·ε.
             let covariance = flange.frame_covariance.map(|c| {
                 let ad = r.transform.transform.se3().adjoint();

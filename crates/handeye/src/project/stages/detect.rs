@@ -86,12 +86,13 @@ fn detect_or_read(project: &Project, paths: &[PathBuf]) -> Result<(Vec<BoardDete
         .map(|v| v.into_iter().unzip())
 }
 
-/// A detector's reason for not finding the board, in the project's terms: the flag hints of the
-/// detector (`--allow-partial`, `--board`) become what the project can do.
+/// A detector's reason for not finding the board, in the project's terms: the detector's option
+/// fields (`allow_partial`, `board`) become what the project can do (a project has no
+/// `allow_partial`; its board is `board.spec`).
 pub(crate) fn project_reason(why: &str) -> String {
     why.replace(
-        "; pass --allow-partial to use it",
+        "; set the option `allow_partial` to use it",
         " (a project's images must show the whole board)",
     )
-    .replace("check --board", "check board.spec")
+    .replace("the option `board`", "board.spec")
 }
