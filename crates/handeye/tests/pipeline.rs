@@ -288,11 +288,9 @@ fn project_errors_name_the_configuration_and_the_file() {
     let larger = case("larger");
     edit(&larger, "chessboard:8x6:30mm", "chessboard:9x7:30mm");
     let e = err(&larger);
+    // (`skip_bad`, an option `run` has, may be named.)
     assert!(
-        e.contains("configuration `c1`")
-            && !e.contains("--")
-            && !e.contains("allow_partial")
-            && !e.contains("the option"),
+        e.contains("configuration `c1`") && !e.contains("--") && !e.contains("allow_partial"),
         "{e}"
     );
     assert!(e.contains("whole board") || e.contains("board.spec"), "{e}");
