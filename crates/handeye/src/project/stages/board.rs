@@ -26,7 +26,7 @@ pub struct BoardResult {
 
 /// The board of `project` in the tracker frame, from the world frame and the given
 /// `world_from_board` (its covariance: the world frame's, the placement σ enters in the mean's
-/// budget), or from probed corners.
+/// budget), or from probed corners (a doubtful registration scale is a warning in `notes`).
 pub fn board(project: &Project, world: &WorldResult, notes: &mut Notes) -> Result<BoardResult> {
     match &project.board_in_world {
         BoardSource::Given(f) => {
