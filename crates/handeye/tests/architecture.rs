@@ -44,8 +44,6 @@ const MAX_FUNCTION_LINES: usize = 120;
 const LONG_FUNCTIONS: &[(&str, &str)] = &[
     // Levenberg–Marquardt's iteration: the trust region, the step, the acceptance test.
     ("solve/lm.rs", "run"),
-    // Waiting for its rewrite by serde derives (issue 12 §2).
-    ("project/file.rs", "parse_project"),
 ];
 
 fn src() -> PathBuf {
