@@ -273,3 +273,28 @@ fn every_simulated_project_and_the_documented_one_round_trip() {
         }
     }
 }
+
+/// Issue 16 item 8: a placement σ of 1e200 mm gave a covariance of `null`; σ beyond a plausible
+/// placement uncertainty is refused where it is read, naming the field and its line.
+#[test]
+fn implausible_placement_sigmas_are_refused() {
+    for (key, value) in [
+        ("placement_sigma_mm", "1e200"),
+        ("placement_sigma_mm", "[0.03, 0.03, 5000.0]"),
+        ("placement_sigma_deg", "[0.0, 0.0, 200.0]"),
+    ] {
+        let text = MINIMAL.replace(
+            "world_from_board = \"wb.json\"",
+            &format!("world_from_board = \"wb.json\"\n{key} = {value}"),
+        );
+        let e = error(&text);
+        assert_eq!(e.item.as_deref(), Some(format!("board_in_world.{key}").as_str()));
+        says_line(&e, line(&text, key));
+        assert!(e.message.contains("is not a placement uncertainty"), "{e}");
+    }
+    let text = MINIMAL.replace(
+        "world_from_board = \"wb.json\"",
+        "world_from_board = \"wb.json\"\nplacement_sigma_mm = [0.03, 0.03, 0.0]\nplacement_sigma_deg = 0.01",
+    );
+    assert!(parse_project(&text, Path::new("p.toml")).is_ok());
+}

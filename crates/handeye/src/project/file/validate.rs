@@ -270,7 +270,13 @@ fn board_in_world(
     Ok((source, sigma))
 }
 
-/// A placement σ: one number ≥ 0 for all three axes, or three; times `scale`.
+/// The largest placement σ accepted: 1000 mm along an axis, 180° about one (beyond them the
+/// board's pose is not known at all, and the covariance would overflow).
+pub const MAX_PLACEMENT_SIGMA: (f64, f64) = (1000.0, 180.0);
+
+/// A placement σ: one number ≥ 0 for all three axes, or three; times `scale` (to mm or rad).
+/// Values above [`MAX_PLACEMENT_SIGMA`] (mm for `placement_sigma_mm` in the project's units,
+/// degrees for `placement_sigma_deg`) are refused.
 fn sigma_triple(cx: &Ctx, v: &Option<Spanned<toml::Value>>, key: &str, scale: f64) -> Result<Option<[f64; 3]>> {
     let Some(v) = v else { return Ok(None) };
     let number = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
@@ -282,7 +288,31 @@ fn sigma_triple(cx: &Ctx, v: &Option<Spanned<toml::Value>>, key: &str, scale: f6
         x => number(x).map(|x| [x; 3]),
     };
     match triple {
-        Some(t) if t.iter().all(|x| x.is_finite() && *x >= 0.0) => Ok(Some(t.map(|x| x * scale))),
+        Some(t) if t.iter().all(|x| x.is_finite() && *x >= 0.0) => {
+            let (limit, unit) = if key.ends_with("_deg") {
+                (MAX_PLACEMENT_SIGMA.1, "°")
+            } else {
+                (MAX_PLACEMENT_SIGMA.0, " mm")
+            };
+            let t = t.map(|x| x * scale);
+            let shown = if key.ends_with("_deg") {
+                t.map(f64::to_degrees)
+            } else {
+                t
+            };
+            if shown.iter().any(|x| *x > limit) {
+                return Err(cx
+                    .err(
+                        &format!("board_in_world.{key}"),
+                        Some(v.span()),
+                        format!("a placement σ above {limit}{unit} is not a placement uncertainty"),
+                    )
+                    .help(
+                        "give the σ of where the board lies on the block, e.g. placement_sigma_mm = [0.03, 0.03, 0.0]",
+                    ));
+            }
+            Ok(Some(t))
+        }
         _ => Err(cx
             .err(
                 &format!("board_in_world.{key}"),
