@@ -364,7 +364,7 @@ fn the_default_reports_consistency_and_rejection() {
     let doc = json(&["axxb", "--pairs", &ex("pairs.json"), "--json"]);
     assert_eq!(doc["result_method"], "nonlinear");
     assert_eq!(doc["consistent"], Value::Bool(true));
-    assert!(doc["covariance"].is_object());
+    assert!(doc["flange_from_camera"]["covariance"].is_object());
     assert!(doc["rejected"].is_array());
     let t = &doc["consistency_test"];
     assert!(t["chi2"].as_f64().unwrap() <= t["threshold"].as_f64().unwrap());

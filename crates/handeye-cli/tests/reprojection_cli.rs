@@ -148,10 +148,18 @@ fn reprojection_recovers_the_simulated_flange_from_camera_from_corners_and_image
     let (r, t) = deviation(&x, &cell.flange_from_camera);
     let rp = &doc["reprojection"];
     let std_r: Vec<f64> = (0..3)
-        .map(|i| doc["covariance"]["std_rotation_deg"][i].as_f64().expect("σ"))
+        .map(|i| {
+            doc["flange_from_camera"]["covariance"]["std_rotation_deg"][i]
+                .as_f64()
+                .expect("σ")
+        })
         .collect();
     let std_t: Vec<f64> = (0..3)
-        .map(|i| doc["covariance"]["std_translation"][i].as_f64().expect("σ"))
+        .map(|i| {
+            doc["flange_from_camera"]["covariance"]["std_translation"][i]
+                .as_f64()
+                .expect("σ")
+        })
         .collect();
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     eprintln!(
@@ -178,7 +186,7 @@ fn reprojection_recovers_the_simulated_flange_from_camera_from_corners_and_image
     let all = run_json(&all_args);
     assert_eq!(all["result_method"], "reprojection");
     assert!(all["methods"]["reprojection"]["flange_from_camera"]["matrix"].is_array());
-    assert!(all["methods"]["nonlinear"]["covariance"]["values"].is_array());
+    assert!(all["methods"]["nonlinear"]["flange_from_camera"]["covariance"]["values"].is_array());
     let (r2, t2) = deviation(&se3_of(&all["flange_from_camera"]), &x);
     assert!(r2 < 1e-6 && t2 < 1e-5, "{r2}° {t2} mm");
     // Without --board and --camera, `all` is as before.
@@ -213,7 +221,7 @@ fn reprojection_recovers_the_simulated_flange_from_camera_from_corners_and_image
     let sn = |k: &str| {
         norm(
             &(0..3)
-                .map(|i| noisy["covariance"][k][i].as_f64().expect("σ"))
+                .map(|i| noisy["flange_from_camera"]["covariance"][k][i].as_f64().expect("σ"))
                 .collect::<Vec<_>>(),
         )
     };
@@ -446,7 +454,7 @@ fn visp_franka_reprojection_against_the_published_flange_from_camera() {
     );
     let x = se3_of(&doc["flange_from_camera"]);
     let (r, t) = deviation(&x, &published);
-    let cov = &doc["covariance"];
+    let cov = &doc["flange_from_camera"]["covariance"];
     let sr: Vec<f64> = (0..3)
         .map(|i| cov["std_rotation_deg"][i].as_f64().expect("σ"))
         .collect();

@@ -6,18 +6,17 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
 use handeye::camera::read_camera_file;
-use handeye::io::LengthUnit;
+use handeye::io::{LengthUnit, checked_value};
+use handeye::motion::output::{MotionCalibrationOut, PairImage};
 use handeye::motion::reprojection::{ReprojectionSolution, RobotPoses};
 use handeye::motion::views::{PairCorners, corner_views};
 use handeye::motion::{
     AxxbMethod, AxybMethod, MotionCalibration, PoseSet, ReprojectionInput, Selection, calibrate_axxb, calibrate_axyb,
 };
-use serde_json::{Map, Value, json};
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::cmd::pairs::{
-    PairArgs, consistency_json, covariance_json, print_consistency, print_rejection, print_report, print_residuals,
-    rejected_json, report_json, residuals_json, with_flags, xy_json,
+    PairArgs, flags, print_consistency, print_rejection, print_report, print_residuals, with_flags,
 };
 use crate::inputs::Context;
 use crate::output;
@@ -242,7 +241,7 @@ fn warn_ambiguous(board: &BoardSpec, corners: &[PairCorners]) {
     }
 }
 
-/// Read, make the one library call, write `--out`, render.
+/// Read, make the one library call, check the document, write `--out`, render.
 fn run(
     r: &Run,
     ctx: &Context,
@@ -260,90 +259,34 @@ fn run(
     let set = file.set;
     let unit = pa.units.unwrap_or(set.unit);
     let cal = calibrate(&set, &options, inputs.as_ref().map(|i| &i.input)).map_err(with_flags)?;
+    let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
+    // The whole document is checked finite before anything is written or printed.
+    let mut doc = MotionCalibrationOut::new(&set, &cal, r.selection == Kind::All, &pair_images(corners), unit)?;
+    doc.map_messages(&flags);
+    let json = checked_value(&doc)?;
     if let Some(path) = r.out {
         let (p, ch) = set.setup.x_frames();
         output::write_transform(path, p, ch, &cal.solution.x, unit)?;
         eprintln!("wrote {} to {}", set.setup.x_name(), path.display());
     }
-    let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
     if r.json {
-        print!(
-            "{}",
-            output::json_text(&calibration_json(r, &set, &cal, corners, unit)?)
-        );
-        return Ok(());
+        print!("{}", output::json_text(&json));
+    } else {
+        print_calibration(r, &set, &cal, corners, unit);
     }
-    print_calibration(r, &set, &cal, corners, unit);
     Ok(())
 }
 
-/// The JSON document of `axxb`/`axyb --json`.
-fn calibration_json(
-    r: &Run,
-    set: &PoseSet,
-    cal: &MotionCalibration,
-    corners: &[PairCorners],
-    unit: LengthUnit,
-) -> Result<Value, Error> {
-    let (solution, name) = (&cal.solution, &cal.result_method);
-    let mut doc = Map::new();
-    doc.insert("setup".into(), json!(set.setup.name()));
-    let all = r.selection == Kind::All;
-    doc.insert("method".into(), json!(if all { "all" } else { name.as_str() }));
-    doc.insert("result_method".into(), json!(name));
-    doc.insert("units".into(), json!(unit.name()));
-    xy_json(set.setup, &solution.x, &solution.consistency.y, unit, &mut doc)?;
-    if let Some(cov) = &solution.covariance {
-        doc.insert("covariance".into(), covariance_json(cov, &solution.x, unit));
-    }
-    doc.insert("residuals".into(), residuals_json(&solution.consistency, unit));
-    if let Some(rp) = &cal.reprojection {
-        doc.insert(
-            "reprojection".into(),
-            reprojection_json(rp, &cal.inliers, corners, unit),
-        );
-    }
-    doc.insert("checks".into(), report_json(&cal.report, unit));
-    doc.insert("consistent".into(), json!(cal.consistent()));
-    doc.insert("consistency_test".into(), consistency_json(&cal.test, unit));
-    doc.insert("rejected".into(), rejected_json(&cal.rejected, unit));
-    if all {
-        doc.insert("methods".into(), methods_json(set, cal, unit)?);
-        if let Some(d) = &cal.disagreement {
-            doc.insert(
-                "disagreement".into(),
-                json!({"rotation_deg": d.rotation_deg, "rotation_between": [d.rotation_between.0, d.rotation_between.1],
-                       "translation": d.translation / unit.in_mm(), "translation_between": [d.translation_between.0, d.translation_between.1],
-                       "units": unit.name()}),
-            );
-        }
-    }
-    Ok(Value::Object(doc))
-}
-
-/// `methods` of `--method all`: each method's X, Y, RMS residuals and covariance, or its error.
-fn methods_json(set: &PoseSet, cal: &MotionCalibration, unit: LengthUnit) -> Result<Value, Error> {
-    let mut methods = Map::new();
-    for (n, r) in &cal.outcomes {
-        let v = match r {
-            Ok(s) => {
-                let mut m = Map::new();
-                xy_json(set.setup, &s.x, &s.consistency.y, unit, &mut m)?;
-                m.insert("rms_rotation_deg".into(), json!(s.consistency.rms_rotation_deg));
-                m.insert(
-                    "rms_translation".into(),
-                    json!(s.consistency.rms_translation / unit.in_mm()),
-                );
-                if let Some(cov) = &s.covariance {
-                    m.insert("covariance".into(), covariance_json(cov, &s.x, unit));
-                }
-                Value::Object(m)
-            }
-            Err(e) => json!({"error": with_flags(e.clone()).to_string()}),
-        };
-        methods.insert(n.clone(), v);
-    }
-    Ok(Value::Object(methods))
+/// Where each pair's corners came from, for the document.
+fn pair_images(corners: &[PairCorners]) -> Vec<PairImage> {
+    corners
+        .iter()
+        .map(|c| PairImage {
+            id: c.id.clone(),
+            image: c.image.display().to_string(),
+            from_corner_file: c.from_corner_file,
+        })
+        .collect()
 }
 
 /// The text output of `axxb`/`axyb`.
@@ -400,38 +343,6 @@ fn print_methods(cal: &MotionCalibration, unit: LengthUnit) {
             d.translation_between.1
         );
     }
-}
-
-/// The reprojection method's diagnostics: corner RMS, the robot-pose test and corrections, and
-/// per pair its image, corner RMS and flange correction.
-fn reprojection_json(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairCorners], unit: LengthUnit) -> Value {
-    let s = 1.0 / unit.in_mm();
-    let pairs: Vec<Value> = set
-        .pairs
-        .iter()
-        .zip(rp.view_rms_px.iter().zip(&rp.corrections))
-        .map(|(p, (rms, (cr, ct)))| {
-            let c = corners.iter().find(|c| c.id == p.id);
-            json!({
-                "id": p.id,
-                "image": c.map(|c| c.image.display().to_string()),
-                "corners_from": c.map(|c| if c.from_corner_file { "corner_file" } else { "image" }),
-                "rms_px": rms,
-                "correction_rotation_deg": cr,
-                "correction_translation": ct * s,
-            })
-        })
-        .collect();
-    json!({
-        "start_method": "nonlinear",
-        "rms_px": rp.rms_px,
-        "corner_sigma_px": rp.corner_sigma_px,
-        "robot_poses_corrected": rp.robot_noise.is_some(),
-        "robot_test": rp.robot_test_with_limit().map(|(d, k, t)| json!({"statistic": d, "dof": k, "threshold": t})),
-        "robot_noise": rp.robot_noise.map(|(r, t)| json!({"rotation_deg": r.to_degrees(), "translation": t * s})),
-        "units": unit.name(),
-        "pairs": pairs,
-    })
 }
 
 fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairCorners], unit: LengthUnit) {

@@ -4,14 +4,14 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::InputError;
-use handeye::geometry::Se3;
-use handeye::io::{LengthUnit, transform_to_json};
+use handeye::io::LengthUnit;
+use handeye::motion::output::{ConsistencyTestOut, MotionChecksOut, ResidualsOut, rejected_out};
 use handeye::motion::{
     AxxbOptions, CalibrateOptions, CheckOptions, Consistency, ConsistencyTest, MotionCalibration, MotionReport,
     PoseSet, RejectedPair, Setup,
 };
 use handeye::motion::{ImportFormat, PoseSetFile, read_pose_set};
-use serde_json::{Map, Value, json};
+use serde_json::Value;
 
 use crate::inputs::Context;
 
@@ -129,7 +129,8 @@ const FLAGS: &[(&str, &str)] = &[
     ("CheckOptions::min_motion_rotation_deg", "--min-rotation"),
 ];
 
-fn flags(text: &str) -> String {
+/// `text` with the library's option fields named as this command's flags.
+pub fn flags(text: &str) -> String {
     FLAGS
         .iter()
         .fold(text.to_string(), |t, (field, flag)| t.replace(field, flag))
@@ -153,37 +154,16 @@ pub fn with_flags(e: Error) -> Error {
     }
 }
 
-/// `consistency_test`: the χ² test of the residuals (see `handeye::motion::consistency`).
+/// `consistency_test`: the χ² test of the residuals, its likely cause naming flags.
 pub fn consistency_json(t: &ConsistencyTest, unit: LengthUnit) -> Value {
-    let s = 1.0 / unit.in_mm();
-    let noise = match t.noise {
-        handeye::motion::consistency::TestedNoise::Stated => json!({"kind": "stated"}),
-        handeye::motion::consistency::TestedNoise::ScrewInvariants {
-            rotation_deg,
-            translation_mm,
-        } => json!({"kind": "screw_invariants", "rotation_deg": rotation_deg, "translation": translation_mm * s}),
-    };
-    json!({
-        "chi2": t.chi2,
-        "dof": t.dof,
-        "threshold": t.threshold,
-        "consistent": t.consistent,
-        "noise": noise,
-        "units": unit.name(),
-        "worst": t.worst.iter().map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation_mm * s, "chi2": p.chi2})).collect::<Vec<_>>(),
-        "likely_cause": t.likely_cause.as_ref().map(|c| flags(c)),
-    })
+    let mut out = ConsistencyTestOut::new(t, unit);
+    out.map_messages(&flags);
+    serde_json::to_value(out).expect("the test serializes")
 }
 
 /// `rejected`: the pairs rejected as outliers with their residuals against the result.
 pub fn rejected_json(rejected: &[RejectedPair], unit: LengthUnit) -> Value {
-    let s = 1.0 / unit.in_mm();
-    json!(
-        rejected
-            .iter()
-            .map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation_mm * s}))
-            .collect::<Vec<_>>()
-    )
+    serde_json::to_value(rejected_out(rejected, unit)).expect("the pairs serialize")
 }
 
 pub fn print_rejection(cal: &MotionCalibration, unit: LengthUnit) {
@@ -232,64 +212,14 @@ pub fn print_consistency(t: &ConsistencyTest, unit: LengthUnit) {
     }
 }
 
+/// `checks`: the checks on the pairs.
 pub fn report_json(report: &MotionReport, unit: LengthUnit) -> Value {
-    json!({
-        "stations": report.stations,
-        "motions": report.motions,
-        "rotating_motions": report.rotating_motions,
-        "independent_rotating_motions": report.independent_rotating_motions,
-        "axis_spread_deg": report.axis_spread_deg,
-        "screw_angle_noise_deg": report.angle_noise_deg,
-        "screw_pitch_noise": report.pitch_noise_mm / unit.in_mm(),
-        "predicted_std": {
-            "rotation_deg": report.observability.std_rotation_deg.0,
-            "rotation_axis": report.observability.std_rotation_deg.1.as_slice(),
-            "translation": report.observability.std_translation_mm.0 / unit.in_mm(),
-            "translation_direction": report.observability.std_translation_mm.1.as_slice(),
-        },
-        "flagged_pairs": report.flagged_ids(),
-        "least_consistent": report.ranking.iter().take(5).map(|s| json!({"id": s.id, "score": s.score})).collect::<Vec<_>>(),
-        "warnings": report.warnings,
-    })
+    serde_json::to_value(MotionChecksOut::new(report, unit)).expect("the checks serialize")
 }
 
+/// `residuals`: each pair's residual against Y.
 pub fn residuals_json(c: &Consistency, unit: LengthUnit) -> Value {
-    let s = 1.0 / unit.in_mm();
-    json!({
-        "units": unit.name(),
-        "rms_rotation_deg": c.rms_rotation_deg,
-        "rms_translation": c.rms_translation * s,
-        "pairs": c.pairs.iter().map(|p| json!({"id": p.id, "rotation_deg": p.rotation_deg, "translation": p.translation * s})).collect::<Vec<_>>(),
-    })
-}
-
-/// The covariance of X on the left perturbation `exp(δ)·X`, `δ = (ω rad, v)`, in `unit`, with
-/// per-axis standard deviations of the rotation (deg) and translation (`unit`) in X's parent frame.
-pub fn covariance_json(c: &nalgebra::Matrix6<f64>, x: &Se3, unit: LengthUnit) -> Value {
-    if c.iter().any(|v| !v.is_finite()) {
-        return Value::Null;
-    }
-    let s = |i: usize| if i < 3 { 1.0 } else { 1.0 / unit.in_mm() };
-    let rows: Vec<Vec<f64>> = (0..6)
-        .map(|i| (0..6).map(|j| c[(i, j)] * s(i) * s(j)).collect())
-        .collect();
-    let (r, t) = handeye::uncertainty::frame_sigmas(c, x);
-    json!({
-        "convention": "left perturbation X = exp(δ)·X̂, δ = (ω [rad], v [units]), in the parent frame",
-        "units": unit.name(),
-        "values": rows,
-        "std_rotation_deg": [r.x.to_degrees(), r.y.to_degrees(), r.z.to_degrees()],
-        "std_translation": [t.x * s(3), t.y * s(3), t.z * s(3)],
-    })
-}
-
-/// `{x_name: X, y_name: Y}` entries.
-pub fn xy_json(setup: Setup, x: &Se3, y: &Se3, unit: LengthUnit, into: &mut Map<String, Value>) -> Result<(), Error> {
-    let (xp, xc) = setup.x_frames();
-    let (yp, yc) = setup.y_frames();
-    into.insert(setup.x_name(), transform_to_json(Some(xp), Some(xc), x, unit)?);
-    into.insert(setup.y_name(), transform_to_json(Some(yp), Some(yc), y, unit)?);
-    Ok(())
+    serde_json::to_value(ResidualsOut::new(c, unit)).expect("the residuals serialize")
 }
 
 pub fn print_report(report: &MotionReport) {

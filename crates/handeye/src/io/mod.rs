@@ -15,7 +15,7 @@ pub mod units;
 
 pub use atomic::{OutputSet, write_atomic};
 pub use finite::check_finite_document;
-pub use output::{CovarianceOut, TransformOut};
+pub use output::{CovarianceOut, TransformOut, checked_value};
 pub use transform_file::{
     ReadOptions, TransformFile, TransformRecord, parse_transform_value, read_transform_file, transform_to_json,
     transform_to_json_as,

@@ -251,6 +251,14 @@ pub struct RigidityOut {
     pub correction: f64,
 }
 
+/// The serialization of `doc` as a JSON value, every number checked finite first (serde_json
+/// would write NaN and ∞ as `null`): a degenerate-data error (exit 1) naming the first field that
+/// is not finite.
+pub fn checked_value<T: Serialize>(doc: &T) -> Result<serde_json::Value> {
+    crate::io::finite::check_finite_document(doc)?;
+    serde_json::to_value(doc).map_err(|e| Error::degenerate("the document", e.to_string()))
+}
+
 /// A 3-vector as a list.
 pub fn list3(v: &Vector3<f64>) -> [f64; 3] {
     v3(v)

@@ -6,7 +6,7 @@
 //! `method`, `solution` (data and names); `axxb`, `axyb` (the closed forms); `stations` (the
 //! station residuals); `checks`, `options`; `nonlinear` (the refinement); `consensus`,
 //! `reprojection`; `dispatch` (one method by name); `calibrate` (the workflow: checks, outlier
-//! rejection, the estimate, its consistency test); `pairs_file`, `views` (reading pairs).
+//! rejection, the estimate, its consistency test); `output` (the workflow's typed document); `pairs_file`, `views` (reading pairs).
 
 pub mod axxb;
 pub mod axyb;
@@ -19,6 +19,7 @@ mod linalg;
 pub mod method;
 pub mod nonlinear;
 pub mod options;
+pub mod output;
 pub mod pairs;
 pub mod pairs_file;
 pub mod reprojection;
