@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
-use serde_json::json;
+use handeye::board::output::CornerFileOut;
+use handeye::io::checked_value;
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::output;
@@ -45,11 +46,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
         }
     }
     if args.json {
-        let list: Vec<_> = results.iter().map(images::detection_json).collect();
-        print!(
-            "{}",
-            output::json_text(&json!({"board": args.board.to_string(), "images": list}))
-        );
+        let doc = CornerFileOut::new(&args.board, &results);
+        print!("{}", output::json_text(&checked_value(&doc)?));
     } else {
         let width = results
             .iter()

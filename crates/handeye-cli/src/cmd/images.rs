@@ -102,17 +102,7 @@ pub fn warn_ambiguous(results: &[BoardDetection], board: &BoardSpec) {
 }
 
 /// The status of a detection as text.
-pub fn status_text(d: &BoardDetection) -> String {
-    match &d.status {
-        DetectStatus::Found if d.complete => "found".into(),
-        DetectStatus::Found => "found (partial)".into(),
-        DetectStatus::NotFound(why) => format!("not found: {why}"),
-        DetectStatus::Unreadable(e) => format!("unreadable: {}", e.message),
-    }
-}
-
-/// The per-image JSON of `detect --json` (a corner file's entry).
-pub use handeye::board::detection_json;
+pub use handeye::camera::board_poses::status_text;
 
 /// Draw the corners (circles, (0, 0) larger), the grid lines and the board axes (x red, y green)
 /// on the image and write it as PNG to `dir/<stem>.png`.

@@ -1,15 +1,15 @@
 //! `handeye intrinsics`: calibrate a camera from images of a board.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
-use handeye::camera::{CalibrationOptions, DistortionModel, calibrate_detections, parse_fixed};
-use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, ros_yaml_text};
-use handeye::io::{LengthUnit, transform_to_json, write_atomic};
+use handeye::camera::output::IntrinsicsOut;
+use handeye::camera::{Calibration, CalibrationOptions, DistortionModel, ImageCalibration, calibrate_detections};
+use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, parse_fixed, ros_yaml_text};
+use handeye::io::{checked_value, write_atomic};
 use handeye::solve::Loss;
-use serde_json::{Value, json};
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::output;
@@ -49,6 +49,47 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
+    let (options, format) = options(args)?;
+    let results = images::detect_all(&args.images, &args.board, &args.detect)?;
+    if let Some(e) = images::unreadable(&results) {
+        return Err(e);
+    }
+    images::warn_ambiguous(&results, &args.board);
+    for d in results.iter().filter(|d| !d.found()) {
+        eprintln!("warning: {}: {} (not used)", d.path.display(), images::status_text(d));
+    }
+    let cal = calibrate_detections(&results, &args.board, &options)?;
+    let doc = IntrinsicsOut::new(&cal, &options)?;
+    for w in &doc.warnings {
+        eprintln!("warning: {w}");
+    }
+    let c = &cal.calibration;
+    if let Some(max) = args.max_rms
+        && c.rms_px > max
+    {
+        return Err(Error::degenerate(
+            "an acceptable calibration",
+            format!(
+                "the RMS reprojection error is {:.4} px, above --max-rms {max}; nothing is written",
+                c.rms_px
+            ),
+        ));
+    }
+    // Checked finite before anything is written.
+    let json = checked_value(&doc)?;
+    if let (Some(path), Some(format)) = (&args.out, format) {
+        write_camera(path, format, c)?;
+    }
+    if args.json {
+        print!("{}", output::json_text(&json));
+    } else {
+        print_text(&cal, results.len());
+    }
+    Ok(())
+}
+
+/// The calibration's options and the format of `--out`, checked.
+fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Error> {
     args.board.square()?;
     let fixed = match &args.fix {
         Some(list) => parse_fixed(list)?,
@@ -85,94 +126,35 @@ pub fn run(args: &Args) -> Result<(), Error> {
             .help("write opencv, ros or json")
             .into());
     }
-    let results = images::detect_all(&args.images, &args.board, &args.detect)?;
-    if let Some(e) = images::unreadable(&results) {
-        return Err(e);
-    }
-    images::warn_ambiguous(&results, &args.board);
-    for d in results.iter().filter(|d| !d.found()) {
-        eprintln!("warning: {}: {} (not used)", d.path.display(), images::status_text(d));
-    }
+    let model = if args.rational {
+        DistortionModel::Rational
+    } else {
+        DistortionModel::Standard
+    };
     let options = CalibrationOptions {
-        model: if args.rational {
-            DistortionModel::Rational
-        } else {
-            DistortionModel::Standard
-        },
+        model,
         fixed,
         loss,
         ..CalibrationOptions::default()
     };
-    let cal = calibrate_detections(&results, &args.board, &options)?;
+    Ok((options, format))
+}
+
+/// Write the camera file of `--out` in `format`.
+fn write_camera(path: &Path, format: CameraFormat, c: &Calibration) -> Result<(), Error> {
+    let text = match format {
+        CameraFormat::OpenCv => opencv_yaml_text(&c.camera, Some(c.rms_px))?,
+        CameraFormat::Ros => ros_yaml_text(&c.camera, "camera")?,
+        _ => output::json_text(&camera_json(&c.camera, Some(c.rms_px))?),
+    };
+    write_atomic(path, text.as_bytes())?;
+    eprintln!("wrote the camera to {} ({})", path.display(), format.name());
+    Ok(())
+}
+
+/// The text output: the camera with its standard deviations, then each view's RMS.
+fn print_text(cal: &ImageCalibration, images: usize) {
     let c = &cal.calibration;
-    if !c.converged {
-        eprintln!(
-            "warning: the refinement stopped after {} steps without meeting its convergence test",
-            c.iterations
-        );
-    }
-    if let Some(e) = &c.std_dev_error {
-        eprintln!("warning: no standard deviations: {e}");
-    }
-    for (p, v) in cal.paths.iter().zip(&c.views) {
-        if v.outlier {
-            eprintln!(
-                "warning: {}: RMS {:.3} px is more than {} times the median view's: check the image (blur, a wrong corner)",
-                p.display(),
-                v.rms_px,
-                options.outlier_factor
-            );
-        }
-    }
-    if let Some(max) = args.max_rms
-        && c.rms_px > max
-    {
-        return Err(Error::degenerate(
-            "an acceptable calibration",
-            format!(
-                "the RMS reprojection error is {:.4} px, above --max-rms {max}; nothing is written",
-                c.rms_px
-            ),
-        ));
-    }
-    let mut doc = camera_json(&c.camera, Some(c.rms_px))?;
-    doc["image_size"] = json!(c.camera.image_size.map(|(w, h)| [w, h]));
-    if let Some(sd) = &c.std_dev {
-        doc["std_dev"] = Value::Object(sd.iter().map(|(n, s)| (n.clone(), json!(s))).collect());
-    }
-    let mut per_view = Vec::new();
-    for (p, v) in cal.paths.iter().zip(&c.views) {
-        let residuals: Vec<[f64; 2]> = v.residuals.iter().map(|r| [r.x, r.y]).collect();
-        per_view.push(json!({
-            "path": p.display().to_string(),
-            "rms_px": v.rms_px,
-            "outlier": v.outlier,
-            "camera_from_board": transform_to_json(Some("camera"), Some("board"), &v.camera_from_board, LengthUnit::Millimetre)?,
-            "residuals_px": residuals,
-        }));
-    }
-    doc["per_view"] = json!(per_view);
-    doc["not_used"] = json!(
-        cal.skipped
-            .iter()
-            .map(|(p, why)| json!({"path": p.display().to_string(), "reason": why}))
-            .collect::<Vec<_>>()
-    );
-    doc["iterations"] = json!(c.iterations);
-    doc["converged"] = json!(c.converged);
-    if let (Some(path), Some(format)) = (&args.out, format) {
-        let text = match format {
-            CameraFormat::OpenCv => opencv_yaml_text(&c.camera, Some(c.rms_px))?,
-            CameraFormat::Ros => ros_yaml_text(&c.camera, "camera")?,
-            _ => output::json_text(&camera_json(&c.camera, Some(c.rms_px))?),
-        };
-        write_atomic(path, text.as_bytes())?;
-        eprintln!("wrote the camera to {} ({})", path.display(), format.name());
-    }
-    if args.json {
-        print!("{}", output::json_text(&doc));
-        return Ok(());
-    }
     let cam = c.camera;
     let sd = |name: &str| {
         c.std_dev
@@ -181,9 +163,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
             .unwrap_or_default()
     };
     println!(
-        "camera from {} of {} images, RMS reprojection error {:.4} px",
+        "camera from {} of {images} images, RMS reprojection error {:.4} px",
         cal.paths.len(),
-        results.len(),
         c.rms_px
     );
     let (w, h) = cam.image_size.unwrap_or((0, 0));
@@ -195,6 +176,10 @@ pub fn run(args: &Args) -> Result<(), Error> {
         println!("  {n} {v:>12.8}{}", sd(n));
     }
     println!("  (± one standard deviation, as OpenCV's calibrateCameraExtended)");
+    print_views(cal);
+}
+
+fn print_views(cal: &ImageCalibration) {
     let width = cal
         .paths
         .iter()
@@ -202,7 +187,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .max()
         .unwrap_or(0);
     println!("\n  {:<width$}  RMS (px)", "view");
-    for (p, v) in cal.paths.iter().zip(&c.views) {
+    for (p, v) in cal.paths.iter().zip(&cal.calibration.views) {
         println!(
             "  {:<width$}  {:>8.4}{}",
             p.display(),
@@ -213,5 +198,4 @@ pub fn run(args: &Args) -> Result<(), Error> {
     for (p, why) in &cal.skipped {
         println!("  {:<width$}  not used: {why}", p.display());
     }
-    Ok(())
 }

@@ -18,10 +18,11 @@
 use std::path::{Component, Path, PathBuf};
 
 use nalgebra::Point2;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use crate::board::detect::{BoardDetection, DetectStatus};
 use crate::board::label::BoardCorner;
+use crate::board::output::{CornerFileOut, ImageDetectionOut};
 use crate::board::spec::BoardSpec;
 use crate::error::InputError;
 
@@ -40,36 +41,15 @@ pub fn normalize(path: &Path) -> PathBuf {
     out
 }
 
-/// One image's JSON in a corner file (the per-image document of `detect --json`).
+/// One image's JSON in a corner file (the per-image document of `detect --json`):
+/// [`ImageDetectionOut`] serialized.
 pub fn detection_json(d: &BoardDetection) -> Value {
-    let corners: Vec<[f64; 2]> = d.corners.iter().map(|c| [c.position.x, c.position.y]).collect();
-    let labels: Vec<[usize; 2]> = d.corners.iter().map(|c| [c.col, c.row]).collect();
-    let mut v = json!({
-        "path": d.path.display().to_string(),
-        "found": d.found(),
-        "complete": d.complete,
-        "corner_count": d.corners.len(),
-        "width": d.width,
-        "height": d.height,
-        "sharpness_px": d.sharpness_px,
-        "noise_sigma": d.noise_sigma,
-        "ambiguous": d.ambiguous,
-        "corners": corners,
-    });
-    if d.found() && !d.complete {
-        v["labels"] = json!(labels);
-    }
-    match &d.status {
-        DetectStatus::NotFound(why) => v["reason"] = json!(why),
-        DetectStatus::Unreadable(e) => v["error"] = json!(e.to_string()),
-        DetectStatus::Found => {}
-    }
-    v
+    serde_json::to_value(ImageDetectionOut::new(d)).expect("a detection serializes")
 }
 
-/// A corner file's document: `{"board": SPEC, "images": [...]}`.
+/// A corner file's document: `{"board": SPEC, "images": [...]}` ([`CornerFileOut`] serialized).
 pub fn corner_file_json(board: &BoardSpec, detections: &[BoardDetection]) -> Value {
-    json!({"board": board.to_string(), "images": detections.iter().map(detection_json).collect::<Vec<_>>()})
+    serde_json::to_value(CornerFileOut::new(board, detections)).expect("a corner file serializes")
 }
 
 /// The detection of each of `paths`: the corner file's entry where `known` has the path (both

@@ -17,6 +17,8 @@ pub mod detect;
 #[cfg(feature = "images")]
 pub mod image;
 pub mod label;
+#[cfg(feature = "images")]
+pub mod output;
 pub mod spec;
 #[cfg(feature = "images")]
 pub mod subpixel;

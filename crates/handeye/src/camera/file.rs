@@ -191,7 +191,7 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
 
 /// The fields a JSON camera file may have: ours (what `camera_json` writes and `handeye
 /// intrinsics --json` prints) and those of a `sensor_msgs/CameraInfo` message dump.
-const JSON_FIELDS: [&str; 38] = [
+const JSON_FIELDS: [&str; 39] = [
     "image_width",
     "image_height",
     "image_size",
@@ -210,6 +210,7 @@ const JSON_FIELDS: [&str; 38] = [
     "not_used",
     "iterations",
     "converged",
+    "warnings",
     "comment",
     "source",
     "header",

@@ -4,6 +4,8 @@
 //! Pixel coordinates follow OpenCV: origin at the centre of the top-left pixel, u right, v down.
 //! The camera frame has z along the optical axis, x along u, y along v.
 
+#[cfg(feature = "images")]
+pub mod board_poses;
 pub mod calibrate;
 pub mod file;
 pub mod model;

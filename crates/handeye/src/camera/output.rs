@@ -1,10 +1,14 @@
-//! What `board-pose` writes: each image's board pose as the one transform object (with its
-//! covariance), its fit, or why it has none.
+//! What `board-pose` writes (each image's board pose as the one transform object with its
+//! covariance, its fit, or why it has none) and what `intrinsics` writes ([`IntrinsicsOut`]).
+
+use std::collections::BTreeMap;
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::camera::BoardPose;
+#[cfg(feature = "images")]
+use crate::camera::{CalibrationOptions, DistortionModel, ImageCalibration, ViewResult};
 use crate::error::Result;
 use crate::io::{LengthUnit, TransformOut};
 
@@ -98,4 +102,149 @@ impl ImagePoseOut {
             ..Self::without_pose(path, true)
         })
     }
+}
+
+/// What `intrinsics` writes: the camera (the keys of a JSON camera file, so that the document
+/// is itself one), each view's pose and residuals, the images not used, and the warnings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IntrinsicsOut {
+    /// Image width, px.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_width: Option<u32>,
+    /// Image height, px.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image_height: Option<u32>,
+    /// `[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]`.
+    pub camera_matrix: [[f64; 3]; 3],
+    /// `plumb_bob`, `rational_polynomial`, … or `none`.
+    pub distortion_model: String,
+    /// OpenCV order: k1, k2, p1, p2, k3 (k4, k5, k6).
+    pub dist_coeffs: Vec<f64>,
+    /// RMS reprojection error over all corners, px.
+    pub rms_px: f64,
+    /// `[width, height]`, px.
+    pub image_size: Option<[u32; 2]>,
+    /// 1σ of each parameter (`fx`, `cx`, `k1`, …), where the calibration has a covariance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub std_dev: Option<BTreeMap<String, f64>>,
+    /// Each view used, in input order.
+    pub per_view: Vec<ViewCalibrationOut>,
+    /// The images not used, with the reason.
+    pub not_used: Vec<NotUsedOut>,
+    /// Steps of the refinement.
+    pub iterations: usize,
+    /// The refinement met its convergence test.
+    pub converged: bool,
+    /// Things the user should know (no convergence, no standard deviations, outlier views).
+    pub warnings: Vec<String>,
+}
+
+/// One calibrated view.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ViewCalibrationOut {
+    /// The image.
+    pub path: String,
+    /// RMS reprojection error, px.
+    pub rms_px: f64,
+    /// Its RMS is more than the outlier factor times the median view's.
+    pub outlier: bool,
+    /// The board's pose (mm).
+    pub camera_from_board: TransformOut,
+    /// Residual `projected − observed` per corner, px.
+    pub residuals_px: Vec<[f64; 2]>,
+}
+
+/// An image not used, with the reason.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NotUsedOut {
+    /// The image.
+    pub path: String,
+    /// Why.
+    pub reason: String,
+}
+
+#[cfg(feature = "images")]
+impl IntrinsicsOut {
+    /// The document of a calibration from images; `options` are the ones it ran with (for the
+    /// outlier warning). Refuses a non-finite camera or pose.
+    pub fn new(cal: &ImageCalibration, options: &CalibrationOptions) -> Result<Self> {
+        let c = &cal.calibration;
+        let cam = &c.camera;
+        let k = cam.camera_matrix();
+        crate::io::output::check_finite(
+            "the camera model",
+            k.iter().chain(cam.coefficients().iter()).chain([&c.rms_px]),
+        )?;
+        let per_view = cal
+            .paths
+            .iter()
+            .zip(&c.views)
+            .map(|(p, v)| view_out(p, v))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            image_width: cam.image_size.map(|s| s.0),
+            image_height: cam.image_size.map(|s| s.1),
+            camera_matrix: std::array::from_fn(|r| std::array::from_fn(|col| k[(r, col)])),
+            distortion_model: match cam.model {
+                DistortionModel::None => "none".to_string(),
+                m => m.ros_name().to_string(),
+            },
+            dist_coeffs: cam.coefficients().to_vec(),
+            rms_px: c.rms_px,
+            image_size: cam.image_size.map(|(w, h)| [w, h]),
+            std_dev: c.std_dev.as_ref().map(|sd| sd.iter().cloned().collect()),
+            per_view,
+            not_used: cal
+                .skipped
+                .iter()
+                .map(|(p, why)| NotUsedOut {
+                    path: p.display().to_string(),
+                    reason: why.clone(),
+                })
+                .collect(),
+            iterations: c.iterations,
+            converged: c.converged,
+            warnings: intrinsics_warnings(cal, options),
+        })
+    }
+}
+
+#[cfg(feature = "images")]
+fn view_out(path: &std::path::Path, v: &ViewResult) -> Result<ViewCalibrationOut> {
+    Ok(ViewCalibrationOut {
+        path: path.display().to_string(),
+        rms_px: v.rms_px,
+        outlier: v.outlier,
+        camera_from_board: TransformOut::new("camera", "board", &v.camera_from_board, LengthUnit::Millimetre)?,
+        residuals_px: v.residuals.iter().map(|r| [r.x, r.y]).collect(),
+    })
+}
+
+/// What the user should know about a calibration: the refinement did not converge, the
+/// standard deviations are missing, a view is an outlier.
+#[cfg(feature = "images")]
+pub fn intrinsics_warnings(cal: &ImageCalibration, options: &CalibrationOptions) -> Vec<String> {
+    let c = &cal.calibration;
+    let mut w = Vec::new();
+    if !c.converged {
+        w.push(format!(
+            "the refinement stopped after {} steps without meeting its convergence test",
+            c.iterations
+        ));
+    }
+    if let Some(e) = &c.std_dev_error {
+        w.push(format!("no standard deviations: {e}"));
+    }
+    for (p, v) in cal.paths.iter().zip(&c.views).filter(|(_, v)| v.outlier) {
+        w.push(format!(
+            "{}: RMS {:.3} px is more than {} times the median view's: check the image (blur, a wrong corner)",
+            p.display(),
+            v.rms_px,
+            options.outlier_factor
+        ));
+    }
+    w
 }
