@@ -239,3 +239,56 @@ fn every_command_writes_one_transform_shape() {
         check(&format!("handeye {}", args.join(" ")), &json(args), *at_least);
     }
 }
+
+#[test]
+fn the_motion_and_simulation_commands_write_one_transform_shape() {
+    let pairs = ex("axxb/pairs.json");
+    let csv = ex("axxb/pairs.csv");
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = dir.path().join("cell");
+    let cell = cell.to_string_lossy();
+    let cases: Vec<(Vec<&str>, usize)> = vec![
+        // X (with its covariance) and Y.
+        (vec!["axxb", "--pairs", &pairs, "--json"], 2),
+        (
+            vec!["axxb", "--pairs", &csv, "--method", "park", "--units", "m", "--json"],
+            2,
+        ),
+        // X and Y of the result and of each of six methods.
+        (vec!["axxb", "--pairs", &pairs, "--method", "all", "--json"], 14),
+        (vec!["axyb", "--pairs", &pairs, "--method", "all", "--json"], 8),
+        (vec!["simulate", "--trials", "1", "--stations", "3", "--json"], 0),
+        (vec!["simulate", "--out", &cell, "--corners", "0.1", "--json"], 0),
+    ];
+    for (args, at_least) in &cases {
+        check(&format!("handeye {}", args.join(" ")), &json(args), *at_least);
+    }
+}
+
+#[test]
+fn the_image_commands_write_one_transform_shape() {
+    let Some(data) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let images: Vec<String> = [1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14]
+        .iter()
+        .map(|i| data.join(format!("left{i:02}.jpg")).to_string_lossy().into_owned())
+        .collect();
+    let dir = tempfile::tempdir().expect("tmp");
+    let camera = dir.path().join("camera.json").to_string_lossy().into_owned();
+    let board = ["--board", "chessboard:9x6:30mm"];
+    let with = |head: &[&'static str], n: usize| -> Vec<String> {
+        let mut v: Vec<String> = head.iter().chain(&board).map(|s| s.to_string()).collect();
+        v.extend(images[..n].iter().cloned());
+        v
+    };
+    let mut intrinsics = with(&["intrinsics", "--json"], images.len());
+    intrinsics.extend(["--out".to_string(), camera.clone()]);
+    let mut poses = with(&["board-pose", "--json"], 2);
+    poses.extend(["--camera".to_string(), camera.clone()]);
+    // A pose per view, and a pose per image with its covariance.
+    for (args, at_least) in [(with(&["detect", "--json"], 2), 0), (intrinsics, 13), (poses, 2)] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        check(&format!("handeye {}", args.join(" ")), &json(&args), at_least);
+    }
+}

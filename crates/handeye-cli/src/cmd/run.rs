@@ -4,9 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use handeye::Error;
+use handeye::geometry::Comparison;
 use handeye::io::{LengthUnit, OutputSet};
+use handeye::motion::{HandEyeSolution, MotionReport};
 use handeye::project::{
-    Labelling, RunOptions, RunResult, RunResults, Timing, Verification, read_project, results, run,
+    Labelling, RunOptions, RunResult, RunResults, StaticResult, Timing, Verification, read_project, results, run,
 };
 
 use crate::output;
@@ -226,29 +228,42 @@ pub fn summary_text(r: &RunResult) -> String {
         r.project.display(),
         r.name.as_ref().map_or_else(String::new, |n| format!(" ({n})"))
     );
+    s += &camera_text(r);
+    s += &stages_text(r);
+    s += &configurations_text(r);
+    s += &mean_text(r);
+    s += &budget_text(&r.static_result);
+    s += &labelling_text(&r.labelling);
+    s += &verification_text(&r.verification);
+    s += &skipped_text(r);
+    s
+}
+
+/// The camera line: from images (RMS, intrinsics) or from a camera file.
+fn camera_text(r: &RunResult) -> String {
     let cam = &r.camera.camera;
     match r.camera.source.as_str() {
-        "images" => {
-            s += &format!(
-                "camera       {} images, RMS {:.4} px: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}, k1 {:.4}, k2 {:.4}\n",
-                r.camera.views.len(),
-                r.camera.rms_px.unwrap_or(f64::NAN),
-                cam.fx,
-                cam.fy,
-                cam.cx,
-                cam.cy,
-                cam.distortion[0],
-                cam.distortion[1]
-            )
-        }
-        _ => {
-            s += &format!(
-                "camera       from a camera file: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}\n",
-                cam.fx, cam.fy, cam.cx, cam.cy
-            )
-        }
+        "images" => format!(
+            "camera       {} images, RMS {:.4} px: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}, k1 {:.4}, k2 {:.4}\n",
+            r.camera.views.len(),
+            r.camera.rms_px.unwrap_or(f64::NAN),
+            cam.fx,
+            cam.fy,
+            cam.cx,
+            cam.cy,
+            cam.distortion[0],
+            cam.distortion[1]
+        ),
+        _ => format!(
+            "camera       from a camera file: fx {:.2}, fy {:.2}, cx {:.2}, cy {:.2}\n",
+            cam.fx, cam.fy, cam.cx, cam.cy
+        ),
     }
-    s += &format!(
+}
+
+/// The world, board and flange lines.
+fn stages_text(r: &RunResult) -> String {
+    let mut s = format!(
         "world        tracker_from_world {}{}\n",
         r.world.source,
         match (r.world.residuals, r.world.face_angles) {
@@ -278,10 +293,14 @@ pub fn summary_text(r: &RunResult) -> String {
             None => String::new(),
         }
     );
-    s += "\neach configuration (paper eq. 4: flange_from_camera = tracker_from_flange⁻¹ · tracker_from_board · camera_from_board⁻¹)\n";
+    s
+}
+
+/// Each configuration's estimate (paper eq. 4) and its distance from the mean.
+fn configurations_text(r: &RunResult) -> String {
+    let mut s = "\neach configuration (paper eq. 4: flange_from_camera = tracker_from_flange⁻¹ · tracker_from_board · camera_from_board⁻¹)\n".to_string();
     s += "  config    board RMS   markers RMS   rotvec (rad)                        translation (mm)                 from the mean\n";
-    let m = &r.static_result.mean;
-    for (c, d) in r.configurations.iter().zip(&m.deviations) {
+    for (c, d) in r.configurations.iter().zip(&r.static_result.mean.deviations) {
         let t = c.flange_from_camera.transform.se3();
         let w = t.rotvec();
         s += &format!(
@@ -310,7 +329,13 @@ pub fn summary_text(r: &RunResult) -> String {
             )
         );
     }
-    s += "\n";
+    s
+}
+
+/// The mean, the other means beside it, the spread and the first-order uncertainty.
+fn mean_text(r: &RunResult) -> String {
+    let m = &r.static_result.mean;
+    let mut s = "\n".to_string();
     s += &output::transform_text(
         &format!(
             "flange_from_camera: {} mean of {} configuration(s)",
@@ -337,15 +362,21 @@ pub fn summary_text(r: &RunResult) -> String {
         "  spread of the configurations       rms {:.4}° / {:.4} mm\n",
         m.rms_rotation_deg, m.rms_translation
     );
-    let st = &r.static_result;
     s += &format!(
         "  uncertainty (first order)          {}\n",
-        sigma_text(st.covariance.as_ref(), &m.mean)
+        sigma_text(r.static_result.covariance.as_ref(), &m.mean)
     );
+    s
+}
+
+/// The largest error sources of the mean and what the uncertainty leaves out.
+fn budget_text(st: &StaticResult) -> String {
+    let mut s = String::new();
+    let mean = &st.mean.mean;
     if !st.budget.contributions.is_empty() {
         s += "  largest error sources (1σ of the mean, translation per axis):\n";
         for (name, c) in st.budget.contributions.iter().take(4) {
-            let (rot, t) = output::frame_sigmas(c, &m.mean);
+            let (rot, t) = output::frame_sigmas(c, mean);
             s += &format!(
                 "    {name:<44} [{:.3}, {:.3}, {:.3}] mm, rotation up to {:.4}°\n",
                 t.x,
@@ -358,59 +389,79 @@ pub fn summary_text(r: &RunResult) -> String {
     for o in &st.budget.omitted {
         s += &format!("  not in the uncertainty (taken as exact): {o}\n");
     }
-    match &r.labelling {
-        Labelling::Unambiguous => {}
-        Labelling::Unchecked => s += "  labelling: symmetric board, one configuration: corner (0, 0) not checked\n",
-        Labelling::Consistent { spread_deg, turned_deg } => {
-            s += &format!(
-                "  labelling: the board looks the same after a half turn; every configuration labels the same corner (0, 0) \
-                 (estimates within {spread_deg:.3}°; turning one's labels would put it {turned_deg:.1}° off)\n"
-            )
+    s
+}
+
+/// The labelling check of a symmetric board.
+fn labelling_text(l: &Labelling) -> String {
+    match l {
+        Labelling::Unambiguous => String::new(),
+        Labelling::Unchecked => {
+            "  labelling: symmetric board, one configuration: corner (0, 0) not checked\n".to_string()
         }
+        Labelling::Consistent { spread_deg, turned_deg } => format!(
+            "  labelling: the board looks the same after a half turn; every configuration labels the same corner (0, 0) \
+             (estimates within {spread_deg:.3}°; turning one's labels would put it {turned_deg:.1}° off)\n"
+        ),
     }
-    s += "\nAX=XB verification (paper eq. 15, Table II)\n";
-    match &r.verification {
+}
+
+/// The AX=XB verification (paper eq. 15, Table II).
+fn verification_text(v: &Verification) -> String {
+    let mut s = "\nAX=XB verification (paper eq. 15, Table II)\n".to_string();
+    match v {
         Verification::Absent(why) => s += &format!("  not run: {why}\n"),
         Verification::Refused(why) => s += &format!("  refused: {why}\n"),
         Verification::Solved {
             solution,
             report,
-            comparison: c,
+            comparison,
             labelling_warning,
-        } => {
-            s += &format!(
-                "  {} stations, {} motions ({} independent rotating), rotation axes spread {:.1}°; method {}\n",
-                report.stations,
-                report.motions,
-                report.independent_rotating_motions,
-                report.axis_spread_deg,
-                solution.method
-            );
-            for w in &report.warnings {
-                s += &format!("  warning: {w}\n");
-            }
-            let w = solution.x.rotvec();
-            let t = solution.x.translation;
-            s += &format!(
-                "  traditional flange_from_camera     rotvec [{:.6}, {:.6}, {:.6}], translation [{:.3}, {:.3}, {:.3}] mm\n",
-                w.x, w.y, w.z, t.x, t.y, t.z
-            );
-            s += &format!(
-                "  residuals                          rms {:.4}° / {:.4} mm over {} configurations\n",
-                solution.consistency.rms_rotation_deg,
-                solution.consistency.rms_translation,
-                solution.consistency.pairs.len()
-            );
-            s += &format!(
-                "  static − traditional               rotation {:.4}°, translation [{:.3}, {:.3}, {:.3}] mm, distance {:.3} mm\n",
-                c.rotation_deg, c.translation_diff.x, c.translation_diff.y, c.translation_diff.z, c.translation_norm
-            );
-            s += "  (the paper's Table II: 1.14°, [−0.48, −1.50, −0.90] mm, distance 1.81 mm)\n";
-            if let Some(w) = labelling_warning {
-                s += &format!("  warning: {w}\n");
-            }
-        }
+        } => s += &solved_text(solution, report, comparison, labelling_warning.as_deref()),
     }
+    s
+}
+
+/// A solved verification: the checks, the traditional result, its residuals, static − traditional.
+fn solved_text(
+    solution: &HandEyeSolution,
+    report: &MotionReport,
+    c: &Comparison,
+    labelling_warning: Option<&str>,
+) -> String {
+    let mut s = format!(
+        "  {} stations, {} motions ({} independent rotating), rotation axes spread {:.1}°; method {}\n",
+        report.stations, report.motions, report.independent_rotating_motions, report.axis_spread_deg, solution.method
+    );
+    for w in &report.warnings {
+        s += &format!("  warning: {w}\n");
+    }
+    let w = solution.x.rotvec();
+    let t = solution.x.translation;
+    s += &format!(
+        "  traditional flange_from_camera     rotvec [{:.6}, {:.6}, {:.6}], translation [{:.3}, {:.3}, {:.3}] mm\n",
+        w.x, w.y, w.z, t.x, t.y, t.z
+    );
+    s += &format!(
+        "  residuals                          rms {:.4}° / {:.4} mm over {} configurations\n",
+        solution.consistency.rms_rotation_deg,
+        solution.consistency.rms_translation,
+        solution.consistency.pairs.len()
+    );
+    s += &format!(
+        "  static − traditional               rotation {:.4}°, translation [{:.3}, {:.3}, {:.3}] mm, distance {:.3} mm\n",
+        c.rotation_deg, c.translation_diff.x, c.translation_diff.y, c.translation_diff.z, c.translation_norm
+    );
+    s += "  (the paper's Table II: 1.14°, [−0.48, −1.50, −0.90] mm, distance 1.81 mm)\n";
+    if let Some(w) = labelling_warning {
+        s += &format!("  warning: {w}\n");
+    }
+    s
+}
+
+/// What `--skip-bad` left out.
+fn skipped_text(r: &RunResult) -> String {
+    let mut s = String::new();
     if !r.skipped.is_empty() {
         s += "\nleft out (--skip-bad)\n";
         for k in &r.skipped {

@@ -6,15 +6,14 @@ use std::path::PathBuf;
 use handeye::Error;
 use std::io::IsTerminal;
 
-use handeye::sim::monte_carlo::{
-    MonteCarloOptions, MonteCarloReport, RENDERED_CORNER_SIGMA_PX, SettingSummary, monte_carlo,
-};
+use handeye::io::checked_value;
+use handeye::sim::monte_carlo::{MonteCarloOptions, MonteCarloReport, RENDERED_CORNER_SIGMA_PX, monte_carlo};
+use handeye::sim::output::{MonteCarloOut, SimulatedOut, views_text};
 use handeye::sim::{
     CellSpec, DEFAULT_SEED, GROUND_TRUTH_FILE, PROJECT_FILE, Preset, TruthReport, Views, build, compare_with_truth,
     simulate, write_project_with,
 };
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::json;
 
 use crate::cmd::run::{Settings, execute, summary_text, timings_text};
 use crate::output;
@@ -84,11 +83,9 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
     let cell = build(&CellSpec::preset(preset)?, args.seed)?;
     let w = write_project_with(&cell, out, views)?;
     let seconds = started.elapsed().as_secs_f64();
+    let json = checked_value(&SimulatedOut::new(out, &w, seconds))?;
     if args.json {
-        let doc = json!({"directory": out.display().to_string(), "project": w.project.display().to_string(),
-            "ground_truth": w.ground_truth.display().to_string(), "files": w.files, "seconds": seconds,
-            "render_seconds": w.render_seconds});
-        print!("{}", output::json_text(&doc));
+        print!("{}", output::json_text(&json));
     } else {
         println!(
             "simulated `{}` cell (seed {}) in {}: {} files, {:.2} s ({:.2} s rendering)",
@@ -148,53 +145,14 @@ fn run_trials(args: &Args, preset: Preset, trials: usize) -> Result<(), Error> {
     let report = monte_carlo(&options, &|_| bar.inc(1))?;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
+    // Checked finite whichever way it is printed.
+    let json = checked_value(&MonteCarloOut::new(&report, seconds))?;
     if args.json {
-        let mut doc = monte_carlo_json(&report);
-        doc["seconds"] = json!(seconds);
-        print!("{}", output::json_text(&doc));
+        print!("{}", output::json_text(&json));
     } else {
         print!("{}", monte_carlo_text(&report, seconds));
     }
     Ok(())
-}
-
-fn views_text(views: Views) -> String {
-    match views {
-        Views::Rendered => "rendered images, detected".into(),
-        Views::Corners { sigma_px } => format!("corner files, exact corners + {sigma_px} px noise per coordinate"),
-    }
-}
-
-/// A setting as JSON; with no solved trial its error statistics are `null` (there are none),
-/// never NaN.
-fn setting_json(s: &SettingSummary) -> serde_json::Value {
-    let solved = s.solved > 0;
-    let when_solved = |v: serde_json::Value| if solved { v } else { serde_json::Value::Null };
-    json!({
-        "name": s.name, "route": s.route, "configurations": s.configurations,
-        "solved": s.solved, "refused": s.refused, "refusal": s.refusal,
-        "rotation_deg": when_solved(json!({"median": s.rotation_deg.median, "p95": s.rotation_deg.p95})),
-        "translation_mm": when_solved(json!({"median": s.translation_mm.median, "p95": s.translation_mm.p95})),
-        "empirical_sigma_rotation_deg": when_solved(json!(s.empirical_sigma_rotation_deg)),
-        "empirical_sigma_translation_mm": when_solved(json!(s.empirical_sigma_translation_mm)),
-        "predicted_sigma_rotation_deg": s.predicted_sigma_rotation_deg,
-        "predicted_sigma_translation_mm": s.predicted_sigma_translation_mm,
-    })
-}
-
-fn monte_carlo_json(r: &MonteCarloReport) -> serde_json::Value {
-    let find = |name: &str| r.settings.iter().find(|s| s.name == name).map(setting_json);
-    json!({
-        "preset": r.options.preset.name(),
-        "trials": r.options.trials,
-        "seed": r.options.seed,
-        "views": views_text(r.options.views),
-        "settings": r.settings.iter().map(setting_json).collect::<Vec<_>>(),
-        // The paper's two routes with its three configurations.
-        "static": find("static, mean of 3"),
-        "axxb": find("AX=XB, 3 stations"),
-        "failed": r.failed.iter().map(|f| json!({"seed": f.seed, "configurations": f.configurations, "reason": f.reason})).collect::<Vec<_>>(),
-    })
 }
 
 fn monte_carlo_text(r: &MonteCarloReport, seconds: f64) -> String {

@@ -6,7 +6,7 @@
 //!   measurement drawn with its noise; [`noise`]: the noise models and the seeded source.
 //! * [`render`](mod@render): a ray-casting renderer through the lens distortion, with
 //!   supersampled anti-aliasing, defocus blur, vignetting and sensor noise.
-//! * [`write`]: the project folder and `ground_truth.json`.
+//! * [`write`]: the project folder and `ground_truth.json`; [`output`]: what `simulate` prints.
 //! * [`monte_carlo`](mod@monte_carlo): many seeded cells through the whole pipeline, errors against
 //!   the truth per setting (static, AX=XB with 3, 10, 30 stations).
 //!
@@ -22,6 +22,7 @@
 pub mod cell;
 pub mod monte_carlo;
 pub mod noise;
+pub mod output;
 pub mod render;
 pub mod truth;
 pub mod write;
