@@ -27,7 +27,7 @@ fn example(name: &str) -> PathBuf {
 fn an_axxb_calibration_round_trips_with_its_numbers() {
     let file = read_pose_set(
         &example("pairs.json"),
-        ImportFormat::Pairs,
+        ImportFormat::PosePairs,
         None,
         &ReadOptions::default(),
     )
@@ -54,7 +54,7 @@ fn an_axxb_calibration_round_trips_with_its_numbers() {
 fn map_messages_reaches_the_likely_cause_and_the_methods_errors() {
     let file = read_pose_set(
         &example("pairs.json"),
-        ImportFormat::Pairs,
+        ImportFormat::PosePairs,
         None,
         &ReadOptions::default(),
     )
