@@ -102,7 +102,7 @@ impl HandEyeTransforms {
 #[serde(untagged)]
 pub enum MethodOut {
     /// The method gave a result.
-    Solved(MethodSolvedOut),
+    Solved(Box<MethodSolvedOut>),
     /// The method failed.
     Failed {
         /// Its error.
@@ -414,14 +414,14 @@ fn methods_out(setup: Setup, cal: &MotionCalibration, unit: LengthUnit) -> Resul
         let m = match outcome {
             Ok(s) => {
                 let xy = HandEyeTransforms::new(setup, s, unit)?;
-                MethodOut::Solved(MethodSolvedOut {
+                MethodOut::Solved(Box::new(MethodSolvedOut {
                     flange_from_camera: xy.flange_from_camera,
                     base_from_camera: xy.base_from_camera,
                     base_from_target: xy.base_from_target,
                     flange_from_target: xy.flange_from_target,
                     rms_rotation_deg: s.consistency.rms_rotation_deg,
                     rms_translation: s.consistency.rms_translation / unit.in_mm(),
-                })
+                }))
             }
             Err(e) => MethodOut::Failed { error: e.to_string() },
         };
