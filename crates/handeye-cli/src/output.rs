@@ -117,6 +117,19 @@ pub fn write_transform(path: &Path, parent: &str, child: &str, se3_mm: &Se3, uni
     write_atomic(path, text.as_bytes())
 }
 
+/// Write a transform object as a transform file (JSON, or YAML for `.yaml`/`.yml`) atomically,
+/// without its covariance (as [`write_transform`] writes it).
+pub fn write_transform_out(path: &Path, t: &handeye::io::TransformOut) -> Result<(), Error> {
+    let t = handeye::io::TransformOut {
+        covariance: None,
+        ..t.clone()
+    };
+    let v = serde_json::to_value(&t).expect("a transform serializes");
+    let yaml = matches!(path.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"));
+    let text = if yaml { yaml_text(&v) } else { json_text(&v) };
+    write_atomic(path, text.as_bytes())
+}
+
 /// YAML for a transform object, written by hand (flow lists keep matrices readable).
 fn yaml_text(v: &Value) -> String {
     let mut s = String::new();
@@ -134,34 +147,6 @@ fn yaml_text(v: &Value) -> String {
         }
     }
     s
-}
-
-/// A length vector in `unit`, as a JSON list.
-pub fn vec3_json(v: &nalgebra::Vector3<f64>, unit: LengthUnit) -> Value {
-    let s = 1.0 / unit.in_mm();
-    serde_json::json!([v.x * s, v.y * s, v.z * s])
-}
-
-/// A unit vector as a JSON list.
-pub fn dir_json(v: &nalgebra::Vector3<f64>) -> Value {
-    serde_json::json!([v.x, v.y, v.z])
-}
-
-/// A parameter covariance as JSON, lengths in `unit`:
-/// `{"parameters", "values", "sigma", "sigma_source", "dof"}` (`values`, not `matrix`, so that a
-/// document holding a transform and its covariance stays readable as a transform file).
-pub fn covariance_json(c: &handeye::measure::ParameterCovariance, unit: LengthUnit) -> Value {
-    let c = c.in_unit(unit.in_mm(), handeye::measure::fit::is_length_parameter);
-    let rows: Vec<Vec<f64>> = (0..c.matrix.nrows())
-        .map(|i| (0..c.matrix.ncols()).map(|j| c.matrix[(i, j)]).collect())
-        .collect();
-    serde_json::json!({
-        "parameters": c.parameters,
-        "values": rows,
-        "sigma": c.sigma,
-        "sigma_source": if c.sigma_given { "given" } else { "estimated" },
-        "dof": c.dof,
-    })
 }
 
 pub use handeye::uncertainty::frame_sigmas;

@@ -2,12 +2,11 @@
 
 use handeye::Error;
 use handeye::io::LengthUnit;
-use handeye::measure::fit::{Circle, Cone, Cylinder, Fit, Line, Plane, Sphere, fit};
-use handeye::measure::{FitOptions, PointSet, RobustOptions};
-use serde_json::{Map, Value, json};
+use handeye::measure::output::{FitOut, FitReportOut, ParameterCovarianceOut};
+use handeye::measure::{FitOptions, PointSet, Points, RobustOptions, fit_points};
 
 use crate::inputs::{load_points, points_output_unit};
-use crate::output::{self, covariance_json, dir_json, vec3_json};
+use crate::output;
 
 /// The shape to fit.
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -103,6 +102,8 @@ pub fn with_flag_names(e: Error) -> Error {
                 Some("min_xref_fraction") => Some("--min-xref-fraction"),
                 Some("threshold") => Some("--threshold"),
                 Some("match_tolerance") => Some("--match-tolerance"),
+                Some("parent") => Some("--parent"),
+                Some("child") => Some("--child"),
                 _ => None,
             };
             if let Some(f) = flag {
@@ -138,6 +139,20 @@ pub fn run(args: &Args) -> Result<(), Error> {
     run_fit(args).map_err(with_flag_names)
 }
 
+impl ShapeKind {
+    fn library(self) -> handeye::measure::ShapeKind {
+        use handeye::measure::ShapeKind as K;
+        match self {
+            Self::Plane => K::Plane,
+            Self::Line => K::Line,
+            Self::Sphere => K::Sphere,
+            Self::Circle => K::Circle,
+            Self::Cylinder => K::Cylinder,
+            Self::Cone => K::Cone,
+        }
+    }
+}
+
 fn run_fit(args: &Args) -> Result<(), Error> {
     let set = load_points(&args.points, args.fit.input_units)?;
     let unit = points_output_unit(args.fit.units, &[&set]);
@@ -147,233 +162,101 @@ fn run_fit(args: &Args) -> Result<(), Error> {
         .as_deref()
         .map(|o| parse_direction(o, "--outward"))
         .transpose()?;
-    let positions = set.positions();
-    let (name, params, report) = match args.shape {
-        ShapeKind::Plane => {
-            let f = fit::<Plane>(&positions, &options)?;
-            let p = json!({"point": vec3_json(&f.shape.point.coords, unit), "normal": dir_json(&f.shape.normal)});
-            ("plane", p, Report::of(&f))
-        }
-        ShapeKind::Line => {
-            let f = fit::<Line>(&positions, &options)?;
-            let p = json!({"point": vec3_json(&f.shape.point.coords, unit), "direction": dir_json(&f.shape.direction)});
-            ("line", p, Report::of(&f))
-        }
-        ShapeKind::Sphere => {
-            let f = fit::<Sphere>(&positions, &options)?;
-            let p = json!({"center": vec3_json(&f.shape.center.coords, unit), "radius": f.shape.radius / unit.in_mm()});
-            ("sphere", p, Report::of(&f))
-        }
-        ShapeKind::Circle => {
-            let f = fit::<Circle>(&positions, &options)?;
-            let c = f.shape;
-            let used = used_points(&positions, &f.inliers);
-            let plane_rms = rms(used.iter().map(|p| c.plane_distance(p)));
-            let p = json!({
-                "center": vec3_json(&c.center.coords, unit),
-                "normal": dir_json(&c.normal),
-                "radius": c.radius / unit.in_mm(),
-                "plane_rms": plane_rms / unit.in_mm(),
-                "arc_deg": c.coverage(&used).to_degrees(),
-            });
-            ("circle", p, Report::of(&f))
-        }
-        ShapeKind::Cylinder => {
-            let f = fit::<Cylinder>(&positions, &options)?;
-            let c = f.shape;
-            let used = used_points(&positions, &f.inliers);
-            let p = json!({
-                "axis_point": vec3_json(&c.axis_point.coords, unit),
-                "axis_direction": dir_json(&c.axis_direction),
-                "radius": c.radius / unit.in_mm(),
-                "arc_deg": c.coverage(&used).to_degrees(),
-            });
-            ("cylinder", p, Report::of(&f))
-        }
-        ShapeKind::Cone => {
-            let f = fit::<Cone>(&positions, &options)?;
-            let c = f.shape;
-            let used = used_points(&positions, &f.inliers);
-            let p = json!({
-                "axis_point": vec3_json(&c.axis_point.coords, unit),
-                "axis_direction": dir_json(&c.axis_direction),
-                "distance": c.distance / unit.in_mm(),
-                "radius": c.radius_at_axis_point() / unit.in_mm(),
-                "apex_angle_deg": 2.0 * c.half_angle.to_degrees(),
-                "apex": vec3_json(&c.apex().coords, unit),
-                "arc_deg": c.coverage(&used).to_degrees(),
-            });
-            ("cone", p, Report::of(&f))
-        }
+    let points = Points {
+        file: &args.points,
+        set: &set,
     };
+    let out = fit_points(args.shape.library(), points, &options, unit)?;
     if args.json {
-        let mut doc = Map::new();
-        doc.insert("shape".into(), json!(name));
-        doc.insert("file".into(), json!(args.points));
-        doc.insert("units".into(), json!(unit.name()));
-        if let Value::Object(p) = params {
-            doc.extend(p);
-        }
-        doc.extend(report.json(&set, unit));
-        print!("{}", output::json_text(&Value::Object(doc)));
+        print!("{}", output::json_of(&out));
     } else {
-        print!("{}", shape_text(name, &args.points, &set, &params, unit));
-        print!("{}", report.text(&set, unit, args.residuals));
+        print!("{}", shape_text(&out, &set));
+        print!("{}", report_text(&out.report, &set, unit, args.residuals));
     }
     Ok(())
 }
 
-fn used_points(points: &[nalgebra::Point3<f64>], inliers: &[bool]) -> Vec<nalgebra::Point3<f64>> {
-    points
-        .iter()
-        .zip(inliers)
-        .filter(|(_, k)| **k)
-        .map(|(p, _)| *p)
-        .collect()
-}
-
-fn rms(values: impl Iterator<Item = f64>) -> f64 {
-    let (mut s, mut n) = (0.0, 0usize);
-    for v in values {
-        s += v * v;
-        n += 1;
-    }
-    if n > 0 { (s / n as f64).sqrt() } else { 0.0 }
-}
-
-fn shape_text(name: &str, file: &str, set: &PointSet, params: &Value, unit: LengthUnit) -> String {
-    let mut s = format!("{name} of {} points ({file}), {unit}\n", set.len());
-    if let Value::Object(p) = params {
-        for (k, v) in p {
-            let shown = match v {
-                Value::Array(a) => format!(
-                    "[{}]",
-                    a.iter()
-                        .map(|x| format!("{:.6}", x.as_f64().unwrap_or(f64::NAN)))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                Value::Number(n) => format!("{:.6}", n.as_f64().unwrap_or(f64::NAN)),
-                other => other.to_string(),
-            };
-            s += &format!("  {k:<16} {shown}\n");
-        }
+/// `NAME of N points (FILE), UNIT` and one line per parameter, in the order of the JSON.
+fn shape_text(out: &FitOut, set: &PointSet) -> String {
+    let params = serde_json::to_value(&out.shape).expect("a shape serializes");
+    let name = params["shape"].as_str().unwrap_or_default();
+    let mut s = format!("{name} of {} points ({}), {}\n", set.len(), out.file, out.units);
+    for (k, v) in params.as_object().into_iter().flatten().filter(|(k, _)| *k != "shape") {
+        let shown = match v {
+            serde_json::Value::Array(a) => format!(
+                "[{}]",
+                a.iter()
+                    .map(|x| format!("{:.6}", x.as_f64().unwrap_or(f64::NAN)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            other => format!("{:.6}", other.as_f64().unwrap_or(f64::NAN)),
+        };
+        s += &format!("  {k:<16} {shown}\n");
     }
     s
 }
 
-/// What every fit reports besides its parameters.
-pub struct Report {
-    pub residuals: Vec<f64>,
-    pub inliers: Vec<bool>,
-    pub rms: f64,
-    pub max_residual: f64,
-    pub covariance: Option<handeye::measure::ParameterCovariance>,
+/// The 1σ summary of a parameter covariance: directions' worst tilt, offsets and radii, points'
+/// worst direction.
+fn std_parts(c: &ParameterCovarianceOut, unit: LengthUnit) -> Vec<String> {
+    let mut parts = Vec::new();
+    for first in ["normal_x", "direction_x", "axis_direction_x"] {
+        if let Some(a) = c.worst_std_dev(first) {
+            parts.push(format!("{} {:.5}°", first.trim_end_matches("_x"), a.to_degrees()));
+        }
+    }
+    for name in ["offset", "radius"] {
+        if let Some(v) = c.std_dev(name) {
+            parts.push(format!("{name} {v:.5} {unit}"));
+        }
+    }
+    for first in ["center_x", "point_x", "axis_point_x"] {
+        if let Some(w) = c.worst_std_dev(first) {
+            parts.push(format!("{} {w:.5} {unit}", first.trim_end_matches("_x")));
+        }
+    }
+    parts
 }
 
-impl Report {
-    pub fn of<S>(f: &Fit<S>) -> Report {
-        Report {
-            residuals: f.residuals.clone(),
-            inliers: f.inliers.clone(),
-            rms: f.rms,
-            max_residual: f.max_residual,
-            covariance: f.covariance.clone(),
-        }
+fn uncertainty_text(c: Option<&ParameterCovarianceOut>, unit: LengthUnit) -> String {
+    match c {
+        Some(c) => format!(
+            "  {:<16} σ = {:.4} {unit} ({}, {} dof)\n  {:<16} {}  (1σ, worst direction)\n",
+            "uncertainty",
+            c.sigma,
+            c.sigma_source.name(),
+            c.dof,
+            "std",
+            std_parts(c, unit).join(", ")
+        ),
+        None => format!(
+            "  {:<16} not estimated: as many residuals as parameters (give --sigma)\n",
+            "uncertainty"
+        ),
     }
+}
 
-    /// `points`, `used`, `rms`, `max_residual`, `parameter_covariance` (of the shape's parameters), `residuals`, `rejected`.
-    pub fn json(&self, set: &PointSet, unit: LengthUnit) -> Map<String, Value> {
-        let s = 1.0 / unit.in_mm();
-        let mut o = Map::new();
-        o.insert("points".into(), json!(set.len()));
-        o.insert("used".into(), json!(self.inliers.iter().filter(|&&k| k).count()));
-        o.insert("rms".into(), json!(self.rms * s));
-        o.insert("max_residual".into(), json!(self.max_residual * s));
-        o.insert(
-            "parameter_covariance".into(),
-            self.covariance
-                .as_ref()
-                .map_or(Value::Null, |c| covariance_json(c, unit)),
-        );
-        o.insert(
-            "residuals".into(),
-            json!(self.residuals.iter().map(|r| r * s).collect::<Vec<_>>()),
-        );
-        let rejected: Vec<Value> = (0..self.inliers.len())
-            .filter(|&i| !self.inliers[i])
-            .map(|i| {
-                let p = &set.points[i];
-                json!({"index": i, "line": p.line, "id": p.id, "residual": self.residuals[i] * s})
-            })
-            .collect();
-        o.insert("rejected".into(), Value::Array(rejected));
-        o
+/// A fit's report as text: RMS, uncertainty, the rejected points and (with `all_residuals`)
+/// every residual.
+pub fn report_text(r: &FitReportOut, set: &PointSet, unit: LengthUnit, all_residuals: bool) -> String {
+    let mut out = format!(
+        "  {:<16} {:.4} {unit}   max {:.4} {unit}   ({} of {} points used)\n",
+        "rms", r.rms, r.max_residual, r.used, r.points
+    );
+    out += &uncertainty_text(r.parameter_covariance.as_ref(), unit);
+    if !r.rejected.is_empty() {
+        out += &format!("  rejected {} point(s):\n", r.rejected.len());
+        for p in &r.rejected {
+            out += &format!("    {}  residual {:+.4} {unit}\n", set.location(p.index), p.residual);
+        }
     }
-
-    pub fn text(&self, set: &PointSet, unit: LengthUnit, all_residuals: bool) -> String {
-        let s = 1.0 / unit.in_mm();
-        let used = self.inliers.iter().filter(|&&k| k).count();
-        let mut out = format!(
-            "  {:<16} {:.4} {unit}   max {:.4} {unit}   ({used} of {} points used)\n",
-            "rms",
-            self.rms * s,
-            self.max_residual * s,
-            set.len()
-        );
-        match &self.covariance {
-            Some(c) => {
-                out += &format!(
-                    "  {:<16} σ = {:.4} {unit} ({}, {} dof)\n",
-                    "uncertainty",
-                    c.sigma * s,
-                    if c.sigma_given { "given" } else { "estimated" },
-                    c.dof
-                );
-                let mut parts = Vec::new();
-                for first in ["normal_x", "direction_x", "axis_direction_x"] {
-                    if let Some(a) = c.direction_std_dev(first) {
-                        parts.push(format!("{} {:.5}°", first.trim_end_matches("_x"), a.to_degrees()));
-                    }
-                }
-                for name in ["offset", "radius"] {
-                    if let Some(v) = c.std_dev(name) {
-                        parts.push(format!("{name} {:.5} {unit}", v * s));
-                    }
-                }
-                for first in ["center_x", "point_x", "axis_point_x"] {
-                    if let Some(b) = c.block3(first) {
-                        let worst = b.symmetric_eigenvalues().max().max(0.0).sqrt();
-                        parts.push(format!("{} {:.5} {unit}", first.trim_end_matches("_x"), worst * s));
-                    }
-                }
-                out += &format!("  {:<16} {}  (1σ, worst direction)\n", "std", parts.join(", "));
-            }
-            None => {
-                out += &format!(
-                    "  {:<16} not estimated: as many residuals as parameters (give --sigma)\n",
-                    "uncertainty"
-                )
-            }
+    if all_residuals {
+        out += "  residuals:\n";
+        for (i, res) in r.residuals.iter().enumerate() {
+            let mark = if r.is_used(i) { "" } else { "  (rejected)" };
+            out += &format!("    {}  {res:+.4}{mark}\n", set.location(i));
         }
-        let rejected: Vec<usize> = (0..self.inliers.len()).filter(|&i| !self.inliers[i]).collect();
-        if !rejected.is_empty() {
-            out += &format!("  rejected {} point(s):\n", rejected.len());
-            for i in rejected {
-                out += &format!(
-                    "    {}  residual {:+.4} {unit}\n",
-                    set.location(i),
-                    self.residuals[i] * s
-                );
-            }
-        }
-        if all_residuals {
-            out += "  residuals:\n";
-            for (i, r) in self.residuals.iter().enumerate() {
-                let mark = if self.inliers[i] { "" } else { "  (rejected)" };
-                out += &format!("    {}  {:+.4}{mark}\n", set.location(i), r * s);
-            }
-        }
-        out
     }
+    out
 }

@@ -3,19 +3,18 @@
 use std::path::PathBuf;
 
 use handeye::Error;
-use handeye::geometry::{Board, Flange, Frame, Se3, Tracker, World};
-use handeye::io::{LengthUnit, TransformOut};
-use handeye::measure::fit::{Fit, Plane};
-use handeye::measure::{
-    BlockOptions, BoardPoints, FlangeOptions, PointReadOptions, PointSet, RegisterOptions, Registration, XRef,
-    block_frame, flange_frame, read_board_points, register,
+use handeye::io::LengthUnit;
+use handeye::measure::output::{
+    BlockOut, CylinderCheckOut, FitReportOut, FlangeOut, FrameOut, MatchingOut, RegistrationOut, XRefOut,
 };
-use nalgebra::Matrix6;
-use serde_json::{Map, Value, json};
+use handeye::measure::{
+    BlockOptions, BoardPoints, FlangeOptions, FlangePoints, PointReadOptions, PointSet, Points, RegisterOptions,
+    block_frame_out, board_frame_out, flange_frame_out, read_board_points,
+};
 
-use crate::cmd::fit::{FitArgs, Report};
+use crate::cmd::fit::FitArgs;
 use crate::inputs::{load_points, points_output_unit};
-use crate::output::{self, dir_json, frame_sigmas_text, vec3_json};
+use crate::output::{self, frame_sigmas_text};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -137,132 +136,78 @@ pub fn run(args: &Args) -> Result<(), Error> {
     .map_err(crate::cmd::fit::with_flag_names)
 }
 
-/// Write `--out`, then print the frame as JSON (`{name: transform, …extra}`) or text.
-#[allow(clippy::too_many_arguments)]
-pub fn emit(
-    out: &OutArgs,
-    parent: &str,
-    child: &str,
-    se3: &Se3,
-    covariance: Option<&Matrix6<f64>>,
-    sigma: Option<(f64, bool)>,
-    unit: LengthUnit,
-    extra: Map<String, Value>,
-    text: String,
-) -> Result<(), Error> {
-    let name = format!("{parent}_from_{child}");
+/// Write `--out`, then print the frame as JSON or as text (the transform, its 1σ, `text`).
+pub fn emit<D: serde::Serialize>(out: &OutArgs, frame: &FrameOut<D>, text: String) -> Result<(), Error> {
+    let t = &frame.frame.0;
+    let name = frame.frame.name();
     if let Some(path) = &out.out {
-        output::write_transform(path, parent, child, se3, unit)?;
+        output::write_transform_out(path, t)?;
         eprintln!("wrote {name} to {}", path.display());
     }
     if out.json {
-        let mut doc = Map::new();
-        let t = TransformOut::with_covariance(parent, child, se3, covariance, unit)?;
-        doc.insert(name, serde_json::to_value(t).expect("a transform serializes"));
-        doc.insert("units".into(), json!(unit.name()));
-        if let Some((sigma, given)) = sigma {
-            doc.insert("sigma".into(), json!(sigma / unit.in_mm()));
-            doc.insert("sigma_source".into(), json!(if given { "given" } else { "estimated" }));
-        }
-        doc.extend(extra);
-        print!("{}", output::json_text(&Value::Object(doc)));
-    } else {
-        print!("{}", output::transform_text(&name, se3, unit));
-        match covariance {
-            Some(c) => print!("{}", frame_sigmas_text(c, se3, unit)),
-            None => println!("  std (1σ)           not estimated: no redundant points (give --sigma)"),
-        }
-        print!("{text}");
+        print!("{}", output::json_of(frame));
+        return Ok(());
     }
+    let se3 = t.se3_mm();
+    print!("{}", output::transform_text(&name, &se3, t.units));
+    match t.covariance_mm() {
+        Some(c) => print!("{}", frame_sigmas_text(&c, &se3, t.units)),
+        None => println!("  std (1σ)           not estimated: no redundant points (give --sigma)"),
+    }
+    print!("{text}");
     Ok(())
 }
 
-fn face_json(file: &str, set: &PointSet, f: &Fit<Plane>, unit: LengthUnit) -> Value {
-    let mut o = Map::new();
-    o.insert("file".into(), json!(file));
-    o.insert("point".into(), vec3_json(&f.shape.point.coords, unit));
-    o.insert("normal".into(), dir_json(&f.shape.normal));
-    o.extend(Report::of(f).json(set, unit));
-    Value::Object(o)
-}
-
 fn run_block(a: &BlockArgs) -> Result<(), Error> {
+    let files = [&a.primary, &a.secondary, &a.tertiary];
     let sets = [
-        load_points(&a.primary, a.fit.input_units)?,
-        load_points(&a.secondary, a.fit.input_units)?,
-        load_points(&a.tertiary, a.fit.input_units)?,
+        load_points(files[0], a.fit.input_units)?,
+        load_points(files[1], a.fit.input_units)?,
+        load_points(files[2], a.fit.input_units)?,
     ];
     let unit = points_output_unit(a.fit.units, &sets.iter().collect::<Vec<_>>());
     let options = BlockOptions {
         fit: a.fit.options(),
         min_face_angle_deg: a.min_face_angle,
     };
-    let b = block_frame(
-        &sets[0].positions(),
-        &sets[1].positions(),
-        &sets[2].positions(),
-        &options,
-    )?;
-    let files = [&a.primary, &a.secondary, &a.tertiary];
-    let names = ["primary", "secondary", "tertiary"];
-    let s = 1.0 / unit.in_mm();
-    let mut extra = Map::new();
-    extra.insert("rms".into(), json!(b.rms * s));
-    extra.insert("max_residual".into(), json!(b.max_residual * s));
-    extra.insert(
-        "angles_deg".into(),
-        json!({
-            "primary_secondary": b.angles.primary_secondary,
-            "primary_tertiary": b.angles.primary_tertiary,
-            "secondary_tertiary": b.angles.secondary_tertiary,
-            "max_deviation_from_90": b.angles.max_deviation_from_square(),
-            "tertiary_to_y": b.tertiary_to_y_deg,
-        }),
-    );
-    let faces: Map<String, Value> = (0..3)
-        .map(|k| (names[k].to_string(), face_json(files[k], &sets[k], &b.faces[k], unit)))
-        .collect();
-    extra.insert("faces".into(), Value::Object(faces));
+    let faces = [0, 1, 2].map(|k| Points {
+        file: files[k],
+        set: &sets[k],
+    });
+    let out = block_frame_out(faces, &options, unit)?;
+    let text = block_text(&out.details, &sets, unit);
+    emit(&a.out, &out, text)
+}
+
+fn block_text(b: &BlockOut, sets: &[PointSet; 3], unit: LengthUnit) -> String {
+    let a = &b.angles_deg;
     let mut text = format!(
         "  {:<18} {:.4} {unit}   max {:.4} {unit}\n",
-        "rms (all faces)",
-        b.rms * s,
-        b.max_residual * s
+        "rms (all faces)", b.rms, b.max_residual
     );
     text += &format!(
         "  {:<18} primary–secondary {:.4}°, primary–tertiary {:.4}°, secondary–tertiary {:.4}° (90° is square)\n",
-        "face angles", b.angles.primary_secondary, b.angles.primary_tertiary, b.angles.secondary_tertiary
+        "face angles", a.primary_secondary, a.primary_tertiary, a.secondary_tertiary
     );
-    text += &format!("  {:<18} {:.4}°\n", "tertiary vs y", b.tertiary_to_y_deg);
-    for k in 0..3 {
+    text += &format!("  {:<18} {:.4}°\n", "tertiary vs y", a.tertiary_to_y);
+    let faces = [&b.faces.primary, &b.faces.secondary, &b.faces.tertiary];
+    for (k, name) in ["primary", "secondary", "tertiary"].iter().enumerate() {
+        let f = faces[k];
         text += &format!(
             "  {:<18} {} points, rms {:.4} {unit}, max {:.4} {unit}{}  ({})\n",
-            names[k],
-            b.faces[k].num_used(),
-            b.faces[k].rms * s,
-            b.faces[k].max_residual * s,
-            rejected_text(&sets[k], &b.faces[k].inliers),
-            files[k]
+            name,
+            f.report.used,
+            f.report.rms,
+            f.report.max_residual,
+            rejected_text(&sets[k], &f.report),
+            f.file
         );
     }
-    emit(
-        &a.out,
-        Tracker::NAME,
-        World::NAME,
-        b.tracker_from_world.se3(),
-        b.covariance.as_ref(),
-        b.sigma,
-        unit,
-        extra,
-        text,
-    )
+    text
 }
 
-fn rejected_text(set: &PointSet, inliers: &[bool]) -> String {
-    let rejected: Vec<String> = (0..inliers.len())
-        .filter(|&i| !inliers[i])
-        .map(|i| set.location(i))
-        .collect();
+fn rejected_text(set: &PointSet, r: &FitReportOut) -> String {
+    let rejected: Vec<String> = r.rejected.iter().map(|p| set.location(p.index)).collect();
     if rejected.is_empty() {
         String::new()
     } else {
@@ -279,163 +224,104 @@ fn run_flange(a: &FlangeArgs) -> Result<(), Error> {
         fit: a.fit.options(),
         min_xref_fraction: a.min_xref_fraction,
     };
-    let f = flange_frame(&face.positions(), &cylinder.positions(), &x_ref.positions(), &options)?;
-    let s = 1.0 / unit.in_mm();
-    let mut extra = Map::new();
-    extra.insert("rms".into(), json!(f.rms * s));
-    extra.insert("max_residual".into(), json!(f.max_residual * s));
-    extra.insert("face".into(), face_json(&a.face, &face, &f.face, unit));
-    let mut circle = Map::new();
-    circle.insert("file".into(), json!(a.cylinder));
-    circle.insert("center".into(), vec3_json(&f.circle.shape.center.coords, unit));
-    circle.insert("normal".into(), dir_json(&f.circle.shape.normal));
-    circle.insert("radius".into(), json!(f.circle.shape.radius * s));
-    circle.insert("arc_deg".into(), json!(f.arc_deg));
-    circle.extend(Report::of(&f.circle).json(&cylinder, unit));
-    extra.insert("circle".into(), Value::Object(circle));
-    let mut xr = Map::new();
-    xr.insert("file".into(), json!(a.x_ref));
-    xr.insert("point".into(), vec3_json(&f.x_ref_point.coords, unit));
-    xr.insert("distance_from_axis".into(), json!(f.x_ref_distance * s));
-    if let XRef::Hole(h) = &f.x_ref {
-        xr.insert("hole_radius".into(), json!(h.shape.radius * s));
-        xr.extend(Report::of(h).json(&x_ref, unit));
-    }
-    extra.insert("x_ref".into(), Value::Object(xr));
-    let cyl_text = match &f.cylinder {
-        Ok(c) => {
-            let axis_std_deg = c
-                .covariance
-                .as_ref()
-                .and_then(|cov| cov.direction_std_dev("axis_direction_x"))
-                .map(f64::to_degrees);
-            extra.insert(
-                "cylinder".into(),
-                json!({
-                    "axis_point": vec3_json(&c.shape.axis_point.coords, unit),
-                    "axis_direction": dir_json(&c.shape.axis_direction),
-                    "radius": c.shape.radius * s,
-                    "rms": c.rms * s,
-                    "max_residual": c.max_residual * s,
-                    "axis_to_normal_deg": f.axis_to_normal_deg,
-                    "axis_direction_std_deg": axis_std_deg,
-                }),
-            );
-            format!(
-                "  {:<18} radius {:.4} {unit}, rms {:.4} {unit}; axis {:.4}° from the face normal{}\n",
-                "cylinder (3-D)",
-                c.shape.radius * s,
-                c.rms * s,
-                f.axis_to_normal_deg.unwrap_or(f64::NAN),
-                axis_std_deg.map_or(String::new(), |a| format!(" (axis direction 1σ {a:.4}°)"))
-            )
-        }
-        Err(reason) => {
-            extra.insert("cylinder".into(), json!({"error": reason}));
-            format!("  {:<18} not fitted: {reason}\n", "cylinder (3-D)")
-        }
+    let points = FlangePoints {
+        face: Points {
+            file: &a.face,
+            set: &face,
+        },
+        cylinder: Points {
+            file: &a.cylinder,
+            set: &cylinder,
+        },
+        x_ref: Points {
+            file: &a.x_ref,
+            set: &x_ref,
+        },
     };
+    let out = flange_frame_out(points, &options, unit)?;
+    let text = flange_text(&out.details, [&face, &cylinder], unit);
+    emit(&a.out, &out, text)
+}
+
+fn cylinder_text(c: &CylinderCheckOut, unit: LengthUnit) -> String {
+    match c {
+        CylinderCheckOut::Fitted {
+            radius,
+            rms,
+            axis_to_normal_deg,
+            axis_direction_std_deg,
+            ..
+        } => format!(
+            "  {:<18} radius {radius:.4} {unit}, rms {rms:.4} {unit}; axis {:.4}° from the face normal{}\n",
+            "cylinder (3-D)",
+            axis_to_normal_deg.unwrap_or(f64::NAN),
+            axis_direction_std_deg.map_or(String::new(), |a| format!(" (axis direction 1σ {a:.4}°)"))
+        ),
+        CylinderCheckOut::Failed { error } => format!("  {:<18} not fitted: {error}\n", "cylinder (3-D)"),
+    }
+}
+
+fn x_ref_text(x: &XRefOut, unit: LengthUnit) -> String {
+    match (&x.hole, x.hole_radius) {
+        (Some(h), Some(radius)) => format!(
+            "  {:<18} pin hole radius {radius:.4} {unit}, {:.4} {unit} from the axis, rms {:.4} {unit}  ({})\n",
+            "x-reference", x.distance_from_axis, h.rms, x.file
+        ),
+        _ => format!(
+            "  {:<18} one point, {:.4} {unit} from the axis  ({})\n",
+            "x-reference", x.distance_from_axis, x.file
+        ),
+    }
+}
+
+fn flange_text(f: &FlangeOut, [face, cylinder]: [&PointSet; 2], unit: LengthUnit) -> String {
     let mut text = format!(
         "  {:<18} {:.4} {unit}   max {:.4} {unit}\n",
-        "rms (all fits)",
-        f.rms * s,
-        f.max_residual * s
+        "rms (all fits)", f.rms, f.max_residual
     );
     text += &format!(
         "  {:<18} {} points, rms {:.4} {unit}{}  ({})\n",
         "face",
-        f.face.num_used(),
-        f.face.rms * s,
-        rejected_text(&face, &f.face.inliers),
-        a.face
+        f.face.report.used,
+        f.face.report.rms,
+        rejected_text(face, &f.face.report),
+        f.face.file
     );
+    let c = &f.circle;
     text += &format!(
         "  {:<18} radius {:.4} {unit} over {:.1}° of arc, {} points, rms {:.4} {unit}{}  ({})\n",
         "circle",
-        f.circle.shape.radius * s,
-        f.arc_deg,
-        f.circle.num_used(),
-        f.circle.rms * s,
-        rejected_text(&cylinder, &f.circle.inliers),
-        a.cylinder
+        c.radius,
+        c.arc_deg,
+        c.report.used,
+        c.report.rms,
+        rejected_text(cylinder, &c.report),
+        c.file
     );
-    text += &cyl_text;
-    text += &match &f.x_ref {
-        XRef::Point(_) => format!(
-            "  {:<18} one point, {:.4} {unit} from the axis  ({})\n",
-            "x-reference",
-            f.x_ref_distance * s,
-            a.x_ref
-        ),
-        XRef::Hole(h) => format!(
-            "  {:<18} pin hole radius {:.4} {unit}, {:.4} {unit} from the axis, rms {:.4} {unit}  ({})\n",
-            "x-reference",
-            h.shape.radius * s,
-            f.x_ref_distance * s,
-            h.rms * s,
-            a.x_ref
-        ),
-    };
-    emit(
-        &a.out,
-        Tracker::NAME,
-        Flange::NAME,
-        f.tracker_from_flange.se3(),
-        f.covariance.as_ref(),
-        f.sigma,
-        unit,
-        extra,
-        text,
-    )
+    text += &cylinder_text(&f.cylinder, unit);
+    text + &x_ref_text(&f.x_ref, unit)
 }
 
-/// The JSON and text of a registration's residuals.
-pub fn registration_report<A: Frame, B: Frame>(
-    r: &Registration<A, B>,
-    reference: &[handeye::measure::ProbedPoint],
-    measured: &PointSet,
-    unit: LengthUnit,
-) -> (Map<String, Value>, String) {
-    let s = 1.0 / unit.in_mm();
-    let mut extra = Map::new();
-    extra.insert("rms".into(), json!(r.rms * s));
-    extra.insert("max_residual".into(), json!(r.max_residual * s));
-    extra.insert(
-        "matching".into(),
-        json!(match r.matching {
-            handeye::measure::Matching::ById => "id",
-            handeye::measure::Matching::ByDistance => "distance",
-        }),
-    );
-    extra.insert("scale".into(), json!(r.scale));
-    let name = |i: usize| reference[i].id.clone().unwrap_or_else(|| format!("#{}", i + 1));
-    let rows: Vec<Value> = r
-        .pairs
-        .iter()
-        .zip(&r.residuals)
-        .map(|(&(i, j), res)| {
-            json!({"reference": name(i), "measured_line": measured.points[j].line,
-                   "residual": vec3_json(res, unit), "distance": res.norm() * s})
-        })
-        .collect();
-    extra.insert("residuals".into(), Value::Array(rows));
+/// A registration's residuals as text (and a warning when the scale is not 1).
+pub fn registration_text(r: &RegistrationOut, measured: &PointSet, unit: LengthUnit) -> String {
+    let matching = match r.matching {
+        MatchingOut::Id => "id",
+        MatchingOut::Distance => "distances",
+    };
     let mut text = format!(
-        "  {:<18} {:.4} {unit}   max {:.4} {unit}   ({} points, matched by {})\n",
+        "  {:<18} {:.4} {unit}   max {:.4} {unit}   ({} points, matched by {matching})\n",
         "rms",
-        r.rms * s,
-        r.max_residual * s,
-        r.pairs.len(),
-        match r.matching {
-            handeye::measure::Matching::ById => "id",
-            handeye::measure::Matching::ByDistance => "distances",
-        }
+        r.rms,
+        r.max_residual,
+        r.residuals.len(),
     );
-    for (&(i, j), res) in r.pairs.iter().zip(&r.residuals) {
+    for p in &r.residuals {
+        let j = measured.points.iter().position(|m| m.line == p.measured_line);
         text += &format!(
             "    {:<12} ← {}  residual {:.4} {unit}\n",
-            name(i),
-            measured.location(j),
-            res.norm() * s
+            p.reference,
+            measured.location(j.unwrap_or(usize::MAX)),
+            p.distance
         );
     }
     if (r.scale - 1.0).abs() > 1e-3 {
@@ -445,7 +331,7 @@ pub fn registration_report<A: Frame, B: Frame>(
             r.scale
         );
     }
-    (extra, text)
+    text
 }
 
 /// `--board`: a chessboard spec (`chessboard:…`, `checkerboard:…`) or a file.
@@ -464,30 +350,11 @@ fn board_points(arg: &str, default_unit: LengthUnit) -> Result<BoardPoints, Erro
     )?)
 }
 
-/// A registration error naming a line of the measured points, with the measured file.
-pub fn in_measured_file(e: Error, path: &std::path::Path) -> Error {
-    match e {
-        Error::Input(i) if i.item.as_deref().is_some_and(|t| t.starts_with("line ")) => Error::Input(i.file(path)),
-        other => other,
-    }
-}
-
 fn run_board(a: &BoardArgs) -> Result<(), Error> {
     let spec = board_points(&a.board, a.register.input_units)?;
     let measured = load_points(&a.points, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&measured]);
-    let r: Registration<Tracker, Board> = register(&spec.points, &measured.points, &a.register.options())
-        .map_err(|e| in_measured_file(e, &measured.path))?;
-    let (extra, text) = registration_report(&r, &spec.points, &measured, unit);
-    emit(
-        &a.out,
-        Tracker::NAME,
-        Board::NAME,
-        r.transform.transform.se3(),
-        Some(&r.transform.covariance),
-        Some((r.sigma, r.sigma_given)),
-        unit,
-        extra,
-        text,
-    )
+    let out = board_frame_out(&spec, &measured, &a.register.options(), unit)?;
+    let text = registration_text(&out.details, &measured, unit);
+    emit(&a.out, &out, text)
 }

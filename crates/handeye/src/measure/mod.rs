@@ -33,10 +33,12 @@
 pub mod board_points;
 pub mod fit;
 pub mod frames;
+pub mod output;
 pub mod points;
 mod propagate;
 pub mod register;
 pub mod reject;
+pub mod workflow;
 
 pub use board_points::{BoardPoints, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
@@ -44,3 +46,6 @@ pub use frames::{BlockFrame, BlockOptions, FaceAngles, FlangeFrame, FlangeOption
 pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_points};
 pub use register::{Matching, RegisterOptions, Registration, kabsch, register};
 pub use reject::RobustOptions;
+pub use workflow::{
+    FlangePoints, Points, ShapeKind, block_frame_out, board_frame_out, fit_points, flange_frame_out, register_out,
+};
