@@ -3,10 +3,9 @@
 use std::path::PathBuf;
 
 use handeye::Error;
-use handeye::InputError;
-use handeye::geometry::{MeanMethod, Se3, mean};
-use handeye::io::{LengthUnit, transform_to_json};
-use serde_json::{Map, Value, json};
+use handeye::geometry::MeanMethod;
+use handeye::io::LengthUnit;
+use handeye::io::estimates::{AverageOut, Estimate, average_estimates, frames_needed};
 
 use crate::inputs::{Context, Loaded, load_all, output_unit, same_frames};
 use crate::output;
@@ -35,81 +34,66 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     for f in &args.files {
         inputs.extend(load_all(f, ctx)?);
     }
-    if let Some(dup) = inputs
-        .iter()
-        .enumerate()
-        .find_map(|(i, a)| inputs[..i].iter().any(|b| b.id == a.id).then_some(a))
-    {
-        return Err(InputError::new(format!("{} is given twice", dup.id))
-            .help("give each estimate once")
-            .into());
-    }
     let refs: Vec<&Loaded> = inputs.iter().collect();
     let frames = same_frames(&refs)?;
     let unit = output_unit(args.units, &refs);
-    let poses: Vec<Se3> = inputs.iter().map(|l| l.record.se3).collect();
-    let m = mean(&poses, args.method)?;
-    for w in &m.warnings {
+    let estimates: Vec<Estimate> = inputs
+        .iter()
+        .map(|l| Estimate {
+            id: &l.id,
+            se3_mm: &l.record.se3,
+        })
+        .collect();
+    let frames = frames.as_ref().map(|(p, c)| (p.as_str(), c.as_str()));
+    let out = average_estimates(&estimates, frames, args.method, unit)?;
+    for w in &out.warnings {
         eprintln!("warning: {w}");
     }
-    let (parent, child) = match &frames {
-        Some((p, c)) => (Some(p.as_str()), Some(c.as_str())),
-        None => (None, None),
-    };
-    let scale = 1.0 / unit.in_mm();
     if let Some(path) = &args.out {
-        let (p, c) = frames.clone().ok_or_else(|| {
-            InputError::new("the inputs name no frames, so the output file could not say what it holds")
-                .help("add \"parent\" and \"child\" to the input files")
-        })?;
-        output::write_transform(path, &p, &c, &m.mean, unit)?;
+        if out.mean.frames().is_none() {
+            return Err(frames_needed("the output file"));
+        }
+        output::write_transform_out(path, &out.mean.0)?;
         eprintln!("wrote the mean to {}", path.display());
     }
     if args.json {
-        let spread: Vec<Value> = inputs
-            .iter()
-            .zip(&m.deviations)
-            .map(|(l, d)| json!({"id": l.id, "rotation_deg": d.rotation_deg, "translation": d.translation * scale}))
-            .collect();
-        let mut doc = Map::new();
-        doc.insert("method".into(), json!(args.method.name()));
-        doc.insert("mean".into(), transform_to_json(parent, child, &m.mean, unit)?);
-        doc.insert(
-            "spread".into(),
-            json!({
-                "units": unit.name(),
-                "rms_rotation_deg": m.rms_rotation_deg,
-                "rms_translation": m.rms_translation * scale,
-                "inputs": spread,
-            }),
-        );
-        doc.insert("warnings".into(), json!(m.warnings));
-        print!("{}", output::json_text(&Value::Object(doc)));
+        print!("{}", output::json_of(&out));
     } else {
-        let title = match &frames {
-            Some((p, c)) => format!("{p}_from_{c}, {} mean of {}", args.method, inputs.len()),
-            None => format!("{} mean of {}", args.method, inputs.len()),
-        };
-        print!("{}", output::transform_text(&title, &m.mean, unit));
-        let width = inputs.iter().map(|l| l.id.chars().count()).max().unwrap_or(0).max(22);
-        println!(
-            "\n  {:<width$}  rotation (deg)  translation ({unit})",
-            "deviation from the mean"
-        );
-        for (l, d) in inputs.iter().zip(&m.deviations) {
-            println!(
-                "  {:<width$}  {:>14.4}  {:>16.4}",
-                l.id,
-                d.rotation_deg,
-                d.translation * scale
-            );
-        }
-        println!(
-            "  {:<width$}  {:>14.4}  {:>16.4}",
-            "rms",
-            m.rms_rotation_deg,
-            m.rms_translation * scale
-        );
+        print!("{}", average_text(&out));
     }
     Ok(())
+}
+
+fn average_text(out: &AverageOut) -> String {
+    let mean = &out.mean.0;
+    let unit = mean.units;
+    let n = out.spread.inputs.len();
+    let title = match out.mean.frames() {
+        Some((p, c)) => format!("{p}_from_{c}, {} mean of {n}", out.method),
+        None => format!("{} mean of {n}", out.method),
+    };
+    let mut s = output::transform_text(&title, &mean.se3_mm(), unit);
+    let width = out
+        .spread
+        .inputs
+        .iter()
+        .map(|d| d.id.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(22);
+    s += &format!(
+        "\n  {:<width$}  rotation (deg)  translation ({unit})\n",
+        "deviation from the mean"
+    );
+    for d in &out.spread.inputs {
+        s += &format!(
+            "  {:<width$}  {:>14.4}  {:>16.4}\n",
+            d.id, d.rotation_deg, d.translation
+        );
+    }
+    s += &format!(
+        "  {:<width$}  {:>14.4}  {:>16.4}\n",
+        "rms", out.spread.rms_rotation_deg, out.spread.rms_translation
+    );
+    s
 }

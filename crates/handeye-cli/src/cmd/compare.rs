@@ -1,11 +1,10 @@
 //! `handeye compare`: the paper's Table II.
 
 use handeye::Error;
-use handeye::geometry::compare;
 use handeye::io::LengthUnit;
-use serde_json::json;
+use handeye::io::estimates::{Estimate, compare_estimates};
 
-use crate::inputs::{Context, load_one, output_unit, same_frames};
+use crate::inputs::{Context, Loaded, load_one, output_unit, same_frames};
 use crate::output;
 
 #[derive(clap::Args)]
@@ -27,37 +26,30 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     let b = load_one(&args.b, ctx)?;
     same_frames(&[&a, &b])?;
     let unit = output_unit(args.units, &[&a, &b]);
-    let c = compare(&a.record.se3, &b.record.se3);
-    let s = 1.0 / unit.in_mm();
-    let td = c.translation_diff * s;
+    let c = compare_estimates(estimate(&a), estimate(&b), unit)?;
     if args.json {
-        let doc = json!({
-            "a": a.id,
-            "b": b.id,
-            "units": unit.name(),
-            "rotation_deg": c.rotation_deg,
-            "relative_rotvec": [c.relative_rotvec.x, c.relative_rotvec.y, c.relative_rotvec.z],
-            "rotvec_diff": [c.rotvec_diff.x, c.rotvec_diff.y, c.rotvec_diff.z],
-            "translation_diff": [td.x, td.y, td.z],
-            "translation_norm": c.translation_norm * s,
-        });
-        print!("{}", output::json_text(&doc));
-    } else {
-        println!("B − A, with A = {} and B = {}", a.id, b.id);
-        println!("  rotation between them:   {:.4}°", c.rotation_deg);
-        println!(
-            "  relative rotvec (rad):   [{:.6}, {:.6}, {:.6}]   (log(R_Aᵀ·R_B))",
-            c.relative_rotvec.x, c.relative_rotvec.y, c.relative_rotvec.z
-        );
-        println!(
-            "  rotvec difference (rad): [{:.6}, {:.6}, {:.6}]",
-            c.rotvec_diff.x, c.rotvec_diff.y, c.rotvec_diff.z
-        );
-        println!(
-            "  translation difference:  [{:.4}, {:.4}, {:.4}] {unit}",
-            td.x, td.y, td.z
-        );
-        println!("  translation distance:    {:.4} {unit}", c.translation_norm * s);
+        print!("{}", output::json_of(&c));
+        return Ok(());
     }
+    let (w, d, t) = (c.relative_rotvec, c.rotvec_diff, c.translation_diff);
+    println!("B − A, with A = {} and B = {}", c.a, c.b);
+    println!("  rotation between them:   {:.4}°", c.rotation_deg);
+    println!(
+        "  relative rotvec (rad):   [{:.6}, {:.6}, {:.6}]   (log(R_Aᵀ·R_B))",
+        w[0], w[1], w[2]
+    );
+    println!("  rotvec difference (rad): [{:.6}, {:.6}, {:.6}]", d[0], d[1], d[2]);
+    println!(
+        "  translation difference:  [{:.4}, {:.4}, {:.4}] {unit}",
+        t[0], t[1], t[2]
+    );
+    println!("  translation distance:    {:.4} {unit}", c.translation_norm);
     Ok(())
+}
+
+fn estimate(l: &Loaded) -> Estimate<'_> {
+    Estimate {
+        id: &l.id,
+        se3_mm: &l.record.se3,
+    }
 }

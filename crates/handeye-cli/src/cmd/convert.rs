@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use handeye::Error;
 use handeye::geometry::{RotationFormat, VendorFormat};
-use handeye::io::{LengthUnit, transform_to_json, transform_to_json_as};
+use handeye::io::LengthUnit;
+use handeye::io::estimates::{convert_estimate, invert_estimate};
 
 use crate::inputs::{Context, load_one, output_unit};
 use crate::output;
@@ -33,10 +34,8 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     let (parent, child) = (r.parent.as_deref(), r.child.as_deref());
     if args.json {
         let format = args.to.unwrap_or(RotationFormat::Matrix);
-        print!(
-            "{}",
-            output::json_text(&transform_to_json_as(parent, child, &r.se3, unit, format)?)
-        );
+        let frames = parent.zip(child);
+        print!("{}", output::json_of(&convert_estimate(&r.se3, frames, unit, format)?));
         return Ok(());
     }
     let t = r.se3.translation / unit.in_mm();
@@ -104,26 +103,23 @@ pub struct InvertArgs {
 pub fn run_invert(args: &InvertArgs, ctx: &Context) -> Result<(), Error> {
     let l = load_one(&args.file, ctx)?;
     let unit = output_unit(args.units, &[&l]);
-    let inv = l.record.se3.inverse();
-    let (parent, child) = (l.record.child.as_deref(), l.record.parent.as_deref());
+    let frames = l.record.parent.as_deref().zip(l.record.child.as_deref());
+    let inv = invert_estimate(&l.record.se3, frames, unit)?;
     if let Some(path) = &args.out {
-        match (parent, child) {
-            (Some(p), Some(c)) => output::write_transform(path, p, c, &inv, unit)?,
-            _ => handeye::io::write_atomic(
-                path,
-                output::json_text(&transform_to_json(None, None, &inv, unit)?).as_bytes(),
-            )?,
+        match inv.frames() {
+            Some(_) => output::write_transform_out(path, &inv.0)?,
+            None => handeye::io::write_atomic(path, output::json_of(&inv).as_bytes())?,
         }
         eprintln!("wrote the inverse to {}", path.display());
     }
     if args.json {
-        print!("{}", output::json_text(&transform_to_json(parent, child, &inv, unit)?));
+        print!("{}", output::json_of(&inv));
     } else {
-        let title = match (parent, child) {
-            (Some(p), Some(c)) => format!("{p}_from_{c}"),
+        let title = match inv.frames() {
+            Some((p, c)) => format!("{p}_from_{c}"),
             _ => format!("inverse of {}", l.id),
         };
-        print!("{}", output::transform_text(&title, &inv, unit));
+        print!("{}", output::transform_text(&title, &l.record.se3.inverse(), unit));
     }
     Ok(())
 }

@@ -8,6 +8,7 @@
 
 pub mod atomic;
 pub mod document;
+pub mod estimates;
 pub mod finite;
 pub mod output;
 pub mod transform_file;
