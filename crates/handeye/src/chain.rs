@@ -12,6 +12,8 @@
 //!
 //! Each function is a few fixed-size products: no allocation, well under a microsecond.
 
+pub mod output;
+
 use crate::geometry::{Board, Camera, Flange, Tracker, Transform, World};
 
 /// Paper eq. 2: `tracker_from_board = tracker_from_world · world_from_board`.

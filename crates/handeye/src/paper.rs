@@ -13,6 +13,8 @@
 //! Table II have y ≈ −161 too, so the error is most likely in a printed input (eq. 5–8), not in
 //! eq. 9; the inputs of configurations 2 and 3 are not published, so this cannot be settled.
 
+pub mod output;
+
 use nalgebra::{Matrix4, Vector3, Vector6};
 
 use crate::chain;

@@ -3,9 +3,8 @@
 use std::path::PathBuf;
 
 use handeye::Error;
-use handeye::io::{LengthUnit, transform_to_json};
-use handeye::robot::{load_model, read_joint_table};
-use serde_json::{Value, json};
+use handeye::io::LengthUnit;
+use handeye::robot::output::forward_table;
 
 use crate::output;
 
@@ -29,34 +28,15 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Result<(), Error> {
-    let model = load_model(&args.robot, None)?;
-    let rows = read_joint_table(&args.joints, args.degrees)?;
-    let mut poses = Vec::with_capacity(rows.len());
-    for (id, q) in &rows {
-        let t = model.forward(q).map_err(|e| e.item(id.clone()).file(&args.joints))?;
-        poses.push((id, *t.se3()));
-    }
+    let out = forward_table(&args.robot, &args.joints, args.degrees, args.units)?;
     if args.json {
-        let list: Vec<Value> = poses
-            .iter()
-            .map(|(id, t)| {
-                let mut v = transform_to_json(Some("base"), Some("flange"), t, args.units)?;
-                if let Value::Object(o) = &mut v {
-                    o.shift_insert(0, "name".into(), json!(id));
-                }
-                Ok(v)
-            })
-            .collect::<Result<_, Error>>()?;
-        let doc = json!({"robot": model.name, "source": model.source, "units": args.units.name(), "transforms": list});
-        print!("{}", output::json_text(&doc));
-    } else {
-        println!("{} ({})", model.name, model.source);
-        for (id, t) in &poses {
-            print!(
-                "{}",
-                output::transform_text(&format!("{id}: base_from_flange"), t, args.units)
-            );
-        }
+        print!("{}", output::json_of(&out));
+        return Ok(());
+    }
+    println!("{} ({})", out.robot, out.source);
+    for p in &out.transforms {
+        let title = format!("{}: base_from_flange", p.name);
+        print!("{}", output::transform_text(&title, &p.transform.se3_mm(), out.units));
     }
     Ok(())
 }

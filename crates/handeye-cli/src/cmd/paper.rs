@@ -1,10 +1,8 @@
 //! `handeye paper`: section IV of the paper, recomputed from its published numbers.
 
 use handeye::Error;
-use handeye::geometry::{Mean, Se3};
-use handeye::io::{LengthUnit, transform_to_json};
+use handeye::geometry::Se3;
 use handeye::paper::{self, Printed};
-use serde_json::{Value, json};
 
 use crate::output;
 
@@ -50,35 +48,12 @@ fn computed_rows(t: &Se3) -> Vec<f64> {
         .collect()
 }
 
-fn mean_json(m: &Mean) -> Result<Value, Error> {
-    Ok(json!({
-        "flange_from_camera": transform_to_json(Some("flange"), Some("camera"), &m.mean, LengthUnit::Millimetre)?,
-        "rms_rotation_deg": m.rms_rotation_deg,
-        "rms_translation_mm": m.rms_translation,
-    }))
-}
-
 pub fn run(args: &Args) -> Result<(), Error> {
-    let rep = paper::reproduce()?;
     if args.json {
-        let t = &rep.table2;
-        let doc = json!({
-            "eq9_from_eq5_to_8": transform_to_json(Some("flange"), Some("camera"), &rep.eq9_from_inputs, LengthUnit::Millimetre)?,
-            "eq9_printed_minus_computed_translation_mm": (-rep.eq9_check.translation_diff).as_slice(),
-            "eq12": rep.eq12.iter().map(|v| v.as_slice().to_vec()).collect::<Vec<_>>(),
-            "eq13_rodrigues_mean": mean_json(&rep.rodrigues)?,
-            "chordal_mean": mean_json(&rep.chordal)?,
-            "geodesic_mean": mean_json(&rep.geodesic)?,
-            "table2": {
-                "rotation_deg": t.rotation_deg,
-                "translation_diff_mm": t.translation_diff.as_slice(),
-                "translation_norm_mm": t.translation_norm,
-                "note": "static (eq. 14) minus traditional",
-            },
-        });
-        print!("{}", output::json_text(&doc));
+        print!("{}", output::json_of(&paper::output::reproduce_out()?));
         return Ok(());
     }
+    let rep = paper::reproduce()?;
     println!("Section IV of Wang, Ping, Xu & Li, recomputed from the published numbers.");
     println!("Published matrices are rounded to 4 digits; each is projected onto SO(3) before use.\n");
     println!(

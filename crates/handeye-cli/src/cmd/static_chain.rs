@@ -5,11 +5,9 @@ use std::path::PathBuf;
 use clap::ArgGroup;
 use handeye::Error;
 use handeye::InputError;
-use handeye::chain;
+use handeye::chain::output::{BoardInTracker, Input, StaticInputs, static_chain};
 use handeye::geometry::{Board, Camera, Flange, Tracker, Transform, World};
 use handeye::io::LengthUnit;
-use handeye::io::TransformOut;
-use handeye::io::output::{InputOut, StaticChainOut};
 
 use crate::inputs::{Context, Loaded, load_typed, output_unit};
 use crate::output;
@@ -44,25 +42,18 @@ pub struct Args {
 }
 
 pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
-    let (tracker_from_flange, l_flange) = load_typed::<Tracker, Flange>(&args.tracker_from_flange, ctx)?;
-    let (camera_from_board, l_camera) = load_typed::<Camera, Board>(&args.camera_from_board, ctx)?;
-    let (tracker_from_board, board_inputs): (Transform<Tracker, Board>, Vec<(&str, Loaded)>) = match (
+    let (_, l_flange) = load_typed::<Tracker, Flange>(&args.tracker_from_flange, ctx)?;
+    let (_, l_camera) = load_typed::<Camera, Board>(&args.camera_from_board, ctx)?;
+    let board_inputs: Vec<Loaded> = match (
         &args.tracker_from_board,
         &args.tracker_from_world,
         &args.world_from_board,
     ) {
-        (Some(tb), None, None) => {
-            let (t, l) = load_typed::<Tracker, Board>(tb, ctx)?;
-            (t, vec![("tracker_from_board", l)])
-        }
-        (None, Some(tw), Some(wb)) => {
-            let (t_w, l_w) = load_typed::<Tracker, World>(tw, ctx)?;
-            let (w_b, l_b) = load_typed::<World, Board>(wb, ctx)?;
-            (
-                chain::tracker_from_board(&t_w, &w_b),
-                vec![("tracker_from_world", l_w), ("world_from_board", l_b)],
-            )
-        }
+        (Some(tb), None, None) => vec![load_typed::<Tracker, Board>(tb, ctx)?.1],
+        (None, Some(tw), Some(wb)) => vec![
+            load_typed::<Tracker, World>(tw, ctx)?.1,
+            load_typed::<World, Board>(wb, ctx)?.1,
+        ],
         _ => {
             return Err(InputError::new(
                 "give either --tracker-from-board, or both --tracker-from-world and --world-from-board",
@@ -70,37 +61,52 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
             .into());
         }
     };
-    let flange_from_camera = chain::flange_from_camera(&tracker_from_flange, &tracker_from_board, &camera_from_board);
-
-    let mut all: Vec<(&str, &Loaded)> = vec![("tracker_from_flange", &l_flange), ("camera_from_board", &l_camera)];
-    all.extend(board_inputs.iter().map(|(k, l)| (*k, l)));
-    let unit = output_unit(args.units, &all.iter().map(|(_, l)| *l).collect::<Vec<_>>());
+    let board = match board_inputs.as_slice() {
+        [tb] => BoardInTracker::Direct(input(tb)),
+        [tw, wb] => BoardInTracker::ViaWorld {
+            tracker_from_world: input(tw),
+            world_from_board: input(wb),
+        },
+        _ => unreachable!("one or two board inputs"),
+    };
+    let mut all: Vec<&Loaded> = vec![&l_flange, &l_camera];
+    all.extend(board_inputs.iter());
+    let unit = output_unit(args.units, &all);
+    let inputs = StaticInputs {
+        tracker_from_flange: input(&l_flange),
+        board,
+        camera_from_board: input(&l_camera),
+    };
+    let out = static_chain(&inputs, unit)?;
     let name = Transform::<Flange, Camera>::name();
-
     if let Some(path) = &args.out {
-        output::write_transform(path, "flange", "camera", flange_from_camera.se3(), unit)?;
+        output::write_transform_out(path, &out.flange_from_camera)?;
         eprintln!("wrote {name} to {}", path.display());
     }
     if args.json {
-        let doc = StaticChainOut {
-            flange_from_camera: TransformOut::new("flange", "camera", flange_from_camera.se3(), unit)?,
-            tracker_from_board: TransformOut::new("tracker", "board", tracker_from_board.se3(), unit)?,
-            inputs: all.iter().map(|(k, l)| InputOut::new(k, &l.id, &l.record)).collect(),
-        };
-        print!("{}", output::json_of(&doc));
-    } else {
-        for (k, l) in &all {
-            if let Some(r) = &l.record.rigidity {
-                println!(
-                    "{k:<20} {}  (rotation {:.1e} from orthonormal, projected: largest change {:.1e})",
-                    l.id, r.orthogonality_error, r.correction
-                );
-            } else {
-                println!("{k:<20} {}", l.id);
-            }
-        }
-        println!();
-        print!("{}", output::transform_text(&name, flange_from_camera.se3(), unit));
+        print!("{}", output::json_of(&out));
+        return Ok(());
     }
+    for i in &out.inputs {
+        match &i.rigidity {
+            Some(r) => println!(
+                "{:<20} {}  (rotation {:.1e} from orthonormal, projected: largest change {:.1e})",
+                i.name, i.file, r.orthogonality_error, r.correction
+            ),
+            None => println!("{:<20} {}", i.name, i.file),
+        }
+    }
+    println!();
+    print!(
+        "{}",
+        output::transform_text(&name, &out.flange_from_camera.se3_mm(), unit)
+    );
     Ok(())
+}
+
+fn input(l: &Loaded) -> Input<'_> {
+    Input {
+        id: &l.id,
+        record: &l.record,
+    }
 }

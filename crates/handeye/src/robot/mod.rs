@@ -21,6 +21,7 @@
 
 pub mod dh;
 pub mod models;
+pub mod output;
 
 use std::path::Path;
 
