@@ -298,3 +298,62 @@ pub fn frames_needed(what: &str) -> Error {
     .help("add \"parent\" and \"child\" to the input files")
     .into()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+
+    fn at(x: f64) -> Se3 {
+        Se3::from_rotvec_translation(&Vector3::new(0.1, 0.0, 0.0), &Vector3::new(x, 0.0, 0.0))
+    }
+
+    #[test]
+    fn an_overflowing_result_fails_naming_its_field() {
+        let (a, b) = (at(1.7e308), at(-1.7e308));
+        let e = compare_estimates(
+            Estimate { id: "a", se3_mm: &a },
+            Estimate { id: "b", se3_mm: &b },
+            LengthUnit::Millimetre,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("translation_diff[0]"), "{e}");
+        let e = average_estimates(
+            &[Estimate { id: "a", se3_mm: &a }, Estimate { id: "c", se3_mm: &a }],
+            Some(("f", "c")),
+            MeanMethod::Chordal,
+            LengthUnit::Millimetre,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("f_from_c") || e.to_string().contains("spread"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn outputs_round_trip() {
+        let (a, b) = (at(10.0), at(-20.0));
+        let (ea, eb) = (Estimate { id: "a", se3_mm: &a }, Estimate { id: "b", se3_mm: &b });
+        let avg = average_estimates(&[ea, eb], None, MeanMethod::Geodesic, LengthUnit::Metre).unwrap();
+        let text = serde_json::to_string(&avg).unwrap();
+        assert!(!text.contains("parent"), "{text}");
+        assert_eq!(serde_json::from_str::<AverageOut>(&text).unwrap(), avg);
+        let cmp = compare_estimates(ea, eb, LengthUnit::Millimetre).unwrap();
+        assert_eq!(
+            serde_json::from_str::<CompareOut>(&serde_json::to_string(&cmp).unwrap()).unwrap(),
+            cmp
+        );
+        let conv = convert_estimate(&a, Some(("p", "c")), LengthUnit::Metre, RotationFormat::Rotvec).unwrap();
+        assert_eq!(
+            serde_json::from_str::<ConvertedOut>(&serde_json::to_string(&conv).unwrap()).unwrap(),
+            conv
+        );
+        let inv = invert_estimate(&a, Some(("p", "c")), LengthUnit::Millimetre).unwrap();
+        assert_eq!(inv.frames(), Some(("c", "p")));
+        assert_eq!(
+            serde_json::from_str::<EstimateOut>(&serde_json::to_string(&inv).unwrap()).unwrap(),
+            inv
+        );
+    }
+}

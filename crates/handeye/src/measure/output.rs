@@ -464,3 +464,52 @@ impl JsonSchema for NamedTransform {
 pub fn length3(v: &Vector3<f64>, unit: LengthUnit) -> [f64; 3] {
     list3(&(v / unit.in_mm()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Se3;
+
+    fn frame() -> FrameOut<RegistrationOut> {
+        let t = Se3::from_rotvec_translation(&Vector3::new(0.1, 0.2, 0.3), &Vector3::new(1.0, 2.0, 3.0));
+        FrameOut {
+            frame: NamedTransform(TransformOut::new("tracker", "flange", &t, LengthUnit::Millimetre).unwrap()),
+            units: LengthUnit::Millimetre,
+            sigma: Some(0.05),
+            sigma_source: Some(SigmaSource::Given),
+            details: RegistrationOut {
+                rms: 0.1,
+                max_residual: 0.2,
+                matching: MatchingOut::Distance,
+                scale: 1.0,
+                residuals: vec![PairResidualOut {
+                    reference: "a".into(),
+                    measured_line: 3,
+                    residual: [0.1, 0.0, 0.0],
+                    distance: 0.1,
+                }],
+            },
+        }
+    }
+
+    #[test]
+    fn a_frame_round_trips_under_its_name() {
+        let f = frame();
+        let text = serde_json::to_string(&f).unwrap();
+        assert!(
+            text.starts_with(r#"{"tracker_from_flange":{"parent":"tracker""#),
+            "{text}"
+        );
+        let back: FrameOut<RegistrationOut> = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, f);
+    }
+
+    #[test]
+    fn a_frame_under_the_wrong_name_is_refused() {
+        let text = serde_json::to_string(&frame())
+            .unwrap()
+            .replace("tracker_from_flange", "tracker_from_world");
+        let e = serde_json::from_str::<FrameOut<RegistrationOut>>(&text).unwrap_err();
+        assert!(e.to_string().contains("tracker_from_world"), "{e}");
+    }
+}
