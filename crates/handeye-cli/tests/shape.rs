@@ -239,3 +239,64 @@ fn every_command_writes_one_transform_shape() {
         check(&format!("handeye {}", args.join(" ")), &json(args), *at_least);
     }
 }
+
+#[test]
+fn the_measure_and_transform_commands_write_one_transform_shape() {
+    let paper = |f: &str| ex(&format!("paper/{f}"));
+    let ring = ex("measure/flange.csv#cylinder");
+    let flange = paper("tracker_from_flange.json");
+    let camera_from_board = paper("camera_from_board.json");
+    let estimates = paper("estimates.json");
+    let (board_spec, board_points) = (ex("measure/board.yaml"), ex("measure/board_probed.csv"));
+    let static_result = ex("axxb/static_flange_from_camera.json");
+    let pairs = ex("axxb/pairs.json");
+    let dir = tempfile::tempdir().expect("tmp");
+    let tracker_from_board = dir.path().join("tracker_from_board.json");
+    let tracker_from_board = tracker_from_board.to_string_lossy();
+    let board = [
+        "frame",
+        "board",
+        "--board",
+        &board_spec,
+        "--points",
+        &board_points,
+        "--out",
+        &tracker_from_board,
+        "--json",
+    ];
+    check("frame board --out", &json(&board), 1);
+    let cases: Vec<(Vec<&str>, usize)> = vec![
+        (vec!["fit", "cylinder", &ring, "--json"], 0),
+        (vec!["fit", "circle", &ring, "--json"], 0),
+        (vec!["fit", "cone", &ring, "--units", "m", "--json"], 0),
+        (
+            vec![
+                "static",
+                "--tracker-from-flange",
+                &flange,
+                "--tracker-from-board",
+                &tracker_from_board,
+                "--camera-from-board",
+                &camera_from_board,
+                "--json",
+            ],
+            2,
+        ),
+        (vec!["average", &estimates, "--method", "geodesic", "--json"], 0),
+        (
+            vec!["verify", "--static", &static_result, "--pairs", &pairs, "--json"],
+            0,
+        ),
+    ];
+    for (args, at_least) in &cases {
+        check(&format!("handeye {}", args.join(" ")), &json(args), *at_least);
+    }
+    // Documents that are themselves one transform: checked under their name.
+    let inverse = json(&["invert", &flange, "--units", "m", "--json"]);
+    check("invert", &serde_json::json!({"flange_from_tracker": inverse}), 1);
+    let mean = json(&["average", &estimates, "--json"]);
+    check("average", &serde_json::json!({"flange_from_camera": mean["mean"]}), 1);
+    let file = std::fs::read_to_string(&*tracker_from_board).expect("--out file");
+    let file: Value = serde_json::from_str(&file).expect("JSON");
+    check("frame board --out", &serde_json::json!({"tracker_from_board": file}), 1);
+}
