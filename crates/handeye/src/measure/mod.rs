@@ -33,11 +33,13 @@
 pub mod board_points;
 pub mod fit;
 pub mod frames;
+pub mod output;
 pub mod points;
 mod propagate;
 pub mod register;
 pub mod reject;
 pub mod unit_scale;
+pub mod workflow;
 
 pub use board_points::{BoardPoints, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
@@ -46,3 +48,6 @@ pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_poin
 pub use register::{Matching, RegisterOptions, Registration, kabsch, register};
 pub use reject::RobustOptions;
 pub use unit_scale::{SCALE_ERROR, SCALE_WARNING, check_scale};
+pub use workflow::{
+    FlangePoints, Points, ShapeKind, block_frame_out, board_frame_out, fit_points, flange_frame_out, register_out,
+};
