@@ -116,7 +116,13 @@ pub fn known_or_detected(
 /// corners that do not fit the board.
 pub fn read_corner_file(path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetection>, InputError> {
     let text = crate::io::document::read_text(path)?;
-    let doc: Value = crate::io::document::parse_json_strict(&text).map_err(|e| {
+    parse_corner_file(&text, path, board)
+}
+
+/// Parse the text of a corner file for `board`, as [`read_corner_file`]; `path` names it in
+/// messages and its folder resolves the images' relative paths.
+pub fn parse_corner_file(text: &str, path: &Path, board: &BoardSpec) -> Result<Vec<BoardDetection>, InputError> {
+    let doc: Value = crate::io::document::parse_json_strict(text).map_err(|e| {
         InputError::new(format!("not a valid JSON file: {e}"))
             .file(path)
             .help("a corner file is the output of `handeye detect --json`")

@@ -22,7 +22,7 @@ pub mod spec;
 pub mod subpixel;
 
 #[cfg(feature = "images")]
-pub use corner_file::{corner_file_json, detection_json, read_corner_file};
+pub use corner_file::{corner_file_json, detection_json, parse_corner_file, read_corner_file};
 #[cfg(feature = "images")]
 pub use detect::{
     BoardDetection, CalibTargetsDetector, CornerDetector, DetectOptions, DetectStatus, detect_board, detect_file,

@@ -595,8 +595,12 @@ fn matrix4(v: &Value, tol: f64) -> Result<Se3, InputError> {
 /// MoveIt Calibration's `pose_samples.json` (metres): ids `sample_K` by position in the file,
 /// the only key that layout has.
 pub fn import_moveit(path: &Path, setup: Setup) -> Result<PoseSetFile, InputError> {
-    let text = document::read_text(path)?;
-    let root = document::parse(&text, Syntax::Json, path)?;
+    parse_moveit(&document::read_text(path)?, path, setup)
+}
+
+/// Parse the text of a MoveIt `pose_samples.json` (see [`import_moveit`]); `path` names it.
+pub fn parse_moveit(text: &str, path: &Path, setup: Setup) -> Result<PoseSetFile, InputError> {
+    let root = document::parse(text, Syntax::Json, path)?;
     let list = root
         .as_array()
         .ok_or_else(|| InputError::new("expected a list of [base_from_flange, camera_from_target] pairs").file(path))?;
@@ -660,8 +664,18 @@ fn opencv_yaml(text: &str, path: &Path) -> Result<Value, InputError> {
 /// camodocal's `TransformPairsInput.yml` (metres): `T1_i` = base_from_flange, `T2_i` =
 /// camera_from_target, paired by `i` (ids `T_i`).
 pub fn import_camodocal(path: &Path, setup: Setup, options: &ReadOptions) -> Result<PoseSetFile, InputError> {
-    let text = document::read_text(path)?;
-    let root = opencv_yaml(&text, path)?;
+    parse_camodocal(&document::read_text(path)?, path, setup, options)
+}
+
+/// Parse the text of a camodocal `TransformPairsInput.yml` (see [`import_camodocal`]); `path`
+/// names it.
+pub fn parse_camodocal(
+    text: &str,
+    path: &Path,
+    setup: Setup,
+    options: &ReadOptions,
+) -> Result<PoseSetFile, InputError> {
+    let root = opencv_yaml(text, path)?;
     let obj = root
         .as_object()
         .ok_or_else(|| InputError::new("expected a map of T1_i, T2_i").file(path))?;
@@ -713,8 +727,12 @@ pub fn import_camodocal(path: &Path, setup: Setup, options: &ReadOptions) -> Res
 /// One ViSP pose-vector file (`rows: 6, cols: 1, data: [tx, ty, tz, θux, θuy, θuz]`, metres and
 /// radians) as a transform in mm.
 pub fn read_visp_pose_vector(path: &Path) -> Result<Se3, InputError> {
-    let text = document::read_text(path)?;
-    let root = opencv_yaml(&text, path)?;
+    parse_visp_pose_vector(&document::read_text(path)?, path)
+}
+
+/// Parse the text of one ViSP pose-vector file (see [`read_visp_pose_vector`]); `path` names it.
+pub fn parse_visp_pose_vector(text: &str, path: &Path) -> Result<Se3, InputError> {
+    let root = opencv_yaml(text, path)?;
     let data: Vec<f64> = match root.get("data") {
         Some(Value::Array(items)) => items
             .iter()
