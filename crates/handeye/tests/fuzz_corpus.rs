@@ -177,3 +177,14 @@ fn the_examples_pass_the_checks_through_the_ok_path() {
     let points = std::fs::read(root.join("examples/measure/block.csv")).unwrap();
     checks::points(&points);
 }
+
+/// Found by the `robot` target: a joint-table line of separators only (`;`) indexed an empty
+/// list of fields (a panic in `robot::parse_joint_table`).
+#[test]
+fn a_joint_table_line_of_separators_only_is_refused_naming_the_line() {
+    for text in [";", "a 1 2\n , ;\n"] {
+        let e = handeye::robot::parse_joint_table(text, true).unwrap_err();
+        assert!(e.to_string().contains("line"), "{e}");
+        assert!(e.to_string().contains("no joint values"), "{e}");
+    }
+}

@@ -266,9 +266,14 @@ pub fn parse_joint_table(text: &str, degrees: bool) -> Result<Vec<(String, Vec<f
         if fields.first().is_some_and(|f| f.eq_ignore_ascii_case("id")) {
             continue;
         }
-        let (id, values) = match fields.first().map(|f| f.parse::<f64>()) {
-            Some(Ok(_)) => (format!("row {}", n + 1), &fields[..]),
-            _ => (fields[0].to_string(), &fields[1..]),
+        let (id, values) = match fields.first() {
+            None => {
+                return Err(InputError::new("the line has separators but no joint values")
+                    .item(format!("line {}", n + 1))
+                    .help("write one pose per line: [id] q1 q2 … qn"));
+            }
+            Some(f) if f.parse::<f64>().is_ok() => (format!("row {}", n + 1), &fields[..]),
+            Some(f) => (f.to_string(), &fields[1..]),
         };
         let mut q = Vec::with_capacity(values.len());
         for (k, f) in values.iter().enumerate() {

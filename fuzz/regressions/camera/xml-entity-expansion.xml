@@ -1,0 +1,1 @@
+<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]><root><camera><px>&b;</px></camera></root>

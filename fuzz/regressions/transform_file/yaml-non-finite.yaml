@@ -1,0 +1,2 @@
+translation: [.nan, .inf, -.inf]
+rotvec: [0, 0, 0]
