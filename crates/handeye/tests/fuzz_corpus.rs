@@ -12,8 +12,11 @@ mod structured;
 
 use std::path::{Path, PathBuf};
 
+/// A fuzz target's name and the function it calls on an input.
+type Target = (&'static str, fn(&[u8]));
+
 /// Every fuzz target with the function it calls.
-const TARGETS: [(&str, fn(&[u8])); 13] = [
+const TARGETS: [Target; 13] = [
     ("transform_file", checks::transform_file),
     ("points", checks::points),
     ("pairs", checks::pairs),
