@@ -1,4 +1,4 @@
-//! The `--json` of `axxb`, `axyb`, `detect`, `intrinsics`, `board-pose` and `simulate` is the
+//! The `--json` of `axxb`, `axyb`, `verify`, `detect`, `intrinsics`, `board-pose` and `simulate` is the
 //! serialization of its library type: each output deserializes into the type (unknown fields
 //! refused) and serializes back to the same document, key for key and number for number.
 
@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use handeye::board::output::CornerFileOut;
 use handeye::camera::output::{BoardPosesOut, IntrinsicsOut};
-use handeye::motion::output::{MethodOut, MotionCalibrationOut};
+use handeye::motion::output::{MethodOut, MotionCalibrationOut, VerificationOut};
 use handeye::sim::output::{MonteCarloOut, SimulatedOut};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -147,4 +147,33 @@ fn the_image_commands_write_their_library_types() {
     args.extend(images[..2].iter().map(String::as_str));
     let poses: BoardPosesOut = typed("board-pose", &json(&args));
     assert!(poses.images.iter().all(|i| i.camera_from_board.is_some()));
+}
+
+#[test]
+fn verify_writes_its_library_type() {
+    let args = [
+        "verify",
+        "--static",
+        &ex("axxb/static_flange_from_camera.json"),
+        "--pairs",
+        &ex("axxb/pairs.json"),
+        "--json",
+    ];
+    let v: VerificationOut = typed("verify", &json(&args));
+    assert_eq!(
+        (v.traditional.parent.as_str(), v.traditional.child.as_str()),
+        ("flange", "camera")
+    );
+    // The example's static result is the truth to 1 µm; the AX=XB result is within a few mm.
+    assert!(
+        v.static_minus_traditional.rotation_deg < 0.5,
+        "{:?}",
+        v.static_minus_traditional
+    );
+    assert!(
+        v.static_minus_traditional.translation_norm < 0.01,
+        "{:?}",
+        v.static_minus_traditional
+    );
+    assert!(v.consistent && v.residuals.pairs.len() >= 10);
 }

@@ -5,13 +5,11 @@ use std::path::PathBuf;
 use handeye::Error;
 use handeye::InputError;
 use handeye::io::LengthUnit;
-use handeye::motion::output::{ConsistencyTestOut, MotionChecksOut, ResidualsOut, rejected_out};
 use handeye::motion::{
     AxxbOptions, CalibrateOptions, CheckOptions, Consistency, ConsistencyTest, MotionCalibration, MotionReport,
-    PoseSet, RejectedPair, Setup,
+    PoseSet, Setup,
 };
 use handeye::motion::{ImportFormat, PoseSetFile, read_pose_set};
-use serde_json::Value;
 
 use crate::inputs::Context;
 
@@ -156,18 +154,6 @@ pub fn with_flags(e: Error) -> Error {
     }
 }
 
-/// `consistency_test`: the χ² test of the residuals, its likely cause naming flags.
-pub fn consistency_json(t: &ConsistencyTest, unit: LengthUnit) -> Value {
-    let mut out = ConsistencyTestOut::new(t, unit);
-    out.map_messages(&flags);
-    serde_json::to_value(out).expect("the test serializes")
-}
-
-/// `rejected`: the pairs rejected as outliers with their residuals against the result.
-pub fn rejected_json(rejected: &[RejectedPair], unit: LengthUnit) -> Value {
-    serde_json::to_value(rejected_out(rejected, unit)).expect("the pairs serialize")
-}
-
 pub fn print_rejection(cal: &MotionCalibration, unit: LengthUnit) {
     let s = 1.0 / unit.in_mm();
     if !cal.rejection_ran {
@@ -212,16 +198,6 @@ pub fn print_consistency(t: &ConsistencyTest, unit: LengthUnit) {
             println!("  likely cause: {}", flags(c));
         }
     }
-}
-
-/// `checks`: the checks on the pairs.
-pub fn report_json(report: &MotionReport, unit: LengthUnit) -> Value {
-    serde_json::to_value(MotionChecksOut::new(report, unit)).expect("the checks serialize")
-}
-
-/// `residuals`: each pair's residual against Y.
-pub fn residuals_json(c: &Consistency, unit: LengthUnit) -> Value {
-    serde_json::to_value(ResidualsOut::new(c, unit)).expect("the residuals serialize")
 }
 
 pub fn print_report(report: &MotionReport) {

@@ -3,14 +3,10 @@
 
 use handeye::Error;
 use handeye::geometry::{Camera, Flange};
-use handeye::io::transform_to_json;
+use handeye::motion::output::VerificationOut;
 use handeye::motion::{AxxbMethod, verify_axxb};
-use serde_json::json;
 
-use crate::cmd::pairs::{
-    PairArgs, consistency_json, print_consistency, print_rejection, print_report, rejected_json, report_json,
-    residuals_json, with_flags,
-};
+use crate::cmd::pairs::{PairArgs, flags, print_consistency, print_rejection, print_report, with_flags};
 use crate::inputs::{Context, load_typed};
 use crate::output;
 
@@ -41,24 +37,9 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     let k = 1.0 / unit.in_mm();
     let td = c.translation_diff * k;
     if args.json {
-        let doc = json!({
-            "method": args.method.name(),
-            "units": unit.name(),
-            "traditional": transform_to_json(Some("flange"), Some("camera"), &s.x, unit)?,
-            "static": transform_to_json(Some("flange"), Some("camera"), stat.se3(), unit)?,
-            "static_minus_traditional": {
-                "rotation_deg": c.rotation_deg,
-                "relative_rotvec": [c.relative_rotvec.x, c.relative_rotvec.y, c.relative_rotvec.z],
-                "translation_diff": [td.x, td.y, td.z],
-                "translation_norm": c.translation_norm * k,
-            },
-            "residuals": residuals_json(&s.consistency, unit),
-            "checks": report_json(&cal.report, unit),
-            "consistent": cal.consistent(),
-            "consistency_test": consistency_json(&cal.test, unit),
-            "rejected": rejected_json(&cal.rejected, unit),
-        });
-        print!("{}", output::json_text(&doc));
+        let mut doc = VerificationOut::new(&v, args.method, stat.se3(), unit)?;
+        doc.consistency_test.map_messages(&flags);
+        print!("{}", output::json_text(&handeye::io::checked_value(&doc)?));
         return Ok(());
     }
     print_report(&cal.report);

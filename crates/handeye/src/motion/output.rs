@@ -593,3 +593,77 @@ impl ReprojectionOut {
         }
     }
 }
+
+/// The paper's verification (`verify --json`, eq. 15, Table II): the AX=XB result (the
+/// traditional one) next to the static result, their difference, and the AX=XB workflow's
+/// checks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct VerificationOut {
+    /// The AX=XB method of the traditional result.
+    pub method: String,
+    /// The length unit of every length in the document.
+    pub units: LengthUnit,
+    /// `flange_from_camera` by AX=XB.
+    pub traditional: TransformOut,
+    /// `flange_from_camera` by the static method (as read).
+    #[serde(rename = "static")]
+    pub static_: TransformOut,
+    /// Static − traditional (Table II).
+    pub static_minus_traditional: DifferenceOut,
+    /// The residual of each pair against Y.
+    pub residuals: ResidualsOut,
+    /// The checks on all pairs.
+    pub checks: MotionChecksOut,
+    /// The traditional result passed the consistency test.
+    pub consistent: bool,
+    /// The χ² test of the residuals.
+    pub consistency_test: ConsistencyTestOut,
+    /// The pairs rejected as outliers, with their residuals against the result.
+    pub rejected: Vec<RejectedOut>,
+}
+
+/// `b − a` of two estimates of one transform.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DifferenceOut {
+    /// The angle of the rotation between them, degrees.
+    pub rotation_deg: f64,
+    /// `log(R_aᵀ R_b)` (rad).
+    pub relative_rotvec: [f64; 3],
+    /// `t_b − t_a`, in `units`.
+    pub translation_diff: [f64; 3],
+    /// `|t_b − t_a|`, in `units`.
+    pub translation_norm: f64,
+}
+
+impl VerificationOut {
+    /// The document of a verification (`static_x` as read, mm inside), lengths in `unit`.
+    pub fn new(
+        v: &crate::motion::calibrate::Verification,
+        method: crate::motion::AxxbMethod,
+        static_x: &crate::geometry::Se3,
+        unit: LengthUnit,
+    ) -> Result<Self> {
+        let (cal, c) = (&v.calibration, &v.comparison);
+        let k = 1.0 / unit.in_mm();
+        let td = c.translation_diff * k;
+        Ok(Self {
+            method: method.name().to_string(),
+            units: unit,
+            traditional: TransformOut::new("flange", "camera", &cal.solution.x, unit)?,
+            static_: TransformOut::new("flange", "camera", static_x, unit)?,
+            static_minus_traditional: DifferenceOut {
+                rotation_deg: c.rotation_deg,
+                relative_rotvec: c.relative_rotvec.into(),
+                translation_diff: td.into(),
+                translation_norm: c.translation_norm * k,
+            },
+            residuals: ResidualsOut::new(&cal.solution.consistency, unit),
+            checks: MotionChecksOut::new(&cal.report, unit),
+            consistent: cal.consistent(),
+            consistency_test: ConsistencyTestOut::new(&cal.test, unit),
+            rejected: rejected_out(&cal.rejected, unit),
+        })
+    }
+}

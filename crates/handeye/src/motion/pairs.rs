@@ -19,6 +19,7 @@ use std::str::FromStr;
 use crate::error::{Error, InputError};
 use crate::geometry::{MeanMethod, Se3, mean, so3};
 use crate::io::LengthUnit;
+use crate::io::transform_file::MAX_LENGTH_MM;
 use crate::uncertainty::PoseErrors;
 use nalgebra::Matrix6;
 
@@ -196,6 +197,19 @@ impl PoseSet {
                 return Err(
                     InputError::new("a transform has a non-finite element").item(format!("pairs[{k}] ({})", p.id))
                 );
+            }
+            for (name, t) in [
+                ("base_from_flange", &p.base_from_flange),
+                ("camera_from_target", &p.camera_from_target),
+            ] {
+                if t.translation.amax() > MAX_LENGTH_MM {
+                    return Err(InputError::new(format!(
+                        "the {name} translation ({:.3e} mm) is beyond the limit of ±{MAX_LENGTH_MM:e} mm",
+                        t.translation.amax()
+                    ))
+                    .item(format!("pairs[{k}] ({})", p.id))
+                    .help("check the file's units and columns"));
+                }
             }
             if let Some(c) = &p.camera_covariance {
                 let symmetric = (c - c.transpose()).abs().max() <= 1e-9 * c.abs().max();
