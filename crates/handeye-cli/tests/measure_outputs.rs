@@ -6,8 +6,6 @@
 mod common;
 use common::handeye;
 
-use std::path::PathBuf;
-
 use handeye::io::estimates::{AverageOut, CompareOut, ConvertedOut, EstimateOut};
 use handeye::io::output::StaticChainOut;
 use handeye::measure::output::{BlockOut, FitOut, FlangeOut, FrameOut, RegistrationOut};
@@ -18,21 +16,11 @@ use serde::de::DeserializeOwned;
 use serde_json::Value;
 
 fn ex(path: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(path)
-        .to_string_lossy()
-        .into_owned()
+    common::example(path)
 }
 
 fn stdout(args: &[&str]) -> Value {
-    let out = handeye().args(args).output().expect("run handeye");
-    assert!(
-        out.status.success(),
-        "handeye {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("handeye {args:?}: not JSON: {e}"))
+    common::json_stdout(args)
 }
 
 /// The printed document read into `T`; `T` written again is the printed document.

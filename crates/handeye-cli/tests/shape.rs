@@ -4,9 +4,6 @@
 //! (exactly its keys).
 
 mod common;
-use common::handeye;
-
-use std::path::PathBuf;
 
 use serde_json::Value;
 
@@ -29,21 +26,11 @@ const COVARIANCE_KEYS: [&str; 5] = [
 ];
 
 fn ex(path: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(path)
-        .to_string_lossy()
-        .into_owned()
+    common::example(path)
 }
 
 fn json(args: &[&str]) -> Value {
-    let out = handeye().args(args).output().expect("run handeye");
-    assert!(
-        out.status.success(),
-        "handeye {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("handeye {args:?}: not JSON: {e}"))
+    common::json_stdout(args)
 }
 
 fn keys(v: &Value) -> Option<Vec<&str>> {

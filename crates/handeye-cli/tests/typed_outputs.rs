@@ -3,9 +3,9 @@
 //! refused) and serializes back to the same document, key for key and number for number.
 
 mod common;
-use common::{handeye, shared_data};
+use common::shared_data;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use handeye::board::output::CornerFileOut;
 use handeye::camera::output::{BoardPosesOut, IntrinsicsOut};
@@ -16,21 +16,11 @@ use serde::de::DeserializeOwned;
 use serde_json::Value;
 
 fn ex(path: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(path)
-        .to_string_lossy()
-        .into_owned()
+    common::example(path)
 }
 
 fn json(args: &[&str]) -> Value {
-    let out = handeye().args(args).output().expect("run handeye");
-    assert!(
-        out.status.success(),
-        "handeye {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("handeye {args:?}: not JSON: {e}"))
+    common::json_stdout(args)
 }
 
 /// `doc` read strictly as `T`, and `T` written back is `doc`.

@@ -26,3 +26,23 @@ pub fn shared_data(name: &str) -> Option<PathBuf> {
     eprintln!("notice: skipping, test data {} is absent", dir.display());
     None
 }
+
+/// A file of the repository's `examples/` folder, as a path string.
+pub fn example(path: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(path)
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Run `handeye args` and parse its stdout as JSON (a panic, with its stderr, when it fails).
+pub fn json_stdout(args: &[&str]) -> serde_json::Value {
+    let out = handeye().args(args).output().expect("run handeye");
+    assert!(
+        out.status.success(),
+        "handeye {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("handeye {args:?}: not JSON: {e}"))
+}
