@@ -11,7 +11,8 @@ use handeye::motion::output::{MotionCalibrationOut, PairImage};
 use handeye::motion::reprojection::{ReprojectionSolution, RobotPoses};
 use handeye::motion::views::{PairCorners, corner_views};
 use handeye::motion::{
-    AxxbMethod, AxybMethod, MotionCalibration, PoseSet, ReprojectionInput, Selection, calibrate_axxb, calibrate_axyb,
+    AxxbMethod, AxybMethod, MotionCalibration, PoseSet, ReprojectionInput, Selection, SelectionKind, calibrate_axxb,
+    calibrate_axyb,
 };
 
 use crate::cmd::images::{self, DetectArgs};
@@ -98,22 +99,6 @@ fn parse_robot_poses(text: &str) -> Result<RobotPoses, String> {
     Ok(RobotPoses::Noisy(r.to_radians(), m))
 }
 
-/// What `--method` asked for, for the reading of the reprojection inputs.
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    One,
-    Reprojection,
-    All,
-}
-
-fn kind<M>(s: &Selection<M>) -> Kind {
-    match s {
-        Selection::One(_) => Kind::One,
-        Selection::Reprojection => Kind::Reprojection,
-        Selection::All => Kind::All,
-    }
-}
-
 pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
     let selection = Selection::<AxxbMethod>::parse(&args.method, "nonlinear, tsai, park, horaud, andreff, daniilidis")?;
     let r = Run {
@@ -121,7 +106,7 @@ pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
         reprojection: &args.reprojection,
         json: args.json,
         out: args.out.as_ref(),
-        selection: kind(&selection),
+        selection: selection.kind(),
         kind: "AX=XB",
     };
     run(&r, ctx, |set, options, input| {
@@ -136,7 +121,7 @@ pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
         reprojection: &args.reprojection,
         json: args.json,
         out: args.out.as_ref(),
-        selection: kind(&selection),
+        selection: selection.kind(),
         kind: "AX=YB",
     };
     run(&r, ctx, |set, options, input| {
@@ -149,7 +134,7 @@ struct Run<'a> {
     reprojection: &'a ReprojectionArgs,
     json: bool,
     out: Option<&'a PathBuf>,
-    selection: Kind,
+    selection: SelectionKind,
     kind: &'a str,
 }
 
@@ -165,13 +150,13 @@ fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<
     let ra = r.reprojection;
     let has_images = !file.views.is_empty();
     match r.selection {
-        Kind::One => {
+        SelectionKind::One => {
             if ra.board.is_some() || ra.camera.is_some() {
                 eprintln!("note: --board and --camera are used only by --method reprojection (or all)");
             }
             return Ok(None);
         }
-        Kind::All if !(has_images && ra.board.is_some() && ra.camera.is_some()) => {
+        SelectionKind::All if !(has_images && ra.board.is_some() && ra.camera.is_some()) => {
             if has_images || ra.board.is_some() || ra.camera.is_some() {
                 eprintln!(
                     "note: reprojection is left out of --method all: it needs images named in the pairs file, --board and --camera"
@@ -261,7 +246,13 @@ fn run(
     let cal = calibrate(&set, &options, inputs.as_ref().map(|i| &i.input)).map_err(with_flags)?;
     let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
     // The whole document is checked finite before anything is written or printed.
-    let mut doc = MotionCalibrationOut::new(&set, &cal, r.selection == Kind::All, &pair_images(corners), unit)?;
+    let mut doc = MotionCalibrationOut::new(
+        &set,
+        &cal,
+        r.selection == SelectionKind::All,
+        &pair_images(corners),
+        unit,
+    )?;
     doc.map_messages(&flags);
     let json = checked_value(&doc)?;
     if let Some(path) = r.out {
@@ -310,7 +301,7 @@ fn print_calibration(r: &Run, set: &PoseSet, cal: &MotionCalibration, corners: &
     if let Some(rp) = &cal.reprojection {
         print_reprojection(rp, &cal.inliers, corners, unit);
     }
-    if r.selection == Kind::All {
+    if r.selection == SelectionKind::All {
         print_methods(cal, unit);
     }
 }

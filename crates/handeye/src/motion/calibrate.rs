@@ -76,6 +76,29 @@ pub enum Selection<M> {
     All,
 }
 
+/// A [`Selection`] without its method: what the workflow (and a caller reading the inputs of
+/// the reprojection method) needs to know of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SelectionKind {
+    /// One closed-form or nonlinear method.
+    One,
+    /// The reprojection method.
+    Reprojection,
+    /// Every method.
+    All,
+}
+
+impl<M> Selection<M> {
+    /// The selection without its method.
+    pub fn kind(&self) -> SelectionKind {
+        match self {
+            Selection::One(_) => SelectionKind::One,
+            Selection::Reprojection => SelectionKind::Reprojection,
+            Selection::All => SelectionKind::All,
+        }
+    }
+}
+
 impl<M: FromStr<Err = InputError>> Selection<M> {
     /// `all`, `reprojection` or a method's name; `names` lists the methods for the error.
     pub fn parse(text: &str, names: &str) -> Result<Self, Error> {
@@ -168,7 +191,7 @@ pub fn calibrate_axxb(
             .collect()
     };
     let start = |s: &PoseSet| solve_axxb_unchecked(s, AxxbMethod::Nonlinear, &options.solver);
-    run(set, selection_kind(&selection), options, reprojection, &solve, &start)
+    run(set, selection.kind(), options, reprojection, &solve, &start)
 }
 
 /// The AX=YB workflow (see the module documentation): the same steps with the AX=YB methods.
@@ -193,7 +216,7 @@ pub fn calibrate_axyb(
             .collect()
     };
     let start = |s: &PoseSet| solve_axyb_unchecked(s, AxybMethod::Nonlinear, &options.solver).map(from_axyb);
-    run(set, selection_kind(&selection), options, reprojection, &solve, &start)
+    run(set, selection.kind(), options, reprojection, &solve, &start)
 }
 
 /// The paper's verification (section IV.D, eq. 15, Table II): the AX=XB result compared with the
@@ -237,33 +260,18 @@ fn from_axyb(s: AxybSolution) -> HandEyeSolution {
     }
 }
 
-#[derive(Clone, Copy, PartialEq)]
-enum Kind {
-    One,
-    Reprojection,
-    All,
-}
-
-fn selection_kind<M>(s: &Selection<M>) -> Kind {
-    match s {
-        Selection::One(_) => Kind::One,
-        Selection::Reprojection => Kind::Reprojection,
-        Selection::All => Kind::All,
-    }
-}
-
 type Outcomes = Vec<(String, Result<HandEyeSolution, Error>)>;
 
 /// Steps 1–5 of the module documentation.
 fn run(
     set: &PoseSet,
-    kind: Kind,
+    kind: SelectionKind,
     options: &CalibrateOptions,
     reprojection: Option<&ReprojectionInput>,
     solve: &dyn Fn(&PoseSet) -> Outcomes,
     start: &dyn Fn(&PoseSet) -> Result<HandEyeSolution, Error>,
 ) -> Result<MotionCalibration, Error> {
-    if kind == Kind::Reprojection && reprojection.is_none() {
+    if kind == SelectionKind::Reprojection && reprojection.is_none() {
         return Err(InputError::new("the reprojection method needs its inputs (ReprojectionInput)").into());
     }
     let report = check_motions(set, &options.solver.checks)?;
@@ -271,7 +279,7 @@ fn run(
     let inlier_report = check_motions(&inliers, &options.solver.checks)?;
     let mut outcomes = solve(&inliers);
     let mut reprojection_solution = None;
-    if let Some(input) = reprojection.filter(|_| kind != Kind::One) {
+    if let Some(input) = reprojection.filter(|_| kind != SelectionKind::One) {
         let from = outcomes
             .iter()
             .find(|(n, o)| n == "nonlinear" && o.is_ok())
@@ -312,7 +320,9 @@ fn run(
         rejection_ran: rejected_ids.is_some(),
         rejected,
         inliers,
-        disagreement: (kind == Kind::All).then(|| largest_disagreement(&ok)).flatten(),
+        disagreement: (kind == SelectionKind::All)
+            .then(|| largest_disagreement(&ok))
+            .flatten(),
         outcomes,
         result_method,
         solution,

@@ -29,8 +29,8 @@ mod stations;
 pub mod views;
 
 pub use calibrate::{
-    CalibrateOptions, MotionCalibration, RejectedPair, ReprojectionInput, Selection, Verification, calibrate_axxb,
-    calibrate_axyb, verify_axxb,
+    CalibrateOptions, MotionCalibration, RejectedPair, ReprojectionInput, Selection, SelectionKind, Verification,
+    calibrate_axxb, calibrate_axyb, verify_axxb,
 };
 pub use checks::{CheckOptions, MotionReport, check_motions};
 pub use consistency::{ConsistencyOptions, ConsistencyTest};
