@@ -324,8 +324,7 @@ pub fn registration_text(r: &RegistrationOut, measured: &PointSet, unit: LengthU
             p.distance
         );
     }
-    // The library's one unit policy (a mismatch was refused by the workflow): the warning.
-    if let Ok(Some(w)) = handeye::measure::check_scale(r.scale) {
+    for w in &r.warnings {
         eprintln!("warning: {w}");
     }
     text

@@ -368,6 +368,10 @@ pub struct RegistrationOut {
     pub scale: f64,
     /// Every pair's residual.
     pub residuals: Vec<PairResidualOut>,
+    /// The unit policy's warning when the scale is off 1 by more than 0.1 % (but not by more
+    /// than 1 %, which is refused): [`crate::measure::check_scale`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// A frame measured from probe points: the transform object under its name `parent_from_child`,
@@ -488,6 +492,7 @@ mod tests {
                     residual: [0.1, 0.0, 0.0],
                     distance: 0.1,
                 }],
+                warnings: vec!["the best-fitting scale … is 1.002000, not 1".into()],
             },
         }
     }

@@ -297,6 +297,7 @@ fn registration_out<A: Frame, B: Frame>(
     reference: &[crate::measure::points::ProbedPoint],
     measured: &PointSet,
     unit: LengthUnit,
+    warnings: Vec<String>,
 ) -> RegistrationOut {
     let s = 1.0 / unit.in_mm();
     let name = |i: usize| reference[i].id.clone().unwrap_or_else(|| format!("#{}", i + 1));
@@ -319,6 +320,7 @@ fn registration_out<A: Frame, B: Frame>(
                 distance: res.norm() * s,
             })
             .collect(),
+        warnings,
     }
 }
 
@@ -351,9 +353,10 @@ fn registered<A: Frame, B: Frame>(
     names: (&str, &str),
     unit: LengthUnit,
 ) -> Result<FrameOut<RegistrationOut>> {
-    // The one unit policy: a scale far from 1 is a unit mismatch of the measured file.
-    crate::measure::check_scale(r.scale).map_err(|e| e.file(&measured.path))?;
-    let details = registration_out(&r, reference, measured, unit);
+    // The one unit policy: a scale far from 1 is a unit mismatch of the measured file, a scale
+    // near it a warning.
+    let warning = crate::measure::check_scale(r.scale).map_err(|e| e.file(&measured.path))?;
+    let details = registration_out(&r, reference, measured, unit, warning.into_iter().collect());
     let Uncertain {
         transform, covariance, ..
     } = r.transform;
