@@ -1,7 +1,8 @@
 //! AX=XB: the hand-eye transform from relative motions (paper section IV.D, eq. 15).
 //!
-//! For every motion between two stations (by default every pair of stations, see
-//! [`PoseSet::motions`](crate::motion::PoseSet::motions)) `A·X = X·B`, which splits into
+//! For every motion between two stations (every pair of stations up to 200 stations, a bounded
+//! set beyond; see [`PoseSet::motions`](crate::motion::PoseSet::motions)) `A·X = X·B`, which
+//! splits into
 //!
 //! ```text
 //! R_A·R_X = R_X·R_B                      (rotation)
@@ -21,7 +22,8 @@
 //! **Park–Martin with all pairs, not consecutive motions.** Park & Martin (and many tools) form the
 //! motions `A_k` between consecutive stations `k, k+1`. Here every method, Park included, uses
 //! every pair `i < j` ([`PoseSet::motions`](crate::motion::PoseSet::motions)): n(n−1)/2 motions instead of n − 1, so the result
-//! does not depend on the order of the stations in the file, and pairs of stations far apart in
+//! does not depend on the order of the stations in the file (up to 200 stations; beyond, the
+//! motions are the strides `(i, i + s)` of a longer log, which do depend on its order), and pairs of stations far apart in
 //! the list (often the largest rotations) take part. The motions are not independent (only n − 1
 //! are; a station's noise enters n − 1 of them), so all pairs is no maximum-likelihood estimate
 //! either; it is the convention of OpenCV's `calibrateHandEye` and ViSP, which makes results

@@ -11,7 +11,8 @@
 //! Both are `Â_i · X · C_i = Y` with `Â_i` the robot side ([`PoseSet::robot_side`]) and
 //! `C_i = camera_from_target_i`. A **motion** between stations i and j is
 //! `A = Â_i⁻¹·Â_j`, `B = C_i·C_j⁻¹`, and then `A·X = X·B` (AX=XB); the AX=YB form is
-//! `Â_i·X = Y·C_i⁻¹`. By default every pair of stations gives a motion, not only consecutive ones.
+//! `Â_i·X = Y·C_i⁻¹`. Every pair of stations gives a motion, not only consecutive ones, up to
+//! [`ALL_MOTIONS_UP_TO`] stations; a longer log uses a bounded set of them ([`PoseSet::motions`]).
 
 use std::fmt;
 use std::str::FromStr;
@@ -285,8 +286,9 @@ impl PoseSet {
 
     /// The motions the solvers and checks use: between every pair of stations `i < j` up to
     /// [`ALL_MOTIONS_UP_TO`] stations; beyond, each station `i` with the stations `i + s` for
-    /// the strides of [`motion_strides`] (about [`MOTION_BUDGET`] motions in all, linear in the
-    /// number of stations, every station in several motions of short and long spans).
+    /// the strides of [`motion_strides`] (fewer than [`MOTION_BUDGET`] motions up to 10 000
+    /// stations, 1.5× it at [`MAX_PAIRS`]; linear in the number of stations, every station in
+    /// motions of short and long spans).
     pub fn motions(&self) -> Vec<Motion> {
         let n = self.pairs.len();
         let robot: Vec<Se3> = (0..n).map(|i| self.robot_side(i)).collect();
@@ -380,7 +382,7 @@ pub const MAX_PAIRS: usize = 20_000;
 /// Up to this many stations every pair of stations is a motion (19,900 motions at 200).
 pub const ALL_MOTIONS_UP_TO: usize = 200;
 
-/// About how many motions a larger set uses (see [`PoseSet::motions`]).
+/// The number of motions a larger set stays near (see [`PoseSet::motions`]).
 pub const MOTION_BUDGET: usize = 20_000;
 
 /// The strides `s` of the motions `(i, i + s)`, increasing: `1..n` (every pair) up to
