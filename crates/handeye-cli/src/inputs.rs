@@ -1,5 +1,7 @@
 //! Reading the transforms named on the command line.
 
+use std::path::PathBuf;
+
 use handeye::Error;
 use handeye::InputError;
 use handeye::geometry::{Frame, Transform};
@@ -23,11 +25,13 @@ impl Context {
 pub struct Loaded {
     /// The argument as given, used as the input's id.
     pub id: String,
+    /// The file it was read from (an output must not be written over it).
+    pub path: PathBuf,
     pub record: TransformRecord,
 }
 
 /// Check the tolerance, print the file's warnings.
-fn read(arg: &str, ctx: &Context) -> Result<(Option<String>, handeye::io::TransformFile), Error> {
+fn read(arg: &str, ctx: &Context) -> Result<(Option<String>, PathBuf, handeye::io::TransformFile), Error> {
     let tol = ctx.read.rigid_tolerance;
     if !(tol.is_finite() && tol > 0.0 && tol < 0.5) {
         return Err(InputError::new(format!("--rigid-tolerance {tol} is not in (0, 0.5)")).into());
@@ -37,17 +41,18 @@ fn read(arg: &str, ctx: &Context) -> Result<(Option<String>, handeye::io::Transf
     for w in &file.warnings {
         eprintln!("warning: {w}");
     }
-    Ok((name, file))
+    Ok((name, path, file))
 }
 
 /// Load the transform `a_from_b` for a flag such as `--tracker-from-flange FILE[#name]`.
 pub fn load_typed<A: Frame, B: Frame>(arg: &str, ctx: &Context) -> Result<(Transform<A, B>, Loaded), Error> {
-    let (name, file) = read(arg, ctx)?;
+    let (name, path, file) = read(arg, ctx)?;
     let record = file.select(A::NAME, B::NAME, name.as_deref())?.clone();
     Ok((
         Transform::from_se3(record.se3),
         Loaded {
             id: arg.to_string(),
+            path,
             record,
         },
     ))
@@ -55,11 +60,12 @@ pub fn load_typed<A: Frame, B: Frame>(arg: &str, ctx: &Context) -> Result<(Trans
 
 /// Load every transform an argument names: `FILE#name` gives one, a plain `FILE` all it holds.
 pub fn load_all(arg: &str, ctx: &Context) -> Result<Vec<Loaded>, Error> {
-    let (name, file) = read(arg, ctx)?;
+    let (name, path, file) = read(arg, ctx)?;
     if let Some(n) = name {
         let record = file.only(Some(&n))?.clone();
         return Ok(vec![Loaded {
             id: arg.to_string(),
+            path,
             record,
         }]);
     }
@@ -73,17 +79,22 @@ pub fn load_all(arg: &str, ctx: &Context) -> Result<Vec<Loaded>, Error> {
             } else {
                 arg.to_string()
             };
-            Loaded { id, record }
+            Loaded {
+                id,
+                path: path.clone(),
+                record,
+            }
         })
         .collect())
 }
 
 /// Load exactly one transform from an argument.
 pub fn load_one(arg: &str, ctx: &Context) -> Result<Loaded, Error> {
-    let (name, file) = read(arg, ctx)?;
+    let (name, path, file) = read(arg, ctx)?;
     let record = file.only(name.as_deref())?.clone();
     Ok(Loaded {
         id: arg.to_string(),
+        path,
         record,
     })
 }
@@ -208,6 +219,9 @@ pub fn project_file_refs(p: &handeye::project::Project) -> Vec<&handeye::project
         }
     }
     refs.extend(&p.detections);
+    if let Some(robot) = &p.robot {
+        refs.extend(&robot.files);
+    }
     refs
 }
 

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use handeye::Error;
 use handeye::geometry::{Se3, quaternion, so3};
-use handeye::io::{LengthUnit, transform_to_json, write_atomic};
+use handeye::io::{LengthUnit, transform_to_json, write_output};
 use serde_json::Value;
 
 /// A transform as text: the 4×4 matrix, rotation vector with angle, translation, quaternion.
@@ -109,17 +109,25 @@ fn write_json(v: &Value, indent: usize, out: &mut String) {
     }
 }
 
-/// Write a single transform file (JSON, or YAML for `.yaml`/`.yml`) atomically.
-pub fn write_transform(path: &Path, parent: &str, child: &str, se3_mm: &Se3, unit: LengthUnit) -> Result<(), Error> {
+/// Write a single transform file (JSON, or YAML for `.yaml`/`.yml`) atomically, never over one of
+/// the command's `inputs`.
+pub fn write_transform(
+    path: &Path,
+    parent: &str,
+    child: &str,
+    se3_mm: &Se3,
+    unit: LengthUnit,
+    inputs: &[&Path],
+) -> Result<(), Error> {
     let v = transform_to_json(Some(parent), Some(child), se3_mm, unit)?;
     let yaml = matches!(path.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"));
     let text = if yaml { yaml_text(&v) } else { json_text(&v) };
-    write_atomic(path, text.as_bytes())
+    write_output(path, text.as_bytes(), inputs)
 }
 
 /// Write a transform object as a transform file (JSON, or YAML for `.yaml`/`.yml`) atomically,
-/// without its covariance (as [`write_transform`] writes it).
-pub fn write_transform_out(path: &Path, t: &handeye::io::TransformOut) -> Result<(), Error> {
+/// without its covariance (as [`write_transform`] writes it), never over one of the command's `inputs`.
+pub fn write_transform_out(path: &Path, t: &handeye::io::TransformOut, inputs: &[&Path]) -> Result<(), Error> {
     let t = handeye::io::TransformOut {
         covariance: None,
         ..t.clone()
@@ -127,7 +135,7 @@ pub fn write_transform_out(path: &Path, t: &handeye::io::TransformOut) -> Result
     let v = serde_json::to_value(&t).expect("a transform serializes");
     let yaml = matches!(path.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"));
     let text = if yaml { yaml_text(&v) } else { json_text(&v) };
-    write_atomic(path, text.as_bytes())
+    write_output(path, text.as_bytes(), inputs)
 }
 
 /// YAML for a transform object, written by hand (flow lists keep matrices readable).

@@ -3,7 +3,7 @@
 //! file; bounded inputs; no NaN written; no file content quoted.
 
 mod common;
-use common::handeye;
+use common::{example, handeye};
 
 use std::path::{Path, PathBuf};
 
@@ -215,6 +215,25 @@ fn confine_refuses_a_path_outside_the_project() {
     assert!(!cell.join("results").exists());
     // Without --confine the user may name any file they can read.
     handeye().arg("run").arg(cell.join("project.toml")).assert().success();
+    // The robot's joint table is a project file like the others.
+    std::fs::copy(cell.join("robot/joints.csv"), dir.path().join("joints.csv")).expect("copy");
+    edit_project(
+        &cell,
+        "world_from_board = \"../outside.json\"",
+        "world_from_board = \"world_from_board.json\"",
+    );
+    edit_project(&cell, "joints = \"robot/joints.csv\"", "joints = \"../joints.csv\"");
+    let a = handeye()
+        .arg("run")
+        .arg(cell.join("project.toml"))
+        .arg("--confine")
+        .assert()
+        .code(2);
+    let e = stderr_of(&a);
+    assert!(
+        e.contains("outside the project's folder") && e.contains("robot.joints"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -227,5 +246,96 @@ fn a_configuration_image_listed_twice_is_refused_as_such() {
     assert!(
         e.contains("name the same image") && e.contains("configurations.c2.image"),
         "{e}"
+    );
+}
+
+/// `invert`, `average`, `static`, `board-pose` and `detect --overlay` refuse (exit 2) an output
+/// that is one of their inputs, and leave the input as it was.
+#[test]
+fn no_command_writes_over_its_input() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let copy = |name: &str| {
+        let to = dir.path().join(Path::new(name).file_name().expect("name"));
+        std::fs::copy(example(name), &to).expect("copy");
+        to
+    };
+    let flange = copy("paper/tracker_from_flange.json");
+    let world = copy("paper/tracker_from_world.json");
+    let board = copy("paper/world_from_board.yaml");
+    let camera = copy("paper/camera_from_board.json");
+    let estimates = copy("paper/estimates.json");
+    let refused = |args: &[&std::ffi::OsStr], input: &Path| {
+        let before = std::fs::read(input).expect("input");
+        let a = handeye().args(args).assert().code(2);
+        assert!(stderr_of(&a).contains("input"), "{}", stderr_of(&a));
+        assert_eq!(
+            std::fs::read(input).expect("input"),
+            before,
+            "{} changed",
+            input.display()
+        );
+    };
+    let os = |p: &Path| p.as_os_str().to_owned();
+    refused(
+        &[
+            "invert".as_ref(),
+            os(&flange).as_ref(),
+            "--out".as_ref(),
+            os(&flange).as_ref(),
+        ],
+        &flange,
+    );
+    refused(
+        &[
+            "average".as_ref(),
+            os(&estimates).as_ref(),
+            "--out".as_ref(),
+            os(&estimates).as_ref(),
+        ],
+        &estimates,
+    );
+    let static_args = [
+        "static".into(),
+        "--tracker-from-flange".into(),
+        os(&flange),
+        "--tracker-from-world".into(),
+        os(&world),
+        "--world-from-board".into(),
+        os(&board),
+        "--camera-from-board".into(),
+        os(&camera),
+        "--out".into(),
+        os(&board),
+    ];
+    let static_args: Vec<&std::ffi::OsStr> = static_args.iter().map(|a: &std::ffi::OsString| a.as_os_str()).collect();
+    refused(&static_args, &board);
+    // A hard link is the same file under another name.
+    let link = dir.path().join("link.json");
+    std::fs::hard_link(&camera, &link).expect("hard link");
+    refused(
+        &[
+            "invert".as_ref(),
+            os(&camera).as_ref(),
+            "--out".as_ref(),
+            os(&link).as_ref(),
+        ],
+        &camera,
+    );
+    let Some(left) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let image = dir.path().join("left01.png");
+    let decoded = image::open(left.join("left01.jpg")).expect("decode");
+    decoded.save(&image).expect("png");
+    refused(
+        &[
+            "detect".as_ref(),
+            "--board".as_ref(),
+            "chessboard:9x6:30".as_ref(),
+            os(&image).as_ref(),
+            "--overlay".as_ref(),
+            dir.path().as_os_str(),
+        ],
+        &image,
     );
 }

@@ -1,6 +1,6 @@
 //! `handeye average`: mean of estimates from several configurations (paper eq. 12–14).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::geometry::MeanMethod;
@@ -53,7 +53,8 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
         if out.mean.frames().is_none() {
             return Err(frames_needed("the output file"));
         }
-        output::write_transform_out(path, &out.mean.0)?;
+        let read: Vec<&Path> = inputs.iter().map(|l| l.path.as_path()).collect();
+        output::write_transform_out(path, &out.mean.0, &read)?;
         eprintln!("wrote the mean to {}", path.display());
     }
     if args.json {

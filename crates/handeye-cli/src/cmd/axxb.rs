@@ -257,7 +257,9 @@ fn run(
     let json = checked_value(&doc)?;
     if let Some(path) = r.out {
         let (p, ch) = set.setup.x_frames();
-        output::write_transform(path, p, ch, &cal.solution.x, unit)?;
+        let mut read = vec![file.path.as_path()];
+        read.extend(r.reprojection.camera.as_deref());
+        output::write_transform(path, p, ch, &cal.solution.x, unit, &read)?;
         eprintln!("wrote {} to {}", set.setup.x_name(), path.display());
     }
     if r.json {

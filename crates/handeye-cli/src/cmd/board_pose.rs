@@ -7,7 +7,7 @@ use handeye::InputError;
 use handeye::board::BoardSpec;
 use handeye::camera::board_poses::board_poses;
 use handeye::camera::{BoardPose, read_camera_file};
-use handeye::io::{LengthUnit, checked_value, transform_to_json, write_atomic};
+use handeye::io::{LengthUnit, checked_value, transform_to_json, write_output};
 use serde_json::{Map, Value};
 
 use crate::cmd::images::{self, DetectArgs};
@@ -76,7 +76,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .into());
     }
     if let Some(path) = &args.out {
-        write_poses(path, &p.poses, args.units)?;
+        let mut read = vec![args.camera.as_path()];
+        read.extend(args.images.iter().map(PathBuf::as_path));
+        write_poses(path, &p.poses, args.units, &read)?;
     }
     Ok(())
 }
@@ -112,8 +114,9 @@ fn print_poses(poses: &[(String, BoardPose)], unit: LengthUnit) {
     }
 }
 
-/// `--out`: one pose as a transform file; several as a map from image name to transform.
-fn write_poses(path: &Path, poses: &[(String, BoardPose)], unit: LengthUnit) -> Result<(), Error> {
+/// `--out`: one pose as a transform file; several as a map from image name to transform; never
+/// written over one of the `inputs`.
+fn write_poses(path: &Path, poses: &[(String, BoardPose)], unit: LengthUnit, inputs: &[&Path]) -> Result<(), Error> {
     let transform = |pose: &BoardPose| transform_to_json(Some("camera"), Some("board"), &pose.camera_from_board, unit);
     let text = if let [(_, pose)] = poses {
         output::json_text(&transform(pose)?)
@@ -125,7 +128,7 @@ fn write_poses(path: &Path, poses: &[(String, BoardPose)], unit: LengthUnit) -> 
         }
         output::json_text(&Value::Object(map))
     };
-    write_atomic(path, text.as_bytes())?;
+    write_output(path, text.as_bytes(), inputs)?;
     eprintln!("wrote {} pose(s) to {}", poses.len(), path.display());
     Ok(())
 }

@@ -107,8 +107,8 @@ pub fn run_invert(args: &InvertArgs, ctx: &Context) -> Result<(), Error> {
     let inv = invert_estimate(&l.record.se3, frames, unit)?;
     if let Some(path) = &args.out {
         match inv.frames() {
-            Some(_) => output::write_transform_out(path, &inv.0)?,
-            None => handeye::io::write_atomic(path, output::json_of(&inv).as_bytes())?,
+            Some(_) => output::write_transform_out(path, &inv.0, &[&l.path])?,
+            None => handeye::io::write_output(path, output::json_of(&inv).as_bytes(), &[&l.path])?,
         }
         eprintln!("wrote the inverse to {}", path.display());
     }

@@ -1,12 +1,12 @@
 //! `handeye detect`: find the board in images and print the corners.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::InputError;
-use handeye::board::BoardSpec;
 use handeye::board::output::CornerFileOut;
-use handeye::io::checked_value;
+use handeye::board::{BoardDetection, BoardSpec};
+use handeye::io::{OutputSet, checked_value};
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::output;
@@ -40,11 +40,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
     }
     let results = images::detect_all(&args.images, &args.board, &args.detect)?;
     images::warn_ambiguous(&results, &args.board);
-    if let Some(dir) = &args.overlay {
-        for d in results.iter().filter(|d| d.found()) {
-            images::write_overlay(dir, d, &args.board)?;
-        }
-    }
+    let overlays = args
+        .overlay
+        .as_deref()
+        .map(|dir| overlays(dir, &results, args))
+        .transpose()?;
     if args.json {
         let doc = CornerFileOut::new(&args.board, &results);
         print!("{}", output::json_text(&checked_value(&doc)?));
@@ -79,5 +79,24 @@ pub fn run(args: &Args) -> Result<(), Error> {
             format!("no image shows {} (reasons above); check --board", args.board),
         ));
     }
+    // Written last: a command that fails writes nothing.
+    if let Some(set) = overlays {
+        set.commit()?;
+    }
     Ok(())
+}
+
+/// The overlays of the images where the board was found, checked, to be written together (or
+/// none), never over an image (two images with the same name are refused: their overlays would
+/// share a path).
+fn overlays(dir: &Path, results: &[BoardDetection], args: &Args) -> Result<OutputSet, Error> {
+    let mut set = OutputSet::new();
+    for d in results.iter().filter(|d| d.found()) {
+        set.add(images::overlay_path(dir, d), images::overlay_png(d, &args.board)?);
+    }
+    for image in &args.images {
+        set.protect(image);
+    }
+    set.check()?;
+    Ok(set)
 }

@@ -1,6 +1,6 @@
 //! `handeye frame block|flange|board`: frames from probe points.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::io::LengthUnit;
@@ -137,11 +137,17 @@ pub fn run(args: &Args) -> Result<(), Error> {
 }
 
 /// Write `--out`, then print the frame as JSON or as text (the transform, its 1σ, `text`).
-pub fn emit<D: serde::Serialize>(out: &OutArgs, frame: &FrameOut<D>, text: String) -> Result<(), Error> {
+/// Print (or `--json`) a frame, and write it to `--out`, never over one of the `inputs`.
+pub fn emit<D: serde::Serialize>(
+    out: &OutArgs,
+    frame: &FrameOut<D>,
+    text: String,
+    inputs: &[&Path],
+) -> Result<(), Error> {
     let t = &frame.frame.0;
     let name = frame.frame.name();
     if let Some(path) = &out.out {
-        output::write_transform_out(path, t)?;
+        output::write_transform_out(path, t, inputs)?;
         eprintln!("wrote {name} to {}", path.display());
     }
     if out.json {
@@ -176,7 +182,7 @@ fn run_block(a: &BlockArgs) -> Result<(), Error> {
     });
     let out = block_frame_out(faces, &options, unit)?;
     let text = block_text(&out.details, &sets, unit);
-    emit(&a.out, &out, text)
+    emit(&a.out, &out, text, &sets.each_ref().map(|s| s.path.as_path()))
 }
 
 fn block_text(b: &BlockOut, sets: &[PointSet; 3], unit: LengthUnit) -> String {
@@ -240,7 +246,7 @@ fn run_flange(a: &FlangeArgs) -> Result<(), Error> {
     };
     let out = flange_frame_out(points, &options, unit)?;
     let text = flange_text(&out.details, [&face, &cylinder], unit);
-    emit(&a.out, &out, text)
+    emit(&a.out, &out, text, &[&face.path, &cylinder.path, &x_ref.path])
 }
 
 fn cylinder_text(c: &CylinderCheckOut, unit: LengthUnit) -> String {
@@ -352,5 +358,5 @@ fn run_board(a: &BoardArgs) -> Result<(), Error> {
     let unit = points_output_unit(a.register.units, &[&measured]);
     let out = board_frame_out(&spec, &measured, &a.register.options(), unit)?;
     let text = registration_text(&out.details, &measured, unit);
-    emit(&a.out, &out, text)
+    emit(&a.out, &out, text, &[&measured.path, Path::new(&a.board)])
 }

@@ -114,9 +114,19 @@ pub fn warn_ambiguous(results: &[BoardDetection], board: &BoardSpec) {
 /// The status of a detection as text.
 pub use handeye::camera::board_poses::status_text;
 
+/// The overlay's path: `dir/<stem>.png` for the image `d.path`.
+pub fn overlay_path(dir: &Path, d: &BoardDetection) -> PathBuf {
+    let stem = d
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "image".into());
+    dir.join(format!("{stem}.png"))
+}
+
 /// Draw the corners (circles, (0, 0) larger), the grid lines and the board axes (x red, y green)
-/// on the image and write it as PNG to `dir/<stem>.png`.
-pub fn write_overlay(dir: &Path, d: &BoardDetection, board: &BoardSpec) -> Result<PathBuf, Error> {
+/// on the image; the PNG's bytes.
+pub fn overlay_png(d: &BoardDetection, board: &BoardSpec) -> Result<Vec<u8>, Error> {
     let img = handeye::board::image::read_gray(&d.path)?;
     let mut rgb: RgbImage = image::DynamicImage::ImageLuma8(img).to_rgb8();
     let at = |c: usize, r: usize| d.corners.iter().find(|k| k.col == c && k.row == r).map(|k| k.position);
@@ -152,15 +162,8 @@ pub fn write_overlay(dir: &Path, d: &BoardDetection, board: &BoardSpec) -> Resul
             }
         }
     }
-    let stem = d
-        .path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "image".into());
-    let out = dir.join(format!("{stem}.png"));
     let mut bytes = std::io::Cursor::new(Vec::new());
     rgb.write_to(&mut bytes, image::ImageFormat::Png)
-        .map_err(|e| InputError::new(format!("cannot encode the overlay: {e}")).file(&out))?;
-    handeye::io::write_atomic(&out, bytes.get_ref())?;
-    Ok(out)
+        .map_err(|e| InputError::new(format!("cannot encode the overlay: {e}")).file(&d.path))?;
+    Ok(bytes.into_inner())
 }

@@ -8,7 +8,7 @@ use handeye::board::BoardSpec;
 use handeye::camera::output::IntrinsicsOut;
 use handeye::camera::{Calibration, CalibrationOptions, DistortionModel, ImageCalibration, calibrate_detections};
 use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, parse_fixed, ros_yaml_text};
-use handeye::io::{checked_value, write_atomic};
+use handeye::io::{checked_value, write_output};
 use handeye::solve::Loss;
 
 use crate::cmd::images::{self, DetectArgs};
@@ -78,7 +78,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     // Checked finite before anything is written.
     let json = checked_value(&doc)?;
     if let (Some(path), Some(format)) = (&args.out, format) {
-        write_camera(path, format, c)?;
+        write_camera(path, format, c, &args.images)?;
     }
     if args.json {
         print!("{}", output::json_text(&json));
@@ -144,14 +144,15 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
     Ok((options, format))
 }
 
-/// Write the camera file of `--out` in `format`.
-fn write_camera(path: &Path, format: CameraFormat, c: &Calibration) -> Result<(), Error> {
+/// Write the camera file of `--out` in `format`, never over one of the `images`.
+fn write_camera(path: &Path, format: CameraFormat, c: &Calibration, images: &[PathBuf]) -> Result<(), Error> {
     let text = match format {
         CameraFormat::OpenCv => opencv_yaml_text(&c.camera, Some(c.rms_px))?,
         CameraFormat::Ros => ros_yaml_text(&c.camera, "camera")?,
         _ => output::json_text(&camera_json(&c.camera, Some(c.rms_px))?),
     };
-    write_atomic(path, text.as_bytes())?;
+    let read: Vec<&Path> = images.iter().map(PathBuf::as_path).collect();
+    write_output(path, text.as_bytes(), &read)?;
     eprintln!("wrote the camera to {} ({})", path.display(), format.name());
     Ok(())
 }

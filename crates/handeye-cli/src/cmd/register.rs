@@ -38,5 +38,5 @@ fn run_register(a: &Args) -> Result<(), Error> {
     let names = (a.parent.as_str(), a.child.as_str());
     let out = register_out(&reference, &measured, names, &a.register.options(), unit)?;
     let text = registration_text(&out.details, &measured, unit);
-    emit(&a.out, &out, text)
+    emit(&a.out, &out, text, &[&reference.path, &measured.path])
 }

@@ -1,6 +1,6 @@
 //! `handeye static`: paper eq. 2–4.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::ArgGroup;
 use handeye::Error;
@@ -80,7 +80,8 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
     let out = static_chain(&inputs, unit)?;
     let name = Transform::<Flange, Camera>::name();
     if let Some(path) = &args.out {
-        output::write_transform_out(path, &out.flange_from_camera)?;
+        let read: Vec<&Path> = all.iter().map(|l| l.path.as_path()).collect();
+        output::write_transform_out(path, &out.flange_from_camera, &read)?;
         eprintln!("wrote {name} to {}", path.display());
     }
     if args.json {

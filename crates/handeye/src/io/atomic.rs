@@ -246,6 +246,17 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), Error> {
     set.commit().map(|_| ())
 }
 
+/// [`write_atomic`], refusing to write over any of the command's `inputs` (compared by identity:
+/// another name or a hard link of an input is refused too).
+pub fn write_output(path: &Path, contents: &[u8], inputs: &[&Path]) -> Result<(), Error> {
+    let mut set = OutputSet::new();
+    set.add(path, contents);
+    for input in inputs {
+        set.protect(*input);
+    }
+    set.commit().map(|_| ())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

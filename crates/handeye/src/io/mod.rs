@@ -14,7 +14,7 @@ pub mod output;
 pub mod transform_file;
 pub mod units;
 
-pub use atomic::{OutputSet, write_atomic};
+pub use atomic::{OutputSet, write_atomic, write_output};
 pub use finite::check_finite_document;
 pub use output::{CovarianceOut, TransformOut, checked_value};
 pub use transform_file::{

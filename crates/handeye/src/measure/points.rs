@@ -20,6 +20,7 @@
 //!
 //! The format for users: `docs/formats.md#point-files`.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -205,7 +206,7 @@ pub fn parse_points(text: &str, path: &Path, options: &PointReadOptions) -> Resu
     let unit = unit.unwrap_or(options.default_unit);
     let scale = unit.in_mm();
     let mut warnings = Vec::new();
-    let rows: Vec<(usize, Vec<String>)> = match format {
+    let rows: Vec<Row<'_>> = match format {
         PointFormat::Csv => csv_rows(text).map_err(|e| e.file(path))?,
         PointFormat::Whitespace | PointFormat::Nist => whitespace_rows(text),
     };
@@ -274,22 +275,27 @@ fn declared_unit(text: &str) -> Result<Option<LengthUnit>, InputError> {
     Ok(found.map(|(u, _)| u))
 }
 
+/// A row of a point file: its line number and its fields (borrowed from the text unless the line
+/// had quotes).
+type Row<'a> = (usize, Vec<Cow<'a, str>>);
+
 /// CSV rows, one physical line each (quoted fields may hold commas, not line breaks), so that
 /// line numbers count comment and blank lines. Linear in the file's size: a line without quotes
 /// is split directly, only a quoted line goes through the CSV parser.
-fn csv_rows(text: &str) -> Result<Vec<(usize, Vec<String>)>, InputError> {
+fn csv_rows(text: &str) -> Result<Vec<Row<'_>>, InputError> {
     let mut rows = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let trimmed = line.trim();
         if trimmed.is_empty() || trimmed.starts_with('#') {
             continue;
         }
-        let fields = if trimmed.contains('"') {
-            quoted_csv_fields(trimmed).map_err(|e| e.item(format!("line {}", i + 1)))?
+        let fields: Vec<Cow<'_, str>> = if trimmed.contains('"') {
+            let fields = quoted_csv_fields(trimmed).map_err(|e| e.item(format!("line {}", i + 1)))?;
+            fields.into_iter().map(Cow::Owned).collect()
         } else {
-            trimmed.split(',').map(|f| f.trim().to_string()).collect()
+            trimmed.split(',').map(|f| Cow::Borrowed(f.trim())).collect()
         };
-        if fields.iter().all(String::is_empty) {
+        if fields.iter().all(|f| f.is_empty()) {
             continue;
         }
         rows.push((i + 1, fields));
@@ -311,7 +317,7 @@ fn quoted_csv_fields(line: &str) -> Result<Vec<String>, InputError> {
     }
 }
 
-fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
+fn whitespace_rows(text: &str) -> Vec<Row<'_>> {
     text.lines()
         .enumerate()
         .filter_map(|(i, line)| {
@@ -319,7 +325,7 @@ fn whitespace_rows(text: &str) -> Vec<(usize, Vec<String>)> {
             if line.is_empty() || line.starts_with('#') {
                 return None;
             }
-            Some((i + 1, line.split_whitespace().map(str::to_string).collect()))
+            Some((i + 1, line.split_whitespace().map(Cow::Borrowed).collect()))
         })
         .collect()
 }
@@ -350,7 +356,7 @@ fn number_at(field: &str, line: usize, column: &str) -> Result<f64, InputError> 
     }
 }
 
-fn nist_points(rows: &[(usize, Vec<String>)]) -> Result<Vec<ProbedPoint>, InputError> {
+fn nist_points(rows: &[Row<'_>]) -> Result<Vec<ProbedPoint>, InputError> {
     let Some(((count_line, first), rest)) = rows.split_first() else {
         return Ok(Vec::new());
     };
@@ -405,7 +411,7 @@ struct Columns {
     label: Option<usize>,
 }
 
-fn header_columns(fields: &[String], line: usize, warnings: &mut Vec<String>) -> Result<Columns, InputError> {
+fn header_columns(fields: &[Cow<'_, str>], line: usize, warnings: &mut Vec<String>) -> Result<Columns, InputError> {
     let mut map: HashMap<&'static str, usize> = HashMap::new();
     let mut ignored = Vec::new();
     for (i, f) in fields.iter().enumerate() {
@@ -416,7 +422,7 @@ fn header_columns(fields: &[String], line: usize, warnings: &mut Vec<String>) ->
             "id" | "name" => "id",
             "label" => "label",
             _ => {
-                ignored.push(f.clone());
+                ignored.push(f.to_string());
                 continue;
             }
         };
@@ -446,7 +452,7 @@ fn header_columns(fields: &[String], line: usize, warnings: &mut Vec<String>) ->
     Ok(columns)
 }
 
-fn table_points(rows: &[(usize, Vec<String>)], warnings: &mut Vec<String>) -> Result<Vec<ProbedPoint>, InputError> {
+fn table_points(rows: &[Row<'_>], warnings: &mut Vec<String>) -> Result<Vec<ProbedPoint>, InputError> {
     let Some((first_line, first)) = rows.first() else {
         return Ok(Vec::new());
     };
@@ -492,7 +498,7 @@ fn table_points(rows: &[(usize, Vec<String>)], warnings: &mut Vec<String>) -> Re
                 ))
                 .item(format!("line {line}")));
             }
-            let text = |c: Option<usize>| c.map(|i| fields[i].clone()).filter(|s| !s.is_empty());
+            let text = |c: Option<usize>| c.map(|i| fields[i].to_string()).filter(|s| !s.is_empty());
             Ok(ProbedPoint {
                 position: Point3::new(
                     number_at(&fields[columns.x], *line, "x")?,

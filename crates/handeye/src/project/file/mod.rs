@@ -145,6 +145,9 @@ pub struct RobotSpec {
     /// result's covariance includes the flange pose errors it causes, correlated across
     /// configurations.
     pub accuracy: KinematicAccuracy,
+    /// The files of `[robot]`: the model file (when `model` is not a built-in name) and the joint
+    /// table (`robot.joints`), so that outputs never replace them and `--confine` sees them.
+    pub files: Vec<FileRef>,
 }
 
 /// The `robot.joints` table: joint values (rad) by configuration name, and the file.

@@ -447,11 +447,28 @@ fn robot(cx: &Ctx, r: &Spanned<RawRobot>) -> Result<(Option<RobotSpec>, Joints)>
         }
         None => None,
     };
+    let mut files: Vec<FileRef> = model_file(cx, model.get_ref()).into_iter().collect();
+    files.extend(table.as_ref().map(|(_, f)| f.clone()));
     let spec = RobotSpec {
         model: model.get_ref().clone(),
         accuracy,
+        files,
     };
     Ok((Some(spec), Joints { table, degrees }))
+}
+
+/// `robot.model` as a file, unless it names a built-in robot (the file is read later, by
+/// [`crate::robot::load_model`] relative to the project's folder).
+fn model_file(cx: &Ctx, model: &str) -> Option<FileRef> {
+    if crate::robot::builtin(model).is_some() {
+        return None;
+    }
+    Some(FileRef {
+        written: model.to_string(),
+        path: cx.dir.join(model),
+        selector: None,
+        field: "robot.model".into(),
+    })
 }
 
 /// `[robot] dh_length_sigma_mm`, `dh_angle_sigma_deg`, `joint_sigma_deg` (≥ 0; defaults
