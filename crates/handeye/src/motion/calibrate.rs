@@ -16,6 +16,14 @@
 //!    [`Error::Inconsistent`] naming the pairs that disagree most and the likely cause, unless
 //!    [`CalibrateOptions::accept_inconsistent`] is set (then the result carries
 //!    `consistent: false`).
+//!
+//! With [`CalibrateOptions::estimate_scale`] (AX=XB only) the camera's translations are in an
+//! unknown unit: `s` by the closed form ([`crate::motion::scale`]) on all pairs, the steps above
+//! on the pairs scaled by it, `s` refined jointly with X and Y on the inliers, and the steps
+//! above again on the pairs scaled by the refined `s` (the result, with the covariance of X from
+//! the joint refinement and [`MotionCalibration::scale`]). The unit check of step 1 then sees
+//! scaled translations: it cannot refuse a metre/millimetre mix-up, and a scale near a unit
+//! factor (0.001, 1, 1000) is reported as a warning instead.
 
 use std::str::FromStr;
 
@@ -30,7 +38,8 @@ use crate::motion::method::{AxxbMethod, AxybMethod};
 use crate::motion::options::AxxbOptions;
 use crate::motion::pairs::{PoseSet, Setup};
 use crate::motion::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
-use crate::motion::solution::{AxybSolution, Disagreement, HandEyeSolution, largest_disagreement};
+use crate::motion::scale::{refine_scale, scale_closed_form, scaled};
+use crate::motion::solution::{AxybSolution, Disagreement, HandEyeSolution, ValueStd, largest_disagreement};
 
 /// Outlier rejection runs from this many pairs on.
 pub const MIN_PAIRS_FOR_REJECTION: usize = 6;
@@ -51,6 +60,9 @@ pub struct CalibrateOptions {
     pub accept_inconsistent: bool,
     /// The consistency test.
     pub consistency: ConsistencyOptions,
+    /// The camera's translations are in an unknown unit: estimate the scale `s` (metric = `s` ×
+    /// given) with X (default false; AX=XB only, not with the reprojection method).
+    pub estimate_scale: bool,
 }
 
 impl Default for CalibrateOptions {
@@ -60,6 +72,7 @@ impl Default for CalibrateOptions {
             reject_outliers: true,
             accept_inconsistent: false,
             consistency: ConsistencyOptions::default(),
+            estimate_scale: false,
         }
     }
 }
@@ -163,6 +176,12 @@ pub struct MotionCalibration {
     pub test: ConsistencyTest,
     /// With several methods: how far their results are apart.
     pub disagreement: Option<Disagreement>,
+    /// With [`CalibrateOptions::estimate_scale`]: the scale `s` of the camera's translations
+    /// (metric = `s` × given, dimensionless) with its 1σ.
+    pub scale: Option<ValueStd>,
+    /// With two streams ([`crate::motion::clock`]): what to add to the camera's times to put
+    /// them on the robot's clock, s, with its 1σ.
+    pub clock_offset_s: Option<ValueStd>,
 }
 
 impl MotionCalibration {
@@ -179,6 +198,9 @@ pub fn calibrate_axxb(
     options: &CalibrateOptions,
     reprojection: Option<&ReprojectionInput>,
 ) -> Result<MotionCalibration, Error> {
+    if options.estimate_scale {
+        return calibrate_scaled(set, selection, options, reprojection);
+    }
     let methods = match selection {
         Selection::One(m) => vec![m],
         Selection::Reprojection => Vec::new(),
@@ -194,13 +216,68 @@ pub fn calibrate_axxb(
     run(set, selection.kind(), options, reprojection, &solve, &start)
 }
 
+/// [`calibrate_axxb`] with an unknown scale on the camera's translations (see the module
+/// documentation).
+fn calibrate_scaled(
+    set: &PoseSet,
+    selection: Selection<AxxbMethod>,
+    options: &CalibrateOptions,
+    reprojection: Option<&ReprojectionInput>,
+) -> Result<MotionCalibration, Error> {
+    if reprojection.is_some() || selection.kind() == SelectionKind::Reprojection {
+        return Err(InputError::new(
+            "CalibrateOptions::estimate_scale is for camera poses of unknown scale; the reprojection method's board gives the scale",
+        )
+        .help("leave out the reprojection method or CalibrateOptions::estimate_scale")
+        .into());
+    }
+    let (_, s0) = scale_closed_form(&set.motions(), &options.solver, &set.setup.x_name())?;
+    let plain = CalibrateOptions {
+        estimate_scale: false,
+        ..*options
+    };
+    let first = calibrate_axxb(&scaled(set, s0), Selection::One(AxxbMethod::Nonlinear), &plain, None)?;
+    let joint = refine_scale(&first.inliers, &options.solver)?;
+    let scale = ValueStd {
+        value: s0 * joint.factor.value,
+        std: s0 * joint.factor.std,
+    };
+    let mut cal = calibrate_axxb(&scaled(set, scale.value), selection, &plain, None)?;
+    if cal.result_method == AxxbMethod::Nonlinear.name() {
+        cal.solution.covariance = Some(joint.covariance_x);
+    }
+    if let Some(f) = [1e-3, 1.0, 1e3]
+        .into_iter()
+        .find(|f| (scale.value / f - 1.0).abs() < 0.01)
+    {
+        cal.report.warnings.push(format!(
+            "the estimated scale of the camera's translations is {:.5}, within 1 % of {f}: the camera poses look \
+             metric (in {}); give their unit and turn off CalibrateOptions::estimate_scale",
+            scale.value,
+            if f == 1.0 {
+                "the robot's unit"
+            } else if f < 1.0 {
+                "micrometres against mm, or mm against m"
+            } else {
+                "metres against mm"
+            }
+        ));
+    }
+    cal.scale = Some(scale);
+    Ok(cal)
+}
+
 /// The AX=YB workflow (see the module documentation): the same steps with the AX=YB methods.
+/// Refuses [`CalibrateOptions::estimate_scale`].
 pub fn calibrate_axyb(
     set: &PoseSet,
     selection: Selection<AxybMethod>,
     options: &CalibrateOptions,
     reprojection: Option<&ReprojectionInput>,
 ) -> Result<MotionCalibration, Error> {
+    if options.estimate_scale {
+        return Err(InputError::new("CalibrateOptions::estimate_scale is implemented for AX=XB only").into());
+    }
     let methods = match selection {
         Selection::One(m) => vec![m],
         Selection::Reprojection => Vec::new(),
@@ -328,6 +405,8 @@ fn run(
         solution,
         reprojection: reprojection_solution,
         test,
+        scale: None,
+        clock_offset_s: None,
     })
 }
 

@@ -2,16 +2,18 @@
 //! refinement), the checks that refuse motion which cannot determine the result, consensus
 //! rejection of outlier pairs, and the refinement over the images' corners.
 //!
-//! Files, lowest first (a file uses only files above it in this list): `pairs`, `linalg`,
+//! Files, lowest first (a file uses only files above it in this list): `pairs`, `streams` (pose
+//! streams on their own clocks), `linalg`,
 //! `method`, `solution` (data and names); `axxb`, `axyb` (the closed forms); `stations` (the
-//! station residuals); `checks`, `options`; `nonlinear` (the refinement); `consensus`,
+//! station residuals); `checks`, `options`; `nonlinear` (the refinement); `scale` (unknown scale); `consensus`,
 //! `reprojection`; `dispatch` (one method by name); `calibrate` (the workflow: checks, outlier
-//! rejection, the estimate, its consistency test); `output` (the workflow's typed document); `pairs_file`, `views` (reading pairs).
+//! rejection, the estimate, its consistency test); `clock` (two streams: the clock offset with X); `output` (the workflow's typed document); `pairs_file`, `views` (reading pairs).
 
 pub mod axxb;
 pub mod axyb;
 pub mod calibrate;
 pub mod checks;
+pub mod clock;
 pub mod consensus;
 pub mod consistency;
 pub mod dispatch;
@@ -23,8 +25,10 @@ pub mod output;
 pub mod pairs;
 pub mod pairs_file;
 pub mod reprojection;
+pub mod scale;
 pub mod solution;
 mod stations;
+pub mod streams;
 #[cfg(feature = "images")]
 pub mod views;
 
@@ -33,6 +37,7 @@ pub use calibrate::{
     calibrate_axxb, calibrate_axyb, verify_axxb,
 };
 pub use checks::{CheckOptions, MotionReport, check_motions};
+pub use clock::{StreamOptions, Streams, calibrate_streams};
 pub use consistency::{ConsistencyOptions, ConsistencyTest};
 pub use dispatch::{solve_axxb, solve_axxb_unchecked, solve_axyb, solve_axyb_unchecked};
 pub use method::{AxxbMethod, AxybMethod};
@@ -42,4 +47,7 @@ pub use pairs::{
     motion_strides,
 };
 pub use pairs_file::{ImportFormat, PairViews, PoseSetFile, read_pose_set};
-pub use solution::{AxybSolution, Disagreement, HandEyeSolution, StatedErrors, StationNoise, largest_disagreement};
+pub use solution::{
+    AxybSolution, Disagreement, HandEyeSolution, StatedErrors, StationNoise, ValueStd, largest_disagreement,
+};
+pub use streams::{PoseStream, read_pose_stream};

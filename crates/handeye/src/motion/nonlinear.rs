@@ -163,7 +163,7 @@ fn camera_from_flange(set: &PoseSet, x: &Se3, i: usize) -> Se3 {
 }
 
 /// The component shapes `G_ik` of every station (see the module documentation).
-fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<Vec<Matrix6<f64>>> {
+pub(crate) fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<Vec<Matrix6<f64>>> {
     (0..set.pairs.len())
         .map(|i| {
             let adc = set.pairs[i].camera_from_target.adjoint();
@@ -182,12 +182,12 @@ fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<Vec<Matrix6
         .collect()
 }
 
-fn combine(g: &[Matrix6<f64>], theta: &[f64]) -> Matrix6<f64> {
+pub(crate) fn combine(g: &[Matrix6<f64>], theta: &[f64]) -> Matrix6<f64> {
     g.iter().zip(theta).map(|(g, t)| g * *t).sum()
 }
 
 /// `W` with `WᵀW = Σ⁻¹` (`W = L⁻¹` for `Σ = L·Lᵀ`).
-fn whitening_of(sigma: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+pub(crate) fn whitening_of(sigma: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     let symmetric = (sigma + sigma.transpose()) * 0.5;
     let l = symmetric.cholesky()?.l();
     let w = l.try_inverse()?;

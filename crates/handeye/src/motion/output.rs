@@ -19,7 +19,7 @@ use crate::motion::checks::MotionReport;
 use crate::motion::consistency::{ConsistencyTest, TestedNoise};
 use crate::motion::pairs::{Consistency, PoseSet, Setup};
 use crate::motion::reprojection::ReprojectionSolution;
-use crate::motion::solution::{Disagreement, HandEyeSolution};
+use crate::motion::solution::{Disagreement, HandEyeSolution, ValueStd};
 
 /// The outcome of `calibrate_axxb`/`calibrate_axyb` (`axxb --json`, `axyb --json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -64,6 +64,14 @@ pub struct MotionCalibrationOut {
     /// With `--method all`: how far the methods' results are apart.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub disagreement: Option<DisagreementOut>,
+    /// With an unknown scale (`CalibrateOptions::estimate_scale`): `s` with its 1σ,
+    /// dimensionless; the camera's translations in `units` are `s` × the given ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scale: Option<ValueStd>,
+    /// With two streams (`calibrate_streams`): what to add to the camera's times to put them
+    /// on the robot's clock, s, with its 1σ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clock_offset_s: Option<ValueStd>,
 }
 
 /// X and Y under their `a_from_b` names (two of the four are set, by the setup).
@@ -387,6 +395,8 @@ impl MotionCalibrationOut {
             disagreement: all
                 .then(|| cal.disagreement.as_ref().map(|d| DisagreementOut::new(d, unit)))
                 .flatten(),
+            scale: cal.scale,
+            clock_offset_s: cal.clock_offset_s,
         })
     }
 

@@ -111,3 +111,14 @@ pub struct Disagreement {
     /// The two methods.
     pub translation_between: (String, String),
 }
+
+/// An estimated quantity with its standard deviation (1σ, same unit), e.g. the scale of the
+/// camera's translations or a clock offset.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ValueStd {
+    /// The estimate.
+    pub value: f64,
+    /// Its standard deviation.
+    pub std: f64,
+}
