@@ -246,21 +246,16 @@ fn calibrate_scaled(
     if cal.result_method == AxxbMethod::Nonlinear.name() {
         cal.solution.covariance = Some(joint.covariance_x);
     }
-    if let Some(f) = [1e-3, 1.0, 1e3]
-        .into_iter()
-        .find(|f| (scale.value / f - 1.0).abs() < 0.01)
-    {
+    let units = [
+        (1e-3, "micrometres against mm, or mm against m"),
+        (1.0, "the robot's unit"),
+        (1e3, "metres against mm"),
+    ];
+    if let Some((f, looks)) = units.iter().find(|(f, _)| (scale.value / f - 1.0).abs() < 0.01) {
         cal.report.warnings.push(format!(
             "the estimated scale of the camera's translations is {:.5}, within 1 % of {f}: the camera poses look \
-             metric (in {}); give their unit and turn off CalibrateOptions::estimate_scale",
-            scale.value,
-            if f == 1.0 {
-                "the robot's unit"
-            } else if f < 1.0 {
-                "micrometres against mm, or mm against m"
-            } else {
-                "metres against mm"
-            }
+             metric ({looks}); give their unit and turn off CalibrateOptions::estimate_scale",
+            scale.value
         ));
     }
     cal.scale = Some(scale);

@@ -175,7 +175,7 @@ pub fn coarse_offset(robot: &PoseStream, camera: &PoseStream, max_offset_s: f64)
         .collect();
     let mean = wc.iter().map(|w| w.1).sum::<f64>() / wc.len().max(1) as f64;
     let spread = (wc.iter().map(|w| (w.1 - mean).powi(2)).sum::<f64>() / wc.len().max(1) as f64).sqrt();
-    if wc.len() < 10 || !(spread >= MIN_SPEED_SPREAD) {
+    if wc.len() < 10 || spread.is_nan() || spread < MIN_SPEED_SPREAD {
         return Err(undetermined(format!(
             "the camera's angular speed varies by {:.3}°/s (1σ over {} frame intervals), less than {:.2}°/s",
             spread.to_degrees(),
@@ -199,7 +199,7 @@ pub fn coarse_offset(robot: &PoseStream, camera: &PoseStream, max_offset_s: f64)
     let best = (0..scores.len())
         .max_by(|&a, &b| scores[a].total_cmp(&scores[b]))
         .unwrap_or(0);
-    if !(scores[best] >= MIN_CORRELATION) {
+    if scores[best].is_nan() || scores[best] < MIN_CORRELATION {
         return Err(undetermined(format!(
             "the angular speeds of the streams correlate by at most {:.2} within ±{max_offset_s} s (at least {MIN_CORRELATION} needed)",
             scores[best]

@@ -23,7 +23,7 @@
 //! `(JᵀΣ⁻¹J)⁻¹` with Y marginalized. An `s` known to worse than [`MAX_SCALE_RELATIVE_STD`] is
 //! refused as not determined.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Matrix6, Vector4, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix3x4, Matrix4, Matrix6, Vector4, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, so3};
@@ -74,13 +74,12 @@ pub fn scale_closed_form(motions: &[Motion], options: &AxxbOptions, what: &str) 
     let mut n = Matrix4::<f64>::zeros();
     let mut b = Vector4::<f64>::zeros();
     for m in motions {
-        let c = m.a.rotation.matrix() - Matrix3::identity();
-        let rb = r * m.b.translation;
-        for k in 0..3 {
-            let row = Vector4::new(c[(k, 0)], c[(k, 1)], c[(k, 2)], -rb[k]);
-            n += row * row.transpose();
-            b += row * (-m.a.translation[k]);
-        }
+        let mut j = Matrix3x4::<f64>::zeros();
+        j.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(m.a.rotation.matrix() - Matrix3::identity()));
+        j.set_column(3, &(-(r * m.b.translation)));
+        n += j.transpose() * j;
+        b -= j.transpose() * m.a.translation;
     }
     let ntt = n.fixed_view::<3, 3>(0, 0).into_owned();
     let nts = n.fixed_view::<3, 1>(0, 3).into_owned();
@@ -109,7 +108,7 @@ pub fn scale_closed_form(motions: &[Motion], options: &AxxbOptions, what: &str) 
     let std = n
         .try_inverse()
         .map_or(f64::INFINITY, |inv| (var * inv[(3, 3)]).max(0.0).sqrt());
-    if sol[3] > 0.0 && !(std <= MAX_SCALE_RELATIVE_STD * sol[3]) {
+    if sol[3] > 0.0 && (std.is_nan() || std > MAX_SCALE_RELATIVE_STD * sol[3]) {
         return Err(not_determined(
             what,
             &format!(
@@ -160,7 +159,10 @@ pub fn refine_scale(set: &PoseSet, options: &AxxbOptions) -> Result<ScaledRefine
         noise.flange_rotation.powi(2),
         noise.translation.powi(2),
     ];
-    let with_cov = noise.pose_covariance_scale.map(|s| theta.push(s * s)).is_some();
+    let with_cov = noise.pose_covariance_scale.is_some();
+    if let Some(s) = noise.pose_covariance_scale {
+        theta.push(s * s);
+    }
     let whitening = shapes(set, &start.x, with_cov)
         .iter()
         .map(|g| whitening_of(&combine(g, &theta)))

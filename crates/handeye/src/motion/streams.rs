@@ -83,7 +83,7 @@ impl PoseStream {
     /// longer than `max_interval`).
     pub fn at(&self, t: f64, max_interval: f64) -> Option<Se3> {
         let n = self.t.len();
-        if !(t >= self.t[0] && t <= self.t[n - 1]) {
+        if !(self.t[0]..=self.t[n - 1]).contains(&t) {
             return None;
         }
         let k = self.t.partition_point(|&s| s <= t).clamp(1, n - 1) - 1;
