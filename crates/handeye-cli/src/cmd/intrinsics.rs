@@ -1,4 +1,4 @@
-//! `handeye intrinsics`: calibrate a camera from images of a board.
+//! `handeye intrinsics`: calibrate a camera from images of a board, or from a corner file.
 
 use std::path::{Path, PathBuf};
 
@@ -6,7 +6,9 @@ use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
 use handeye::camera::output::IntrinsicsOut;
-use handeye::camera::{Calibration, CalibrationOptions, DistortionModel, ImageCalibration, calibrate_detections};
+use handeye::camera::{
+    Calibration, CalibrationOptions, DistortionModel, ImageCalibration, calibrate_corner_file, calibrate_detections,
+};
 use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, parse_fixed, ros_yaml_text};
 use handeye::io::{checked_value, write_atomic};
 use handeye::solve::Loss;
@@ -20,14 +22,25 @@ pub struct Args {
     #[arg(long, value_name = "SPEC")]
     board: BoardSpec,
     /// Image files, all of one camera at one resolution.
-    #[arg(required = true, value_name = "IMAGES")]
+    #[arg(
+        required_unless_present = "corners",
+        conflicts_with = "corners",
+        value_name = "IMAGES"
+    )]
     images: Vec<PathBuf>,
+    /// Calibrate from this corner file (the `detect --json` format) instead of images.
+    #[arg(long, value_name = "FILE")]
+    corners: Option<PathBuf>,
     /// Hold parameters fixed (comma-separated): fx, fy, cx, cy, k1…k6, p1, p2, principal_point,
     /// focal, tangential, distortion. Fixed coefficients stay 0.
     #[arg(long, value_name = "LIST")]
     fix: Option<String>,
-    /// Use the rational model (k1…k6, p1, p2; OpenCV CALIB_RATIONAL_MODEL) instead of k1 k2 p1 p2 k3.
-    #[arg(long)]
+    /// The camera model: pinhole (k1 k2 p1 p2 k3), rational (k1…k6, p1, p2; OpenCV
+    /// CALIB_RATIONAL_MODEL) or fisheye (k1…k4; OpenCV cv::fisheye, ROS equidistant).
+    #[arg(long, value_name = "MODEL", default_value = "pinhole", value_parser = ["pinhole", "rational", "fisheye"])]
+    model: String,
+    /// The rational model: the same as --model rational.
+    #[arg(long, conflicts_with = "model")]
     rational: bool,
     /// Down-weight corners whose reprojection error exceeds this (px) with a Huber loss.
     #[arg(long, value_name = "PX")]
@@ -50,15 +63,24 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), Error> {
     let (options, format) = options(args)?;
-    let results = images::detect_all(&args.images, &args.board, &args.detect)?;
-    if let Some(e) = images::unreadable(&results) {
-        return Err(e);
-    }
-    images::warn_ambiguous(&results, &args.board);
-    for d in results.iter().filter(|d| !d.found()) {
-        eprintln!("warning: {}: {} (not used)", d.path.display(), images::status_text(d));
-    }
-    let cal = calibrate_detections(&results, &args.board, &options)?;
+    let (cal, images_seen) = match &args.corners {
+        Some(path) => {
+            let cal = calibrate_corner_file(path, &args.board, &options)?;
+            let n = cal.paths.len() + cal.skipped.len();
+            (cal, n)
+        }
+        None => {
+            let results = images::detect_all(&args.images, &args.board, &args.detect)?;
+            if let Some(e) = images::unreadable(&results) {
+                return Err(e);
+            }
+            images::warn_ambiguous(&results, &args.board);
+            for d in results.iter().filter(|d| !d.found()) {
+                eprintln!("warning: {}: {} (not used)", d.path.display(), images::status_text(d));
+            }
+            (calibrate_detections(&results, &args.board, &options)?, results.len())
+        }
+    };
     let doc = IntrinsicsOut::new(&cal, &options)?;
     for w in &doc.warnings {
         eprintln!("warning: {w}");
@@ -83,7 +105,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if args.json {
         print!("{}", output::json_text(&json));
     } else {
-        print_text(&cal, results.len());
+        print_text(&cal, images_seen);
     }
     Ok(())
 }
@@ -133,7 +155,7 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
     let model = if args.rational {
         DistortionModel::Rational
     } else {
-        DistortionModel::Standard
+        DistortionModel::from_name(&args.model).unwrap_or_default()
     };
     let options = CalibrationOptions {
         model,
@@ -175,8 +197,7 @@ fn print_text(cal: &ImageCalibration, images: usize) {
     println!("  image size  {w} × {h}");
     println!("  fx {:.4}{}   fy {:.4}{}", cam.fx, sd("fx"), cam.fy, sd("fy"));
     println!("  cx {:.4}{}   cy {:.4}{}", cam.cx, sd("cx"), cam.cy, sd("cy"));
-    let names = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
-    for (n, v) in names.iter().zip(cam.coefficients()) {
+    for (n, v) in cam.model.coefficient_names().iter().zip(cam.coefficients()) {
         println!("  {n} {v:>12.8}{}", sd(n));
     }
     println!("  (± one standard deviation, as OpenCV's calibrateCameraExtended)");

@@ -6,7 +6,9 @@
 //! The cost is `½·Σ_views Σ_corners ρ(‖π(K, d, T_i·X_j) − x_ij‖²)` with the pixel residual of
 //! each corner as one block of the robust loss `ρ` (squared by default, Huber on request).
 //! Parameters: `fx, fy, cx, cy`, then the coefficients of the [`DistortionModel`] in OpenCV order
-//! (`k1, k2, p1, p2, k3[, k4, k5, k6]`); any of them can be held fixed. Pose increments are
+//! (`k1, k2, p1, p2, k3[, k4, k5, k6]`, or the fisheye `k1, k2, k3, k4`); any of them can be held
+//! fixed. The fisheye model is refined from two starts (Zhang's camera with k = 0, and OpenCV's
+//! `cv::fisheye::calibrate` start) and the lower cost is kept. Pose increments are
 //! applied on the left, `T ← exp(δ)·T`, `δ = (ω, v)` (rad, mm).
 //!
 //! Reported as OpenCV's `calibrateCameraExtended` does: RMS `√(Σ‖r‖²/N)` over all `N` corners,
@@ -15,11 +17,11 @@
 
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3, Matrix3, Matrix3x6, Point2, Vector2, Vector6};
 
-use crate::camera::model::{CameraModel, DistortionModel, distort, distortion_jacobian};
+use crate::camera::model::{CameraModel, DistortionModel, distort_model, model_jacobian};
 use crate::camera::zhang::{PlanarView, zhang};
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{Se3, so3};
-use crate::solve::{Loss, Options, ResidualScale, SchurParams, SchurProblem, minimize_schur};
+use crate::solve::{Loss, Options, ResidualScale, SchurParams, SchurProblem, SchurSolution, minimize_schur};
 
 /// The names of the intrinsic parameters in their order in the parameter vector.
 pub const PARAMETER_NAMES: [&str; 12] = ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
@@ -78,6 +80,116 @@ pub fn parse_fixed(list: &str) -> Result<Vec<String>, InputError> {
         }
     }
     Ok(out)
+}
+
+/// The name of parameter `i` of `model`'s parameter vector: `fx, fy, cx, cy`, then the
+/// model's coefficients ([`DistortionModel::coefficient_names`]).
+pub fn parameter_name(model: DistortionModel, i: usize) -> &'static str {
+    match i {
+        0..4 => PARAMETER_NAMES[i],
+        _ => model.coefficient_names()[i - 4],
+    }
+}
+
+/// The indices in `model`'s parameter vector of the parameters named in `fixed`; names the
+/// model does not have (`p1` of the fisheye model, `k6` of the standard one) are ignored.
+fn fixed_indices(fixed: &[String], model: DistortionModel) -> Result<Vec<usize>> {
+    let mut out = Vec::new();
+    for name in fixed {
+        if !PARAMETER_NAMES.contains(&name.as_str()) {
+            return Err(InputError::new(format!("unknown parameter `{name}`"))
+                .item("fix")
+                .into());
+        }
+        if let Some(i) = (0..4 + model.len()).find(|&i| parameter_name(model, i) == name) {
+            out.push(i);
+        }
+    }
+    Ok(out)
+}
+
+/// Start values of the refinement: Zhang's closed form (for the fisheye model with k = 0), and
+/// for the fisheye model also OpenCV's `cv::fisheye::calibrate` start (f = max(w, h)/π, the
+/// image centre, k = 0, each pose from the homography of the corners unprojected with it).
+fn starts(
+    views: &[PlanarView],
+    image_size: (u32, u32),
+    model: DistortionModel,
+) -> Result<Vec<(CameraModel, Vec<Se3>)>> {
+    let zhang = zhang(views, image_size);
+    if model != DistortionModel::Fisheye {
+        let z = zhang?;
+        return Ok(vec![(z.camera, z.poses)]);
+    }
+    let mut out = Vec::new();
+    if let Some(start) = fisheye_start(views, image_size) {
+        out.push(start);
+    }
+    match zhang {
+        Ok(z) => out.push((z.camera.with_fisheye([0.0; 4]), z.poses)),
+        Err(e) if out.is_empty() => return Err(e),
+        Err(_) => {}
+    }
+    Ok(out)
+}
+
+/// The refinement from each start (fixed coefficients at 0) with the lowest cost, and its start.
+fn refine_best(
+    problem: &Reprojection<'_>,
+    starts: Vec<(CameraModel, Vec<Se3>)>,
+    options: &Options,
+) -> Result<(CameraModel, SchurSolution<DVector<f64>, Se3>)> {
+    let n_global = problem.num_global_params();
+    let mut best: Option<(CameraModel, SchurSolution<DVector<f64>, Se3>)> = None;
+    let mut first_error = None;
+    for (start, poses) in starts {
+        let mut g0 = DVector::zeros(n_global);
+        g0.rows_mut(0, 4)
+            .copy_from_slice(&[start.fx, start.fy, start.cx, start.cy]);
+        for i in 4..n_global {
+            g0[i] = if options.fixed.contains(&i) {
+                0.0
+            } else {
+                start.distortion[i - 4]
+            };
+        }
+        let x0 = SchurParams {
+            global: g0,
+            locals: poses,
+        };
+        match minimize_schur(problem, x0, options) {
+            Ok(s) if best.as_ref().is_none_or(|(_, b)| s.cost < b.cost) => best = Some((start, s)),
+            Ok(_) => {}
+            Err(e) => first_error = first_error.or(Some(e)),
+        }
+    }
+    best.ok_or_else(|| {
+        first_error.unwrap_or_else(|| Error::degenerate("the intrinsics", "no start for the refinement"))
+    })
+}
+
+/// OpenCV's fisheye start (see [`starts`]); `None` if a view has fewer than 4 corners within
+/// 80° of the axis or no pose.
+fn fisheye_start(views: &[PlanarView], (w, h): (u32, u32)) -> Option<(CameraModel, Vec<Se3>)> {
+    let f = f64::from(w.max(h)) / std::f64::consts::PI;
+    let camera = CameraModel::pinhole(f, f, f64::from(w) / 2.0 - 0.5, f64::from(h) / 2.0 - 0.5).with_fisheye([0.0; 4]);
+    let max_r = 80f64.to_radians().tan();
+    let mut poses = Vec::with_capacity(views.len());
+    for v in views {
+        let (mut plane, mut normalized) = (Vec::new(), Vec::new());
+        for (x, uv) in v.object.iter().zip(&v.image) {
+            if let Some(n) = camera.undistort(uv).filter(|n| n.norm() < max_r) {
+                plane.push(Point2::new(x.x, x.y));
+                normalized.push(Point2::new(n.x, n.y));
+            }
+        }
+        if plane.len() < 4 {
+            return None;
+        }
+        let h = crate::geometry::homography::fit_homography(&plane, &normalized)?;
+        poses.push(crate::camera::zhang::pose_from_homography(&Matrix3::identity(), &h)?);
+    }
+    Some((camera, poses))
 }
 
 /// One calibrated view.
@@ -141,46 +253,17 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
             .into());
         }
     }
-    let init = zhang(views, image_size)?;
     let model = options.model;
     let n_global = 4 + model.len();
-    let mut fixed = Vec::new();
-    for name in &options.fixed {
-        let i = PARAMETER_NAMES
-            .iter()
-            .position(|p| p == name)
-            .ok_or_else(|| InputError::new(format!("unknown parameter `{name}`")).item("fix"))?;
-        if i < n_global {
-            fixed.push(i);
-        }
-    }
-    let mut g0 = DVector::zeros(n_global);
-    let c = &init.camera;
-    g0[0] = c.fx;
-    g0[1] = c.fy;
-    g0[2] = c.cx;
-    g0[3] = c.cy;
-    if !model.is_empty() {
-        g0[4] = c.distortion[0];
-        g0[5] = c.distortion[1];
-    }
-    for &i in &fixed {
-        if i >= 4 {
-            g0[i] = 0.0;
-        }
-    }
+    let fixed = fixed_indices(&options.fixed, model)?;
     let problem = Reprojection { views, model };
     let solve_options = Options {
         loss: options.loss,
-        fixed: fixed.clone(),
+        fixed,
         max_iterations: 300,
         ..Options::default()
     };
-    let x0 = SchurParams {
-        global: g0,
-        locals: init.poses.clone(),
-    };
-    let solution = minimize_schur(&problem, x0, &solve_options)?;
+    let (initial_camera, solution) = refine_best(&problem, starts(views, image_size, model)?, &solve_options)?;
     let g = &solution.params.global;
     let camera = problem.camera(g, image_size);
     camera
@@ -228,7 +311,9 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
     }
     let std_dev = cov.as_ref().map(|c| {
         let s = c.global_std_devs();
-        (0..n_global).map(|i| (PARAMETER_NAMES[i].to_string(), s[i])).collect()
+        (0..n_global)
+            .map(|i| (parameter_name(model, i).to_string(), s[i]))
+            .collect()
     });
     Ok(Calibration {
         camera,
@@ -237,7 +322,7 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
         std_dev,
         covariance: cov.as_ref().map(|c| c.global.clone()),
         std_dev_error: cov_err,
-        initial_camera: init.camera,
+        initial_camera,
         iterations: solution.iterations,
         converged: solution.termination.is_converged(),
     })
@@ -331,6 +416,18 @@ pub fn calibrate_detections(
     })
 }
 
+/// Calibrate from a corner file (the `detect --json` format, [`crate::board::read_corner_file`])
+/// without its images, as [`calibrate_detections`].
+#[cfg(feature = "images")]
+pub fn calibrate_corner_file(
+    path: &std::path::Path,
+    board: &crate::board::BoardSpec,
+    options: &CalibrationOptions,
+) -> Result<ImageCalibration> {
+    let detections = crate::board::corner_file::read_corner_file(path, board)?;
+    calibrate_detections(&detections, board, options)
+}
+
 /// The reprojection problem: globals `(fx, fy, cx, cy, coefficients…)`, one `Se3` per view.
 pub(crate) struct Reprojection<'a> {
     pub views: &'a [PlanarView],
@@ -364,6 +461,7 @@ impl Reprojection<'_> {
 pub(crate) fn project_with_jacobians(
     intrinsics: [f64; 4],
     k: &[f64; 8],
+    model: DistortionModel,
     pose: &Se3,
     x: &nalgebra::Point3<f64>,
 ) -> Option<(Point2<f64>, nalgebra::SMatrix<f64, 2, 12>, nalgebra::SMatrix<f64, 2, 6>)> {
@@ -373,7 +471,7 @@ pub(crate) fn project_with_jacobians(
         return None;
     }
     let (xn, yn) = (p.x / p.z, p.y / p.z);
-    let (d, jd) = distort(k, xn, yn);
+    let (d, jd) = distort_model(model, k, xn, yn);
     let uv = Point2::new(fx * d.x + cx, fy * d.y + cy);
     let f = Matrix2::new(fx, 0.0, 0.0, fy);
     let mut ji = nalgebra::SMatrix::<f64, 2, 12>::zeros();
@@ -381,7 +479,7 @@ pub(crate) fn project_with_jacobians(
     ji[(1, 1)] = d.y;
     ji[(0, 2)] = 1.0;
     ji[(1, 3)] = 1.0;
-    let jk = f * distortion_jacobian(k, xn, yn);
+    let jk = f * model_jacobian(model, k, xn, yn);
     ji.fixed_view_mut::<2, 8>(0, 4).copy_from(&jk);
     let z2 = p.z * p.z;
     let jproj = Matrix2x3::new(1.0 / p.z, 0.0, -p.x / z2, 0.0, 1.0 / p.z, -p.y / z2);
@@ -415,7 +513,7 @@ impl SchurProblem for Reprojection<'_> {
         let kk = self.coefficients(g);
         let view = &self.views[k];
         for (i, (x, obs)) in view.object.iter().zip(&view.image).enumerate() {
-            match project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, pose, x) {
+            match project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, x) {
                 Some((uv, _, _)) => {
                     r[2 * i] = uv.x - obs.x;
                     r[2 * i + 1] = uv.y - obs.y;
@@ -431,7 +529,7 @@ impl SchurProblem for Reprojection<'_> {
         let kk = self.coefficients(g);
         let n = self.num_global_params();
         for (i, x) in self.views[k].object.iter().enumerate() {
-            if let Some((_, ji, jp)) = project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, pose, x) {
+            if let Some((_, ji, jp)) = project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, x) {
                 for c in 0..n {
                     jg[(2 * i, c)] = ji[(0, c)];
                     jg[(2 * i + 1, c)] = ji[(1, c)];
@@ -447,10 +545,11 @@ impl SchurProblem for Reprojection<'_> {
         Se3::exp(&Vector6::from_column_slice(delta.as_slice())) * *pose
     }
     fn global_name(&self, i: usize) -> String {
-        PARAMETER_NAMES
-            .get(i)
-            .map(|s| s.to_string())
-            .unwrap_or_else(|| format!("global[{i}]"))
+        if i < 4 + self.model.len() {
+            parameter_name(self.model, i).to_string()
+        } else {
+            format!("global[{i}]")
+        }
     }
     fn local_name(&self, k: usize, i: usize) -> String {
         format!("view {k} pose {}", ["ω_x", "ω_y", "ω_z", "v_x", "v_y", "v_z"][i.min(5)])
@@ -472,7 +571,11 @@ mod tests {
     #[test]
     fn jacobians_match_finite_differences() {
         let (views, poses) = synthetic_views(&truth(), 4);
-        for model in [DistortionModel::Standard, DistortionModel::Rational] {
+        for model in [
+            DistortionModel::Standard,
+            DistortionModel::Rational,
+            DistortionModel::Fisheye,
+        ] {
             let problem = Reprojection { views: &views, model };
             let mut g = DVector::from_vec(vec![
                 536.0, 530.0, 340.0, 236.0, -0.2, -0.04, 0.001, -0.0003, 0.2, 0.01, -0.02, 0.03,

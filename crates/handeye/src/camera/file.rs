@@ -3,13 +3,15 @@
 //!
 //! * **OpenCV** (what `cv2.FileStorage` writes and reads): `image_width`, `image_height`,
 //!   `camera_matrix` and `distortion_coefficients` as `!!opencv-matrix` (`rows`, `cols`,
-//!   `dt: d`, `data`), `avg_reprojection_error`. Written by our own emitter, byte for byte as
+//!   `dt: d`, `data`), `avg_reprojection_error`, and for a fisheye camera `distortion_model:
+//!   equidistant` (OpenCV ignores it). Written by our own emitter, byte for byte as
 //!   OpenCV 5.1 formats it (numbers as `%.17g`, integers as `0.`, lines wrapped at 71 columns)
 //!   except the header: we write `%YAML:1.0`, which every OpenCV version reads (5.x writes
 //!   `%YAML 1.2`, which OpenCV 4 does not). Both headers, and none, are read.
 //! * **ROS** (`camera_calibration_parsers`): `image_width`, `image_height`, `camera_name`,
 //!   `camera_matrix`/`distortion_coefficients`/`rectification_matrix`/`projection_matrix` as
-//!   `{rows, cols, data}`, `distortion_model` (`plumb_bob` or `rational_polynomial`). A
+//!   `{rows, cols, data}`, `distortion_model` (`plumb_bob`, `rational_polynomial` or
+//!   `equidistant`, OpenCV's fisheye model). A
 //!   `sensor_msgs/CameraInfo` dump (`width`, `height`, `K`/`k`, `D`/`d`) is read too.
 //! * **JSON**: `{"image_width", "image_height", "camera_matrix": [[…], […], […]],
 //!   "distortion_model", "dist_coeffs": […], "rms_px"}`, the same fields `handeye intrinsics
@@ -18,6 +20,9 @@
 //!   `<model>` of `<type>` `perspectiveProjWithDistortion` (px, py, u0, v0, kud: `kud` is
 //!   OpenCV's `k1`) or `perspectiveProjWithoutDistortion` (px, py, u0, v0); the model with
 //!   distortion is preferred when both are present. `kdu` (the inverse mapping) is not used.
+//!
+//! Four coefficients without a `distortion_model` are refused: they fit both OpenCV's pinhole
+//! `k1 k2 p1 p2` and its fisheye `k1 k2 k3 k4`.
 //!
 //! The format for users: `docs/formats.md#camera-files`.
 
@@ -121,32 +126,15 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
         .item(k_name)
         .help("skew is not supported; check that the matrix is row-major"));
     }
-    let mut camera = CameraModel::pinhole(k[0], k[4], k[2], k[5])
-        .with_distortion(&d)
-        .map_err(|e| e.item(d_name))?;
-    if let Some(model) = v.get("distortion_model").and_then(Value::as_str) {
-        let expected = match model {
-            "plumb_bob" | "opencv5" | "standard" => Some(DistortionModel::Standard),
-            "rational_polynomial" | "opencv8" | "rational" => Some(DistortionModel::Rational),
-            "none" => Some(DistortionModel::None),
-            _ => None,
+    let named = field(&["distortion_model"]).and_then(|(_, x)| x.as_str());
+    let mut camera = camera_with_model(CameraModel::pinhole(k[0], k[4], k[2], k[5]), &d, named).map_err(|e| {
+        let item = if e.item.as_deref() == Some("distortion_model") {
+            "distortion_model"
+        } else {
+            d_name
         };
-        match expected {
-            None => {
-                return Err(InputError::new(format!("distortion model `{model}` is not supported"))
-                    .item("distortion_model")
-                    .help("plumb_bob (k1 k2 p1 p2 k3) and rational_polynomial (k1 … k6) are"));
-            }
-            Some(m) if m != camera.model && !(m == DistortionModel::Standard && d.iter().all(|x| *x == 0.0)) => {
-                return Err(InputError::new(format!(
-                    "distortion model `{model}` does not match the {} coefficients given",
-                    d.len()
-                ))
-                .item("distortion_model"));
-            }
-            Some(m) => camera.model = m,
-        }
-    }
+        e.item(item)
+    })?;
     let size = |names: &[&'static str]| -> Result<Option<u32>, InputError> {
         match field(names) {
             None => Ok(None),
@@ -181,12 +169,55 @@ pub fn parse_camera(text: &str, path: &Path) -> Result<CameraFile, InputError> {
         } else {
             CameraFormat::Ros
         }
+    } else if k_value.get("dt").is_some() && v.get("camera_name").is_none() {
+        // An `!!opencv-matrix`; ours names a fisheye model with `distortion_model`.
+        CameraFormat::OpenCv
     } else if v.get("distortion_model").is_some() || v.get("camera_name").is_some() {
         CameraFormat::Ros
     } else {
         CameraFormat::OpenCv
     };
     Ok(CameraFile { camera, rms_px, format })
+}
+
+/// The camera with coefficients `d` under the model the file names (`distortion_model`), or the
+/// one their count implies. Four coefficients without a name are refused: OpenCV's pinhole
+/// model accepts 4 (`k1 k2 p1 p2`) and its fisheye model has 4 (`k1 k2 k3 k4`).
+fn camera_with_model(camera: CameraModel, d: &[f64], named: Option<&str>) -> Result<CameraModel, InputError> {
+    let Some(name) = named else {
+        if d.len() == 4 {
+            return Err(InputError::new(
+                "4 distortion coefficients and no distortion_model: they can be OpenCV's pinhole k1 k2 p1 p2 or its fisheye k1 k2 k3 k4",
+            )
+            .help("add `distortion_model: equidistant` for a fisheye (cv::fisheye) camera, or `distortion_model: plumb_bob` for a pinhole one"));
+        }
+        return camera.with_distortion(d);
+    };
+    let Some(model) = DistortionModel::from_name(name) else {
+        return Err(InputError::new(format!("distortion model `{name}` is not supported"))
+            .item("distortion_model")
+            .help("plumb_bob (k1 k2 p1 p2 k3), rational_polynomial (k1 … k6) and equidistant (fisheye k1 … k4) are"));
+    };
+    let mismatch = || {
+        InputError::new(format!(
+            "distortion model `{name}` does not match the {} coefficients given",
+            d.len()
+        ))
+        .item("distortion_model")
+    };
+    if model == DistortionModel::Fisheye {
+        return match d {
+            [k1, k2, k3, k4] => Ok(camera.with_fisheye([*k1, *k2, *k3, *k4])),
+            _ if d.iter().all(|x| *x == 0.0) && d.len() <= 4 => Ok(camera.with_fisheye([0.0; 4])),
+            _ => Err(mismatch().help("the fisheye model has 4 coefficients, k1 k2 k3 k4")),
+        };
+    }
+    let mut camera = camera.with_distortion(d)?;
+    if model != camera.model && !(model == DistortionModel::Standard && d.iter().all(|x| *x == 0.0)) {
+        return Err(mismatch());
+    }
+    camera.model = model;
+    Ok(camera)
 }
 
 /// The fields a JSON camera file may have: ours (what `camera_json` writes and `handeye
@@ -470,6 +501,9 @@ pub fn opencv_yaml_text(camera: &CameraModel, rms_px: Option<f64>) -> Result<Str
         d.len()
     );
     s += &opencv_data(&d);
+    if camera.model == DistortionModel::Fisheye {
+        s += "distortion_model: equidistant\n";
+    }
     if let Some(r) = rms_px {
         s += &format!("avg_reprojection_error: {}\n", opencv_number(r));
     }

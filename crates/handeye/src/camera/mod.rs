@@ -1,4 +1,4 @@
-//! Cameras: the pinhole model with OpenCV distortion, homographies, Zhang's closed form, the
+//! Cameras: the pinhole model with OpenCV distortion or OpenCV's fisheye model, homographies, Zhang's closed form, the
 //! full calibration by Levenberg–Marquardt, and board poses (PnP on a plane).
 //!
 //! Pixel coordinates follow OpenCV: origin at the centre of the top-left pixel, u right, v down.
@@ -17,7 +17,7 @@ pub mod zhang;
 
 pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, parse_fixed};
 #[cfg(feature = "images")]
-pub use calibrate::{ImageCalibration, calibrate_detections};
+pub use calibrate::{ImageCalibration, calibrate_corner_file, calibrate_detections};
 pub use file::{CameraFile, CameraFormat, camera_json, opencv_yaml_text, read_camera_file, ros_yaml_text};
 pub use model::{CameraModel, DistortionModel};
 pub use pose::{BoardPose, board_pose, pose_sensitivity, reprojection_warning, square_size_warning};

@@ -16,6 +16,14 @@
 //! [`DistortionModel::Standard`] uses the first five (OpenCV's default, ROS `plumb_bob`),
 //! [`DistortionModel::Rational`] all eight (OpenCV `CALIB_RATIONAL_MODEL`, ROS
 //! `rational_polynomial`).
+//!
+//! [`DistortionModel::Fisheye`] is OpenCV's `cv::fisheye` (Kannala–Brandt; ROS `equidistant`),
+//! with its coefficients `(k1, k2, k3, k4)` in the first four entries and skew α = 0:
+//!
+//! ```text
+//! r = √(x² + y²), θ = atan(r), θd = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸)
+//! x' = (θd/r)·x,   y' = (θd/r)·y          (x' = x, y' = y at r = 0)
+//! ```
 
 use nalgebra::{Matrix2, Matrix3, Point2, Point3, SMatrix, Vector2};
 
@@ -31,7 +39,15 @@ pub enum DistortionModel {
     Standard,
     /// `k1, k2, p1, p2, k3, k4, k5, k6` (ROS `rational_polynomial`).
     Rational,
+    /// `k1, k2, k3, k4` of OpenCV's `cv::fisheye` (ROS `equidistant`).
+    Fisheye,
 }
+
+/// Coefficient names of the pinhole models, OpenCV order.
+const PINHOLE_NAMES: [&str; 8] = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+
+/// Coefficient names of the fisheye model, OpenCV order.
+const FISHEYE_NAMES: [&str; 4] = ["k1", "k2", "k3", "k4"];
 
 impl DistortionModel {
     /// Number of coefficients written for this model.
@@ -40,6 +56,27 @@ impl DistortionModel {
             DistortionModel::None => 0,
             DistortionModel::Standard => 5,
             DistortionModel::Rational => 8,
+            DistortionModel::Fisheye => 4,
+        }
+    }
+
+    /// The names of the model's coefficients, in their order.
+    pub fn coefficient_names(self) -> &'static [&'static str] {
+        match self {
+            DistortionModel::Fisheye => &FISHEYE_NAMES,
+            m => &PINHOLE_NAMES[..m.len()],
+        }
+    }
+
+    /// The model named `name`: `pinhole` (or `standard`, `plumb_bob`), `rational`
+    /// (`rational_polynomial`), `fisheye` (`equidistant`), `none`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name.to_ascii_lowercase().as_str() {
+            "pinhole" | "standard" | "plumb_bob" | "opencv5" => Some(DistortionModel::Standard),
+            "rational" | "rational_polynomial" | "opencv8" => Some(DistortionModel::Rational),
+            "fisheye" | "equidistant" | "kannala_brandt" => Some(DistortionModel::Fisheye),
+            "none" => Some(DistortionModel::None),
+            _ => None,
         }
     }
 
@@ -67,6 +104,7 @@ impl DistortionModel {
     pub fn ros_name(self) -> &'static str {
         match self {
             DistortionModel::Rational => "rational_polynomial",
+            DistortionModel::Fisheye => "equidistant",
             _ => "plumb_bob",
         }
     }
@@ -89,7 +127,8 @@ pub struct CameraModel {
     pub cx: f64,
     /// Principal point v, px.
     pub cy: f64,
-    /// `(k1, k2, p1, p2, k3, k4, k5, k6)`; entries beyond the model's are zero.
+    /// `(k1, k2, p1, p2, k3, k4, k5, k6)`, or `(k1, k2, k3, k4)` for the fisheye model; entries
+    /// beyond the model's are zero.
     pub distortion: [f64; 8],
     /// Which coefficients are in use.
     pub model: DistortionModel,
@@ -134,11 +173,19 @@ impl CameraModel {
         Matrix3::new(self.fx, 0.0, self.cx, 0.0, self.fy, self.cy, 0.0, 0.0, 1.0)
     }
 
+    /// A camera with the fisheye model's coefficients `(k1, k2, k3, k4)`.
+    pub fn with_fisheye(mut self, k: [f64; 4]) -> Self {
+        self.model = DistortionModel::Fisheye;
+        self.distortion = [0.0; 8];
+        self.distortion[..4].copy_from_slice(&k);
+        self
+    }
+
     /// Check that every value is finite and plausible: focal lengths in (0, [`MAX_PIXELS`]],
     /// `|cx|`, `|cy|` ≤ [`MAX_PIXELS`], every distortion coefficient within
     /// ±[`MAX_DISTORTION`]. The error names the parameter (`fx`, `k1`, …).
     pub fn validate(&self) -> Result<(), InputError> {
-        let names = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+        let names = self.model.coefficient_names();
         let pixels = [("fx", self.fx), ("fy", self.fy), ("cx", self.cx), ("cy", self.cy)];
         let coefficients = names.iter().zip(self.distortion).map(|(n, v)| (*n, v));
         if let Some((n, v)) = pixels.iter().copied().chain(coefficients).find(|(_, v)| !v.is_finite()) {
@@ -163,14 +210,18 @@ impl CameraModel {
                 "distortion coefficient {n} = {v:e} is not plausible (at most {MAX_DISTORTION:e} in magnitude)"
             ))
             .item(*n)
-            .help("check the order of the coefficients (OpenCV: k1 k2 p1 p2 k3 k4 k5 k6)"));
+            .help(if self.model == DistortionModel::Fisheye {
+                "check the order of the coefficients (OpenCV fisheye: k1 k2 k3 k4)"
+            } else {
+                "check the order of the coefficients (OpenCV: k1 k2 p1 p2 k3 k4 k5 k6)"
+            }));
         }
         Ok(())
     }
 
     /// Distort normalized coordinates `(x, y)` to `(x', y')`.
     pub fn distort(&self, x: f64, y: f64) -> Vector2<f64> {
-        distort(&self.distortion, x, y).0
+        distort_model(self.model, &self.distortion, x, y).0
     }
 
     /// Project a point in the camera frame; `None` if it is not in front of the camera.
@@ -190,6 +241,9 @@ impl CameraModel {
         if self.model == DistortionModel::None {
             return Some(target);
         }
+        if self.model == DistortionModel::Fisheye {
+            return undistort_fisheye(&self.distortion, target);
+        }
         let mut x = target;
         for _ in 0..50 {
             let (d, j) = distort(&self.distortion, x.x, x.y);
@@ -206,6 +260,94 @@ impl CameraModel {
         let (d, _) = distort(&self.distortion, x.x, x.y);
         ((d - target).norm() < 1e-10).then_some(x)
     }
+}
+
+/// `(x', y')` and `∂(x', y')/∂(x, y)` of the distortion `model` with coefficients `k`.
+pub fn distort_model(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+    match model {
+        DistortionModel::Fisheye => distort_fisheye(k, x, y),
+        _ => distort(k, x, y),
+    }
+}
+
+/// `∂(x', y')/∂k` of the distortion `model` at normalized `(x, y)`; columns in the order of
+/// the model's coefficients (entries beyond them are zero).
+pub fn model_jacobian(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> SMatrix<f64, 2, 8> {
+    match model {
+        DistortionModel::Fisheye => fisheye_jacobian(x, y),
+        _ => distortion_jacobian(k, x, y),
+    }
+}
+
+/// `θ = atan(r)` and `θd/r` (1 at `r = 0`).
+fn fisheye_scale(k: &[f64; 8], r: f64) -> (f64, f64) {
+    let theta = r.atan();
+    let t2 = theta * theta;
+    let theta_d = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+    (theta, if r < 1e-12 { 1.0 } else { theta_d / r })
+}
+
+/// `(x', y')` and `∂(x', y')/∂(x, y)` of OpenCV's fisheye model, coefficients `k[..4]`.
+pub fn distort_fisheye(k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+    let r = (x * x + y * y).sqrt();
+    let (theta, s) = fisheye_scale(k, r);
+    let t2 = theta * theta;
+    // (ds/dr)/r: near r = 0 the series s = 1 + (k1 − 1/3)·r² + … gives 2·(k1 − 1/3).
+    let ds_r = if r < 1e-6 {
+        2.0 * (k[0] - 1.0 / 3.0)
+    } else {
+        let dtheta_d = 1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
+        (dtheta_d / (1.0 + r * r) - s) / (r * r)
+    };
+    let j = Matrix2::new(s + ds_r * x * x, ds_r * x * y, ds_r * x * y, s + ds_r * y * y);
+    (Vector2::new(s * x, s * y), j)
+}
+
+/// `∂(x', y')/∂(k1, k2, k3, k4)` of the fisheye model (columns 0–3).
+pub fn fisheye_jacobian(x: f64, y: f64) -> SMatrix<f64, 2, 8> {
+    let r = (x * x + y * y).sqrt();
+    let mut j = SMatrix::<f64, 2, 8>::zeros();
+    if r < 1e-12 {
+        return j;
+    }
+    let theta = r.atan();
+    let t2 = theta * theta;
+    let mut p = theta * t2 / r; // θ³/r, then θ⁵/r, …
+    for col in 0..4 {
+        j[(0, col)] = x * p;
+        j[(1, col)] = y * p;
+        p *= t2;
+    }
+    j
+}
+
+/// Normalized `(x, y)` of distorted `(x', y')` under the fisheye model: Newton on
+/// `θd(θ) = |(x', y')|` for θ in [0, π/2), then `r = tan θ`. `None` where it does not converge.
+fn undistort_fisheye(k: &[f64; 8], target: Vector2<f64>) -> Option<Vector2<f64>> {
+    let theta_d = target.norm();
+    if theta_d < 1e-15 {
+        return Some(target);
+    }
+    let mut theta = theta_d.min(1.5);
+    for _ in 0..50 {
+        let t2 = theta * theta;
+        let f = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3])))) - theta_d;
+        let df = 1.0 + t2 * (3.0 * k[0] + t2 * (5.0 * k[1] + t2 * (7.0 * k[2] + t2 * 9.0 * k[3])));
+        if df <= 0.0 {
+            return None;
+        }
+        let step = f / df;
+        theta -= step;
+        if step.abs() < 1e-15 {
+            break;
+        }
+    }
+    let t2 = theta * theta;
+    let residual = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3])))) - theta_d;
+    if !(0.0..std::f64::consts::FRAC_PI_2).contains(&theta) || residual.abs() > 1e-10 {
+        return None;
+    }
+    Some(target * (theta.tan() / theta_d))
 }
 
 /// `(x', y')` and `∂(x', y')/∂(x, y)` of OpenCV's distortion with coefficients `k`.

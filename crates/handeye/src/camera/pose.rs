@@ -112,7 +112,7 @@ impl Problem for PoseProblem<'_> {
     fn residuals(&self, t: &Se3, r: &mut DVector<f64>) {
         let c = self.camera;
         for (i, (x, obs)) in self.object.iter().zip(self.image).enumerate() {
-            let (u, v) = match project_with_jacobians([c.fx, c.fy, c.cx, c.cy], &c.distortion, t, x) {
+            let (u, v) = match project_with_jacobians([c.fx, c.fy, c.cx, c.cy], &c.distortion, c.model, t, x) {
                 Some((uv, _, _)) => (uv.x - obs.x, uv.y - obs.y),
                 None => (f64::NAN, f64::NAN),
             };
@@ -123,7 +123,7 @@ impl Problem for PoseProblem<'_> {
     fn jacobian(&self, t: &Se3, j: &mut DMatrix<f64>) {
         let c = self.camera;
         for (i, x) in self.object.iter().enumerate() {
-            if let Some((_, _, jp)) = project_with_jacobians([c.fx, c.fy, c.cx, c.cy], &c.distortion, t, x) {
+            if let Some((_, _, jp)) = project_with_jacobians([c.fx, c.fy, c.cx, c.cy], &c.distortion, c.model, t, x) {
                 j.fixed_view_mut::<2, 6>(2 * i, 0).copy_from(&jp);
             }
         }

@@ -139,7 +139,7 @@ impl SchurProblem for Reprojection<'_> {
         let cam = self.camera;
         let view = &self.views[k];
         for (i, (p, uv)) in view.object.iter().zip(&view.image).enumerate() {
-            match project_with_jacobians([cam.fx, cam.fy, cam.cx, cam.cy], &cam.distortion, &c, p) {
+            match project_with_jacobians([cam.fx, cam.fy, cam.cx, cam.cy], &cam.distortion, cam.model, &c, p) {
                 Some((q, _, _)) => {
                     r[2 * i] = (q.x - uv.x) / self.sigma_px;
                     r[2 * i + 1] = (q.y - uv.y) / self.sigma_px;
@@ -181,7 +181,9 @@ impl SchurProblem for Reprojection<'_> {
         let cam = self.camera;
         let view = &self.views[k];
         for (i, p) in view.object.iter().enumerate() {
-            if let Some((_, _, jp)) = project_with_jacobians([cam.fx, cam.fy, cam.cx, cam.cy], &cam.distortion, &c, p) {
+            if let Some((_, _, jp)) =
+                project_with_jacobians([cam.fx, cam.fy, cam.cx, cam.cy], &cam.distortion, cam.model, &c, p)
+            {
                 let jp = jp / self.sigma_px;
                 j_global.view_mut((2 * i, 0), (2, 6)).copy_from(&(jp * ad_x));
                 j_global.view_mut((2 * i, 6), (2, 6)).copy_from(&(jp * ad_y));

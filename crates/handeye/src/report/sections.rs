@@ -648,7 +648,10 @@ fn intrinsics_table(cam: &CameraOut) -> String {
         ("cx", Some(k[0][2])),
         ("cy", Some(k[1][2])),
     ];
-    let dnames = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+    let dnames: &[&str] = match crate::camera::DistortionModel::from_name(&model.distortion_model) {
+        Some(m @ crate::camera::DistortionModel::Fisheye) => m.coefficient_names(),
+        _ => &["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"],
+    };
     for (i, d) in model.dist_coeffs.iter().enumerate() {
         params.push((dnames.get(i).copied().unwrap_or("d"), Some(*d)));
     }

@@ -157,6 +157,7 @@ fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> 
         Some(d) => match d.get_ref().as_str() {
             "standard" => DistortionModel::Standard,
             "rational" => DistortionModel::Rational,
+            "fisheye" => DistortionModel::Fisheye,
             "none" => DistortionModel::None,
             other => {
                 return Err(cx
@@ -165,7 +166,7 @@ fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> 
                         Some(d.span()),
                         format!("unknown distortion model `{other}`"),
                     )
-                    .help("write standard, rational or none"));
+                    .help("write standard, rational, fisheye or none"));
             }
         },
     };
