@@ -193,6 +193,7 @@ fn corner_inputs(r: &Run, file: &handeye::motion::PoseSetFile) -> Result<Option<
             &DetectArgs {
                 allow_partial: false,
                 no_refine: false,
+                min_corners: handeye::board::detect::DEFAULT_MIN_CORNERS,
             },
         )
         .unwrap_or_default()

@@ -13,7 +13,8 @@ use crate::output;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The board: chessboard:COLSxROWS[:SQUARE] (inner corners; the square size is optional here).
+    /// The board: chessboard:COLSxROWS[:SQUARE] (inner corners; the square size is optional here) or
+    /// charuco:COLSxROWS:SQUARE:MARKER:DICT (squares, as OpenCV's CharucoBoard).
     #[arg(long, value_name = "SPEC")]
     board: BoardSpec,
     /// Image files (PNG, JPEG, TIFF, BMP; 8 or 16 bit).

@@ -20,11 +20,18 @@ pub struct DetectArgs {
     /// Keep the detector's corner positions (no f64 re-refinement).
     #[arg(long)]
     pub no_refine: bool,
+    /// Fewest corners, not all on one line, a ChArUco view needs to be used (chessboards: ignored).
+    #[arg(long, value_name = "N", default_value_t = handeye::board::detect::DEFAULT_MIN_CORNERS)]
+    pub min_corners: usize,
 }
 
 /// The detector's option fields, as the image commands' flags (in the reasons of boards not
 /// found).
-const FLAGS: [(&str, &str); 2] = [("allow_partial", "--allow-partial"), ("board", "--board")];
+const FLAGS: [(&str, &str); 3] = [
+    ("allow_partial", "--allow-partial"),
+    ("min_corners", "--min-corners"),
+    ("board", "--board"),
+];
 
 /// Detect the board in every image, with a progress bar on a terminal. Refuses an empty or
 /// duplicated list; a path given twice would make two results with one key. The reasons of
@@ -50,6 +57,7 @@ pub fn detect_all(paths: &[PathBuf], board: &BoardSpec, args: &DetectArgs) -> Re
         } else {
             Some(handeye::board::detect::DEFAULT_REFINE_WINDOW)
         },
+        min_corners: args.min_corners,
         ..DetectOptions::default()
     };
     let bar = if std::io::stderr().is_terminal() && paths.len() > 1 {

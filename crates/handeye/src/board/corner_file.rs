@@ -8,7 +8,8 @@
 //! ```
 //! `corners` are pixel positions (origin at the centre of the top-left pixel, as OpenCV), row-major
 //! from corner (0, 0) for a complete board; `labels` (each corner's column and row) is required for
-//! a partial board and optional otherwise. Images are keyed by `path`; a relative path is relative
+//! a partial board and optional otherwise; on a ChArUco board `ids` (each corner's ChArUco id,
+//! `row·cols + col`) may replace `labels`. Images are keyed by `path`; a relative path is relative
 //! to the corner file's folder. `found: false` records an image without a board (`reason` says
 //! why). Other keys of `detect --json` (`sharpness_px`, `noise_sigma`, `ambiguous`,
 //! `corner_count`) are read when present.
@@ -137,7 +138,9 @@ fn check_board(doc: &Value, board: &BoardSpec, path: &Path) -> Result<(), InputE
         e.item = None; // the parser names the command-line flag
         e.file(path).item("board")
     })?;
-    if (theirs.cols, theirs.rows) != (board.cols, board.rows) {
+    if (theirs.cols, theirs.rows) != (board.cols, board.rows)
+        || theirs.charuco_markers().is_some() != board.charuco_markers().is_some()
+    {
         return Err(err(format!(
             "the corners are of the board {theirs}, the project's board is {board}"
         ))
@@ -197,7 +200,16 @@ fn read_image_entry(v: &Value, at: &str, dir: &Path, board: &BoardSpec) -> Resul
         .and_then(Value::as_array)
         .ok_or_else(|| err(field("corners"), "missing the `corners` list".into()))?;
     let positions = read_positions(corners, at)?;
-    let labels = read_labels(v.get("labels"), positions.len(), at, board)?;
+    let labels = match v.get("ids").filter(|_| v.get("labels").is_none()) {
+        Some(ids) => ids_as_labels(ids, at, board)?,
+        None => read_labels(v.get("labels"), positions.len(), at, board)?,
+    };
+    if labels.len() != positions.len() {
+        return Err(err(
+            field("ids"),
+            format!("{} ids for {} corners", labels.len(), positions.len()),
+        ));
+    }
     d.complete = labels.len() == board.cols * board.rows;
     d.detected_corners = positions.len();
     d.corners = labels
@@ -227,6 +239,23 @@ fn read_positions(corners: &[Value], at: &str) -> Result<Vec<Point2<f64>>, Input
         positions.push(Point2::new(xy[0], xy[1]));
     }
     Ok(positions)
+}
+
+/// The `[col, row]` of each ChArUco id of entry `at` (`id % cols`, `id / cols`), as labels.
+fn ids_as_labels(ids: &Value, at: &str, board: &BoardSpec) -> Result<Vec<(usize, usize)>, InputError> {
+    let list = ids
+        .as_array()
+        .ok_or_else(|| InputError::new("expected a list of corner ids").item(format!("{at}.ids")))?;
+    let n = board.corner_count();
+    let labels: Vec<Value> = list
+        .iter()
+        .enumerate()
+        .map(|(k, id)| match id.as_u64().map(|i| i as usize).filter(|i| *i < n) {
+            Some(i) => Ok(Value::from(vec![i % board.cols, i / board.cols])),
+            None => Err(InputError::new(format!("expected a corner id below {n}")).item(format!("{at}.ids[{k}]"))),
+        })
+        .collect::<Result<_, _>>()?;
+    read_labels(Some(&Value::from(labels)), list.len(), at, board)
 }
 
 /// The `[col, row]` label of each of `count` corners of entry `at`: from `labels`, each within the

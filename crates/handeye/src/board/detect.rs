@@ -10,10 +10,11 @@ use image::GrayImage;
 use nalgebra::Point2;
 use rayon::prelude::*;
 
+use crate::board::charuco::{detect_charuco_corners, drop_inconsistent, non_collinear};
 use crate::board::chess::CoarseToFine;
 use crate::board::image::{bilinear, read_gray};
 use crate::board::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
-use crate::board::spec::BoardSpec;
+use crate::board::spec::{BoardSpec, CharucoMarkers};
 use crate::board::subpixel::{noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
 use crate::error::InputError;
 
@@ -205,6 +206,9 @@ pub struct DetectOptions {
     /// the image's measured noise ([`crate::board::subpixel::noise_adaptive_smoothing`]), `Some(0.0)`
     /// never smooths.
     pub refine_smoothing: Option<f64>,
+    /// Fewest non-collinear corners a ChArUco view needs to count as found (default 6, at
+    /// least 1); chessboards ignore it.
+    pub min_corners: usize,
 }
 
 impl Default for DetectOptions {
@@ -213,9 +217,13 @@ impl Default for DetectOptions {
             allow_partial: false,
             refine_window: Some(DEFAULT_REFINE_WINDOW),
             refine_smoothing: None,
+            min_corners: DEFAULT_MIN_CORNERS,
         }
     }
 }
+
+/// Default of [`DetectOptions::min_corners`].
+pub const DEFAULT_MIN_CORNERS: usize = 6;
 
 /// Default half-window of the f64 refinement, as a fraction of the corner spacing.
 pub const DEFAULT_REFINE_WINDOW: f64 = 0.3;
@@ -276,6 +284,17 @@ impl BoardDetection {
         self.corners.iter().map(|c| c.position).collect()
     }
 
+    /// The board-frame point (mm, [`BoardSpec::object_points`]) of each corner, by its label, in
+    /// the order of [`Self::points`]; an error without a square size.
+    pub fn object_points(&self, board: &BoardSpec) -> Result<Vec<nalgebra::Point3<f64>>, InputError> {
+        let all = board.object_points()?;
+        Ok(self
+            .corners
+            .iter()
+            .filter_map(|c| all.get(board.corner_id(c.col, c.row)).copied())
+            .collect())
+    }
+
     fn empty(path: &Path, status: DetectStatus, width: u32, height: u32) -> Self {
         Self {
             path: path.to_path_buf(),
@@ -295,7 +314,8 @@ impl BoardDetection {
 /// Detect the board in a decoded image; `path` is the key stored in the result.
 ///
 /// The detector's passes run in turn until one gives the complete board; of incomplete results
-/// the one with the most corners is kept. Only that one is refined.
+/// the one with the most corners is kept. Only that one is refined. A ChArUco board is found by
+/// calib-targets' ChArUco detector instead of `detector` ([`detect_charuco`]).
 pub fn detect_board(
     path: &Path,
     image: &GrayImage,
@@ -303,6 +323,9 @@ pub fn detect_board(
     detector: &dyn CornerDetector,
     options: &DetectOptions,
 ) -> BoardDetection {
+    if let Some(markers) = board.charuco_markers() {
+        return detect_charuco(path, image, board, markers, options);
+    }
     let (w, h) = image.dimensions();
     let mut best: Option<(Labelling, usize)> = None;
     // Of the passes that found no usable board, the reason of the one that saw most corners.
@@ -326,32 +349,81 @@ pub fn detect_board(
             }
         }
     }
-    let Some((mut l, detected)) = best else {
+    let Some((l, detected)) = best else {
         let (reason, detected) = failure.unwrap_or_else(|| ("no chessboard in the image".into(), 0));
         let mut d = BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h);
         d.detected_corners = detected;
         return d;
     };
-    let noise_sigma = board_noise(image, &l.corners, board);
+    let mut d = finish(path, image, board, l.corners, options);
+    d.complete = l.complete;
+    d.ambiguous = l.ambiguous;
+    d.detected_corners = detected;
+    d
+}
+
+/// The found board's detection: noise measured, corners refined, sharpness measured.
+fn finish(
+    path: &Path,
+    image: &GrayImage,
+    board: &BoardSpec,
+    mut corners: Vec<BoardCorner>,
+    options: &DetectOptions,
+) -> BoardDetection {
+    let (w, h) = image.dimensions();
+    let noise_sigma = board_noise(image, &corners, board);
     if let Some(fraction) = options.refine_window {
         let smoothing = options
             .refine_smoothing
             .unwrap_or_else(|| noise_adaptive_smoothing(noise_sigma));
-        refine_all(image, &mut l.corners, board, fraction, smoothing);
+        refine_all(image, &mut corners, board, fraction, smoothing);
     }
-    let sharpness_px = edge_width(image, &l.corners, board);
+    let sharpness_px = edge_width(image, &corners, board);
     BoardDetection {
         path: path.to_path_buf(),
         status: DetectStatus::Found,
         width: w,
         height: h,
-        corners: l.corners,
-        complete: l.complete,
-        ambiguous: l.ambiguous,
+        complete: corners.len() == board.corner_count(),
+        detected_corners: corners.len(),
+        corners,
+        ambiguous: false,
         sharpness_px,
-        detected_corners: detected,
         noise_sigma,
     }
+}
+
+/// Detect a ChArUco board: every corner found is kept, keyed by its id (a partial view is
+/// normal); corners off the homography of the others are dropped
+/// ([`crate::board::charuco::drop_inconsistent`]); the view is found if at least
+/// [`DetectOptions::min_corners`] corners remain, not all on one line.
+pub fn detect_charuco(
+    path: &Path,
+    image: &GrayImage,
+    board: &BoardSpec,
+    markers: &CharucoMarkers,
+    options: &DetectOptions,
+) -> BoardDetection {
+    let (w, h) = image.dimensions();
+    let mut corners = match detect_charuco_corners(image, board, markers) {
+        Ok(c) => c,
+        Err(reason) => return BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h),
+    };
+    let detected = corners.len();
+    let dropped = drop_inconsistent(&mut corners);
+    let need = options.min_corners.max(1);
+    if corners.len() < need || (need >= 3 && !non_collinear(&corners)) {
+        let reason = format!(
+            "{} ChArUco corners consistent with one board ({dropped} dropped as off its homography); a view needs {need} not all on one line",
+            corners.len()
+        );
+        let mut d = BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h);
+        d.detected_corners = detected;
+        return d;
+    }
+    let mut d = finish(path, image, board, corners, options);
+    d.detected_corners = detected;
+    d
 }
 
 /// Repair and label one pass's grid: the labelling and the number of corners detected, or why

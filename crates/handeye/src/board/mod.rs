@@ -9,6 +9,8 @@
 //! ```
 
 #[cfg(feature = "images")]
+pub mod charuco;
+#[cfg(feature = "images")]
 mod chess;
 #[cfg(feature = "images")]
 pub mod corner_file;
@@ -31,4 +33,4 @@ pub use detect::{
     detect_files,
 };
 pub use label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
-pub use spec::{BoardSpec, BoardSymmetry, parse_length_mm};
+pub use spec::{BoardKind, BoardSpec, BoardSymmetry, CharucoMarkers, parse_length_mm};

@@ -44,6 +44,9 @@ pub struct ImageDetectionOut {
     /// Each corner's column and row (a partial board only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub labels: Option<Vec<[usize; 2]>>,
+    /// Each corner's ChArUco id, `row·(COLS − 1) + col` as in OpenCV (ChArUco boards only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ids: Option<Vec<usize>>,
     /// Why the board was not found.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
@@ -53,11 +56,21 @@ pub struct ImageDetectionOut {
 }
 
 impl CornerFileOut {
-    /// The corner file of `detections` of `board`.
+    /// The corner file of `detections` of `board` (with `ids` on a ChArUco board).
     pub fn new(board: &BoardSpec, detections: &[BoardDetection]) -> Self {
+        let charuco = board.charuco_markers().is_some();
         Self {
             board: board.to_string(),
-            images: detections.iter().map(ImageDetectionOut::new).collect(),
+            images: detections
+                .iter()
+                .map(|d| {
+                    let mut out = ImageDetectionOut::new(d);
+                    if charuco && d.found() {
+                        out.ids = Some(d.corners.iter().map(|c| board.corner_id(c.col, c.row)).collect());
+                    }
+                    out
+                })
+                .collect(),
         }
     }
 }
@@ -78,6 +91,7 @@ impl ImageDetectionOut {
             ambiguous: d.ambiguous,
             corners: d.corners.iter().map(|c| [c.position.x, c.position.y]).collect(),
             labels: (d.found() && !d.complete).then(|| d.corners.iter().map(|c| [c.col, c.row]).collect()),
+            ids: None,
             reason: match &d.status {
                 DetectStatus::NotFound(why) => Some(why.clone()),
                 _ => None,

@@ -59,7 +59,7 @@ pub fn board_poses(
     board: &BoardSpec,
     unit: LengthUnit,
 ) -> Result<BoardPoses> {
-    let object = board.object_points()?;
+    board.square()?;
     let mut out = BoardPoses {
         document: BoardPosesOut {
             camera: camera_name.to_string(),
@@ -72,14 +72,14 @@ pub fn board_poses(
     for (d, key) in detections.iter().zip(keys(detections)) {
         let path = d.path.display().to_string();
         let mut entry = ImagePoseOut::without_pose(&path, d.found());
-        if let Err(why) = usable_for_pose(d, camera) {
+        if let Err(why) = usable_for_pose(d, camera, board) {
             let (text, error, reason) = unusable_text(d, &why);
             out.failures.push(format!("{}: {text}", d.path.display()));
             (entry.error, entry.reason) = (error, reason);
             out.document.images.push(entry);
             continue;
         }
-        match board_pose(camera, &object, &d.points()) {
+        match board_pose(camera, &d.object_points(board)?, &d.points()) {
             Ok(pose) => {
                 out.warnings.extend(pose_warnings(d, &pose));
                 let e = ImagePoseOut::with_pose(&path, &key, d.ambiguous, &pose, unit)?;

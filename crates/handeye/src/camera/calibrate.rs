@@ -265,7 +265,7 @@ pub fn calibrate_detections(
     options: &CalibrationOptions,
 ) -> Result<ImageCalibration> {
     use std::collections::BTreeMap;
-    let square = board.square()?;
+    board.square()?;
     let mut skipped = Vec::new();
     let mut used = Vec::new();
     for d in detections {
@@ -314,15 +314,13 @@ pub fn calibrate_detections(
     let image_size = (used[0].width, used[0].height);
     let views: Vec<PlanarView> = used
         .iter()
-        .map(|d| PlanarView {
-            object: d
-                .corners
-                .iter()
-                .map(|c| nalgebra::Point3::new(c.col as f64 * square, c.row as f64 * square, 0.0))
-                .collect(),
-            image: d.points(),
+        .map(|d| {
+            Ok(PlanarView {
+                object: d.object_points(board)?,
+                image: d.points(),
+            })
         })
-        .collect();
+        .collect::<Result<_, InputError>>()?;
     let calibration = calibrate(&views, image_size, options)?;
     Ok(ImageCalibration {
         calibration,

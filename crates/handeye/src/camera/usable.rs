@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::board::{BoardDetection, DetectStatus};
+use crate::board::{BoardDetection, BoardSpec, DetectStatus};
 use crate::camera::CameraModel;
 use crate::error::InputError;
 
@@ -40,13 +40,14 @@ impl fmt::Display for Unusable {
     }
 }
 
-/// `Ok` when `d` can give a board pose with `camera`: the board found, complete, in an image of
-/// the camera's calibrated size (when the camera states one).
-pub fn usable_for_pose(d: &BoardDetection, camera: &CameraModel) -> Result<(), Unusable> {
+/// `Ok` when `d` of `board` can give a board pose with `camera`: the board found, complete (or
+/// any part of a ChArUco board, whose corners keep their ids), in an image of the camera's
+/// calibrated size (when the camera states one).
+pub fn usable_for_pose(d: &BoardDetection, camera: &CameraModel, board: &BoardSpec) -> Result<(), Unusable> {
     match &d.status {
         DetectStatus::Unreadable(e) => Err(Unusable::Unreadable(e.clone())),
         DetectStatus::NotFound(why) => Err(Unusable::NotFound(why.clone())),
-        DetectStatus::Found if !d.complete => Err(Unusable::Partial),
+        DetectStatus::Found if !d.complete && board.charuco_markers().is_none() => Err(Unusable::Partial),
         DetectStatus::Found => match camera.image_size {
             Some(size) if (d.width, d.height) != size => Err(Unusable::Size {
                 image: (d.width, d.height),

@@ -65,7 +65,7 @@ pub fn corner_views(
         .help("every pair needs its image for the reprojection method")
         .into());
     }
-    let object = board.object_points()?;
+    board.square()?;
     let known: Vec<BoardDetection> = match &views.corners {
         Some(f) => read_corner_file(f, board)?,
         None => Vec::new(),
@@ -90,7 +90,7 @@ pub fn corner_views(
             ));
             continue;
         };
-        let problem = crate::camera::usable_for_pose(&d, camera).err();
+        let problem = crate::camera::usable_for_pose(&d, camera, board).err();
         if let Some(p) = problem {
             let source = if from_corner_file { " (corner file)" } else { "" };
             failures.push(format!("pair {id}: {}{source}: {p}", image.display()));
@@ -102,7 +102,7 @@ pub fn corner_views(
             from_corner_file,
             ambiguous: d.ambiguous,
             view: CornerView {
-                object: object.clone(),
+                object: d.object_points(board)?,
                 image: d.points(),
             },
         });

@@ -2,7 +2,7 @@
 //! `tracker_from_flange` (markers registered, or given), `base_from_flange` (for the
 //! verification) and eq. 4, `flange_from_camera`; its covariance is set by the mean stage.
 
-use nalgebra::{Matrix6, Point2, Point3};
+use nalgebra::{Matrix6, Point2};
 
 use crate::camera::{BoardPose, Unusable, board_pose, pose_sensitivity, usable_for_pose};
 use crate::error::{Error, InputError, Result};
@@ -101,10 +101,10 @@ pub fn configurations(
     skip_bad: bool,
     notes: &mut Notes,
 ) -> Result<Vec<ConfigurationResult>> {
-    let object = project.board.object_points()?;
+    project.board.square()?;
     let mut done = Vec::new();
     for (spec, d) in project.configurations.iter().zip(&detections.configurations) {
-        match configuration(project, inputs, &object, spec, d, notes) {
+        match configuration(project, inputs, spec, d, notes) {
             Ok(c) => done.push(c),
             Err(e) if skip_bad => notes.skipped.push(Skipped {
                 configuration: spec.name.clone(),
@@ -135,7 +135,6 @@ pub fn configurations(
 fn configuration(
     project: &Project,
     inputs: &Inputs<'_>,
-    object: &[Point3<f64>],
     spec: &ConfigurationSpec,
     detected: &Detected,
     notes: &mut Notes,
@@ -144,6 +143,8 @@ fn configuration(
     let d = &detected.detection;
     check_detection(project, inputs.camera, spec, detected, &what)?;
     let camera = &inputs.camera.camera;
+    // Each corner's board point by its label: a ChArUco view holds the corners it saw.
+    let object = &d.object_points(&project.board)?[..];
     let pose = board_pose(camera, object, &d.points()).map_err(|e| in_field(e, project, &spec.image, &what))?;
     let flange = flange_pose(project, inputs.flange, spec, &what, notes)?;
     let camera_from_board: Transform<Camera, Board> = Transform::from_se3(pose.camera_from_board);
@@ -194,7 +195,7 @@ fn check_detection(
 ) -> Result<()> {
     let d = &detected.detection;
     let image = &spec.image;
-    let message = match usable_for_pose(d, &camera.camera) {
+    let message = match usable_for_pose(d, &camera.camera, &project.board) {
         Ok(()) => return Ok(()),
         Err(Unusable::Unreadable(e)) => return Err(in_field(e.into(), project, image, what)),
         Err(Unusable::NotFound(why)) => {
