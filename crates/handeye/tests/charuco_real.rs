@@ -17,8 +17,11 @@ fn golden() -> Vec<Value> {
     doc["images"].as_array().expect("images").clone()
 }
 
+/// A corner: its ChArUco id and its position, px.
+type Corner = (usize, f64, f64);
+
 /// Our detection of golden entry `image` with `options`: (id, u, v) per corner, and OpenCV's.
-fn compare(image: &Value, options: &DetectOptions) -> Option<(Vec<(usize, f64, f64)>, Vec<(usize, f64, f64)>)> {
+fn compare(image: &Value, options: &DetectOptions) -> Option<(Vec<Corner>, Vec<Corner>)> {
     let path = image["path"].as_str().unwrap();
     let (set, file) = path.split_once('/').unwrap();
     let dir = common::shared_data(set)?;
@@ -48,7 +51,7 @@ fn compare(image: &Value, options: &DetectOptions) -> Option<(Vec<(usize, f64, f
 
 /// The largest distance between our corner and OpenCV's of the same id, px, and the number of
 /// ids both found.
-fn agreement(ours: &[(usize, f64, f64)], theirs: &[(usize, f64, f64)]) -> (f64, usize) {
+fn agreement(ours: &[Corner], theirs: &[Corner]) -> (f64, usize) {
     let mut worst: f64 = 0.0;
     let mut common = 0;
     for (id, u, v) in ours {
