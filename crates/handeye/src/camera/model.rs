@@ -185,7 +185,11 @@ impl CameraModel {
     /// `|cx|`, `|cy|` ≤ [`MAX_PIXELS`], every distortion coefficient within
     /// ±[`MAX_DISTORTION`]. The error names the parameter (`fx`, `k1`, …).
     pub fn validate(&self) -> Result<(), InputError> {
-        let names = self.model.coefficient_names();
+        // Every stored pinhole coefficient enters the projection; the fisheye model uses four.
+        let names: &[&str] = match self.model {
+            DistortionModel::Fisheye => &FISHEYE_NAMES,
+            _ => &PINHOLE_NAMES,
+        };
         let pixels = [("fx", self.fx), ("fy", self.fy), ("cx", self.cx), ("cy", self.cy)];
         let coefficients = names.iter().zip(self.distortion).map(|(n, v)| (*n, v));
         if let Some((n, v)) = pixels.iter().copied().chain(coefficients).find(|(_, v)| !v.is_finite()) {
