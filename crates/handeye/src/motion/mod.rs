@@ -5,7 +5,8 @@
 //! Files, lowest first (a file uses only files above it in this list): `pairs`, `linalg`,
 //! `method`, `solution` (data and names); `axxb`, `axyb` (the closed forms); `stations` (the
 //! station residuals); `checks`, `options`; `nonlinear` (the refinement); `consensus`,
-//! `reprojection`; `dispatch` (one method by name); `calibrate` (the workflow: checks, outlier
+//! `reprojection`; `dispatch` (one method by name); `opencv` (OpenCV's formulations, for
+//! ported code); `calibrate` (the workflow: checks, outlier
 //! rejection, the estimate, its consistency test); `output` (the workflow's typed document); `pairs_file`, `views` (reading pairs).
 
 pub mod axxb;
@@ -18,6 +19,7 @@ pub mod dispatch;
 mod linalg;
 pub mod method;
 pub mod nonlinear;
+pub mod opencv;
 pub mod options;
 pub mod output;
 pub mod pairs;
