@@ -5,9 +5,11 @@
 //! Files, lowest first (a file uses only files above it in this list): `pairs`, `streams` (pose
 //! streams on their own clocks), `linalg`,
 //! `method`, `solution` (data and names); `axxb`, `axyb` (the closed forms); `stations` (the
-//! station residuals); `checks`, `options`; `nonlinear` (the refinement); `scale` (unknown scale); `consensus`,
-//! `reprojection`; `dispatch` (one method by name); `calibrate` (the workflow: checks, outlier
-//! rejection, the estimate, its consistency test); `clock` (two streams: the clock offset with X); `output` (the workflow's typed document); `pairs_file`, `views` (reading pairs).
+//! station residuals); `checks`, `options`; `nonlinear` (the refinement); `scale` (unknown scale);
+//! `consensus`, `reprojection`; `dispatch` (one method by name); `opencv` (OpenCV's formulations,
+//! for ported code); `calibrate` (the workflow: checks, outlier rejection, the estimate, its
+//! consistency test); `clock` (two streams: the clock offset with X); `output` (the workflow's
+//! typed document); `pairs_file`, `views` (reading pairs).
 
 pub mod axxb;
 pub mod axyb;
@@ -20,6 +22,7 @@ pub mod dispatch;
 mod linalg;
 pub mod method;
 pub mod nonlinear;
+pub mod opencv;
 pub mod options;
 pub mod output;
 pub mod pairs;
