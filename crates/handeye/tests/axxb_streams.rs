@@ -26,6 +26,9 @@ fn trajectory(t: f64, motion: Motion) -> Se3 {
             0.6 * (0.3 * t + 2.0).sin() + 0.2 * (1.3 * t).sin(),
         ),
         Motion::ConstantSpeed => Vector3::new(0.2, -0.1, 0.3) * t,
+        Motion::AtRest => {
+            return Se3::from_rotvec_translation(&Vector3::new(0.2, -0.1, 0.3), &Vector3::new(500.0, 0.0, 400.0));
+        }
     };
     let p = Vector3::new(
         500.0 + 150.0 * (0.4 * t).sin(),
@@ -39,6 +42,7 @@ fn trajectory(t: f64, motion: Motion) -> Se3 {
 enum Motion {
     Varied,
     ConstantSpeed,
+    AtRest,
 }
 
 fn perturb(rng: &mut ChaCha8Rng, r: f64, t: f64) -> Se3 {
@@ -122,26 +126,28 @@ fn the_clock_offset_and_x_are_recovered_from_two_streams() {
 
 #[test]
 fn a_robot_at_rest_or_at_constant_speed_is_refused() {
-    let (robot, camera, _) = streams(2, Motion::ConstantSpeed);
-    let s = Streams {
-        robot: &robot,
-        camera: &camera,
-        setup: Setup::EyeInHand,
-        unit: LengthUnit::Millimetre,
-    };
-    let e = calibrate_streams(
-        s,
-        Selection::One(AxxbMethod::Nonlinear),
-        &CalibrateOptions::default(),
-        &StreamOptions::default(),
-    )
-    .unwrap_err();
-    assert!(matches!(e, Error::Degenerate { .. }), "{e}");
-    assert!(
-        e.to_string()
-            .contains("clock offset between the streams is not determined"),
-        "{e}"
-    );
+    for motion in [Motion::ConstantSpeed, Motion::AtRest] {
+        let (robot, camera, _) = streams(2, motion);
+        let s = Streams {
+            robot: &robot,
+            camera: &camera,
+            setup: Setup::EyeInHand,
+            unit: LengthUnit::Millimetre,
+        };
+        let e = calibrate_streams(
+            s,
+            Selection::One(AxxbMethod::Nonlinear),
+            &CalibrateOptions::default(),
+            &StreamOptions::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(e, Error::Degenerate { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .contains("clock offset between the streams is not determined"),
+            "{e}"
+        );
+    }
 }
 
 #[test]
