@@ -52,7 +52,7 @@ def test_run_equals_results_json_of_the_command(project, tmp_path):
     written = json.loads((tmp_path / "results.json").read_text())
     assert r.to_dict() == written
     assert r.flange_from_camera.name == "flange_from_camera"
-    assert np.array_equal(r.flange_from_camera.matrix, np.array(written["static_result"]["flange_from_camera"]["matrix"]))
+    assert np.array_equal(r.flange_from_camera.matrix, np.array(written["static"]["flange_from_camera"]["matrix"]))
     assert "RunResult(" in repr(r)
 
 

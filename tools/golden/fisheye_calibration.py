@@ -2,6 +2,11 @@
 
 Usage: python tools/golden/fisheye_calibration.py CORNERS.json SQUARE_MM OUT.json
 
+The golden file tests/data/fisheye_opencv_left.json was made from the corner file that
+crates/handeye/tests/common/opencv_corners.rs writes from
+../shared/data/opencv-left/opencv-5.1-corners.json (OpenCV's corners; the data stays outside
+the repository).
+
 Flags CALIB_RECOMPUTE_EXTRINSIC | CALIB_FIX_SKEW (OpenCV's documented fisheye calibration),
 iterated to convergence (criteria COUNT+EPS, 1000 iterations, 1e-15). Board points are
 (col·square, row·square, 0) mm from each corner's label, as handeye builds them; images are

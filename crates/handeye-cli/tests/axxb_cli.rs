@@ -380,3 +380,114 @@ fn the_default_reports_consistency_and_rejection() {
         "{text}"
     );
 }
+
+#[test]
+fn estimate_scale_recovers_the_scale_of_the_camera_translations() {
+    // The example's pairs with the camera's translations divided by 0.37.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(ex("pairs.csv")).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            if l.starts_with('#') || l.starts_with("id") {
+                return l.to_string();
+            }
+            let mut c: Vec<String> = l.split(',').map(str::to_string).collect();
+            for v in &mut c[7..10] {
+                *v = format!("{:.9}", v.parse::<f64>().unwrap() / 0.37);
+            }
+            c.join(",")
+        })
+        .collect();
+    let p = dir.path().join("scaled.csv");
+    std::fs::write(&p, lines.join("\n")).unwrap();
+    let doc = json(&["axxb", "--pairs", p.to_str().unwrap(), "--estimate-scale", "--json"]);
+    let s = doc["scale"]["value"].as_f64().unwrap();
+    let std = doc["scale"]["std"].as_f64().unwrap();
+    assert!(
+        (s / 0.37 - 1.0).abs() < 0.01 && (s - 0.37).abs() < 4.0 * std,
+        "{s} ± {std}"
+    );
+    let truth: Value =
+        serde_json::from_str(&std::fs::read_to_string(ex("flange_from_camera_true.json")).unwrap()).unwrap();
+    let x = &doc["flange_from_camera"];
+    assert!(dist(vec3(&x["translation"]), vec3(&truth["translation"])) < 1e-3, "{x}");
+    // Without the option the same data are refused: the translations disagree by 1/0.37.
+    let out = handeye()
+        .args(["axxb", "--pairs", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    // Text output says it in words.
+    let out = handeye()
+        .args(["axxb", "--pairs", p.to_str().unwrap(), "--estimate-scale"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let said = text
+        .split("scale of the camera's translations: s = ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no scale in the text output:\n{text}"));
+    assert!((said - s).abs() < 1e-6, "text says s = {said}, the JSON {s}");
+}
+
+#[test]
+fn two_streams_give_the_clock_offset() {
+    use handeye::geometry::Se3;
+    use nalgebra::Vector3;
+    let x = Se3::from_rotvec_translation(&Vector3::new(0.1, -0.2, 1.5), &Vector3::new(50.0, -30.0, 80.0));
+    let y = Se3::from_rotvec_translation(&Vector3::new(3.0, 0.1, 0.2), &Vector3::new(600.0, 100.0, 50.0));
+    let flange = |t: f64| {
+        Se3::from_rotvec_translation(
+            &Vector3::new(
+                0.5 * (0.7 * t).sin(),
+                0.4 * (0.5 * t + 1.0).sin() + 0.15 * (2.3 * t).sin(),
+                0.6 * (0.3 * t + 2.0).sin(),
+            ),
+            &Vector3::new(500.0 + 150.0 * (0.4 * t).sin(), 150.0 * (0.6 * t + 0.5).sin(), 400.0),
+        )
+    };
+    let row = |t: f64, p: &Se3| {
+        let r = p.rotvec();
+        let v = p.translation;
+        format!(
+            "{t:.6},{:.6},{:.6},{:.6},{:.9},{:.9},{:.9}",
+            v.x, v.y, v.z, r.x, r.y, r.z
+        )
+    };
+    let header = "# units: mm\n# pose: rotvec\nt,x,y,z,rx,ry,rz\n";
+    let robot: Vec<String> = (0..=2000)
+        .map(|k| k as f64 / 100.0)
+        .map(|t| row(t, &flange(t)))
+        .collect();
+    // Camera clock 50 ms behind the robot's, noise-free, every 7th frame dropped.
+    let camera: Vec<String> = (0..570)
+        .filter(|k| k % 7 != 3)
+        .map(|k| 0.6 + k as f64 / 30.0)
+        .map(|tau| row(tau, &(x.inverse() * flange(tau + 0.05).inverse() * y)))
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let (r, c) = (dir.path().join("robot.csv"), dir.path().join("camera.csv"));
+    std::fs::write(&r, format!("{header}{}\n", robot.join("\n"))).unwrap();
+    std::fs::write(&c, format!("{header}{}\n", camera.join("\n"))).unwrap();
+    let (r, c) = (r.to_str().unwrap(), c.to_str().unwrap());
+    let args = [
+        "axxb",
+        "--robot-stream",
+        r,
+        "--camera-stream",
+        c,
+        "--setup",
+        "eye_in_hand",
+    ];
+    let doc = json(&[&args[..], &["--json"]].concat());
+    let d = doc["clock_offset_s"]["value"].as_f64().unwrap();
+    assert!((d - 0.05).abs() < 1e-3, "{d}");
+    let t = vec3(&doc["flange_from_camera"]["translation"]);
+    assert!(dist(t, [50.0, -30.0, 80.0]) < 0.5, "{t:?}");
+    // Without --setup: a usage error (exit 2).
+    let out = handeye().args(&args[..5]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -2,6 +2,8 @@
 //! `cv2.fisheye.calibrate` on the same corners (crates/handeye/tests/data/fisheye_opencv_left.json).
 
 mod common;
+#[path = "../../handeye/tests/common/opencv_corners.rs"]
+mod opencv_corners;
 
 use std::path::Path;
 
@@ -21,7 +23,13 @@ fn intrinsics_fisheye_from_a_corner_file() {
         serde_json::from_str(&std::fs::read_to_string(data("fisheye_opencv_left.json")).unwrap()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("fisheye.yaml");
-    let corners = data("opencv_left_corners.json");
+    let Some(left) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let corner_dir = tempfile::tempdir().unwrap();
+    let corners = opencv_corners::opencv_left_corner_file(&left, corner_dir.path())
+        .to_string_lossy()
+        .into_owned();
     let doc = json_stdout(&[
         "intrinsics",
         "--board",
@@ -66,7 +74,13 @@ fn intrinsics_fisheye_from_a_corner_file() {
 
 #[test]
 fn intrinsics_refuses_conflicting_inputs() {
-    let corners = data("opencv_left_corners.json");
+    let Some(left) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let corner_dir = tempfile::tempdir().unwrap();
+    let corners = opencv_corners::opencv_left_corner_file(&left, corner_dir.path())
+        .to_string_lossy()
+        .into_owned();
     for args in [
         vec![
             "intrinsics",

@@ -60,6 +60,16 @@ fn detect_keys_results_by_path_and_reports_bad_images() {
     assert!(images[1]["error"].as_str().unwrap().contains("truncated.png"));
     assert!(images[2]["path"].as_str().unwrap().ends_with("franka_image-3.png"));
     assert_eq!(images[2]["found"], true);
+    // Exit 2 writes nothing (docs/checks.md, "Outputs"): no overlay either.
+    assert_eq!(std::fs::read_dir(&overlay).unwrap().count(), 0);
+    // Without the bad image the overlays of both images are written.
+    let ok = handeye()
+        .args(["detect", "--board", "chessboard:9x6", "--overlay", &s(&overlay)])
+        .arg(dir.join("franka_image-1.png"))
+        .arg(dir.join("franka_image-3.png"))
+        .output()
+        .unwrap();
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
     assert!(overlay.join("franka_image-1.png").is_file() && overlay.join("franka_image-3.png").is_file());
     // A wrong board size: a clear message, exit code 1.
     let out = handeye()

@@ -195,41 +195,35 @@ fn skip_bad_quotes_no_content_of_a_special_file() {
 fn confine_refuses_a_path_outside_the_project() {
     let dir = tempfile::tempdir().expect("tmp");
     let cell = cell(dir.path());
+    let confined_refusal = || {
+        let a = handeye()
+            .arg("run")
+            .arg(cell.join("project.toml"))
+            .arg("--confine")
+            .assert()
+            .code(2);
+        assert!(!cell.join("results").exists());
+        stderr_of(&a)
+    };
     std::fs::copy(cell.join("world_from_board.json"), dir.path().join("outside.json")).expect("copy");
-    edit_project(
-        &cell,
+    let (inside, outside) = (
         "world_from_board = \"world_from_board.json\"",
         "world_from_board = \"../outside.json\"",
     );
-    let a = handeye()
-        .arg("run")
-        .arg(cell.join("project.toml"))
-        .arg("--confine")
-        .assert()
-        .code(2);
-    let e = stderr_of(&a);
+    edit_project(&cell, inside, outside);
+    let e = confined_refusal();
     assert!(
         e.contains("outside the project's folder") && e.contains("../outside.json"),
         "{e}"
     );
-    assert!(!cell.join("results").exists());
     // Without --confine the user may name any file they can read.
     handeye().arg("run").arg(cell.join("project.toml")).assert().success();
     // The robot's joint table is a project file like the others.
+    std::fs::remove_dir_all(cell.join("results")).expect("remove the results");
     std::fs::copy(cell.join("robot/joints.csv"), dir.path().join("joints.csv")).expect("copy");
-    edit_project(
-        &cell,
-        "world_from_board = \"../outside.json\"",
-        "world_from_board = \"world_from_board.json\"",
-    );
+    edit_project(&cell, outside, inside);
     edit_project(&cell, "joints = \"robot/joints.csv\"", "joints = \"../joints.csv\"");
-    let a = handeye()
-        .arg("run")
-        .arg(cell.join("project.toml"))
-        .arg("--confine")
-        .assert()
-        .code(2);
-    let e = stderr_of(&a);
+    let e = confined_refusal();
     assert!(
         e.contains("outside the project's folder") && e.contains("robot.joints"),
         "{e}"

@@ -100,5 +100,5 @@ pub fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
 /// A 3-vector as a (3, 1) column, as OpenCV returns translations.
 pub fn column<'py>(py: Python<'py>, v: &Vector3<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let a = vector(py, v.as_slice());
-    Ok(a.reshape([3, 1])?)
+    a.reshape([3, 1])
 }

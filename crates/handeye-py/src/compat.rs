@@ -112,7 +112,7 @@ fn rt<'py>(py: Python<'py>, x: &Se3, unit: LengthUnit) -> PyResult<(Array<'py>, 
 /// `cv2.calibrateHandEye`: `(R_cam2gripper, t_cam2gripper)` from the gripper poses in the base
 /// and the target poses in the camera.
 #[pyfunction]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::too_many_arguments)]
 #[pyo3(signature = (R_gripper2base, t_gripper2base, R_target2cam, t_target2cam, method = None, *, units = "mm", variant = "opencv"))]
 pub fn calibrate_hand_eye<'py>(
     py: Python<'py>,
@@ -146,7 +146,7 @@ pub fn calibrate_hand_eye<'py>(
 /// `cv2.calibrateRobotWorldHandEye`: `(R_base2world, t_base2world, R_gripper2cam,
 /// t_gripper2cam)` from the world (target) poses in the camera and the base poses in the gripper.
 #[pyfunction]
-#[allow(non_snake_case)]
+#[allow(non_snake_case, clippy::too_many_arguments)]
 #[pyo3(signature = (R_world2cam, t_world2cam, R_base2gripper, t_base2gripper, method = None, *, units = "mm", variant = "opencv"))]
 #[allow(clippy::type_complexity)]
 pub fn calibrate_robot_world_hand_eye<'py>(

@@ -90,8 +90,9 @@ result_methods!(HandEyeResult, MotionCalibrationOut, "hand-eye result", {
         let rows: Vec<Vec<f64>> = c.values.iter().map(|r| r.to_vec()).collect();
         Ok(Some(numpy::PyArray2::from_vec2(py, &rows)?))
     }
-    /// The method of the result.
+    /// The method of the result (`result_method`: with `method="all"`, the one reported).
     #[getter]
+    #[allow(clippy::misnamed_getters)]
     fn method(&self) -> &str {
         &self.doc.result_method
     }

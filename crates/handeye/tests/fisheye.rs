@@ -1,6 +1,10 @@
 //! The fisheye camera model (OpenCV `cv::fisheye`) against OpenCV 5.1 on the same corners
 //! (`tests/data/fisheye_opencv_left.json`, made by `tools/golden/fisheye_calibration.py` from
-//! `tests/data/opencv_left_corners.json`), and its camera files.
+//! OpenCV's corners in `../shared/data/opencv-left`), and its camera files.
+
+mod common;
+#[path = "common/opencv_corners.rs"]
+mod opencv_corners;
 
 use std::path::Path;
 
@@ -31,7 +35,12 @@ fn fisheye_calibration_matches_opencv() {
     let golden: Value =
         serde_json::from_str(&std::fs::read_to_string(data("fisheye_opencv_left.json")).unwrap()).unwrap();
     let board: BoardSpec = "chessboard:9x6:30mm".parse().unwrap();
-    let cal = calibrate_corner_file(&data("opencv_left_corners.json"), &board, &fisheye_options()).unwrap();
+    let Some(left) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let corners = opencv_corners::opencv_left_corner_file(&left, dir.path());
+    let cal = calibrate_corner_file(&corners, &board, &fisheye_options()).unwrap();
     let c = &cal.calibration;
     let cam = c.camera;
     let g = |k: &str| golden[k].as_f64().unwrap();

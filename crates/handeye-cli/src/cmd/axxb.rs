@@ -1,6 +1,6 @@
 //! `handeye axxb` and `handeye axyb`: hand-eye calibration from robot motions.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use handeye::Error;
 use handeye::InputError;
@@ -11,8 +11,8 @@ use handeye::motion::output::{MotionCalibrationOut, PairImage};
 use handeye::motion::reprojection::{ReprojectionSolution, RobotPoses};
 use handeye::motion::views::{PairCorners, corner_views};
 use handeye::motion::{
-    AxxbMethod, AxybMethod, MotionCalibration, PoseSet, ReprojectionInput, Selection, SelectionKind, calibrate_axxb,
-    calibrate_axyb,
+    AxxbMethod, AxybMethod, CalibrateOptions, MotionCalibration, PoseSet, ReprojectionInput, Selection, SelectionKind,
+    StreamOptions, Streams, calibrate_axxb, calibrate_axyb, calibrate_streams, read_pose_stream,
 };
 
 use crate::cmd::images::{self, DetectArgs};
@@ -35,6 +35,12 @@ pub struct Args {
     method: String,
     #[command(flatten)]
     reprojection: ReprojectionArgs,
+    /// The camera's translations are in an unknown unit (monocular SfM, SLAM): estimate their
+    /// scale s (metric = s × given) with X, reported with its σ. Not with reprojection.
+    #[arg(long)]
+    estimate_scale: bool,
+    #[command(flatten)]
+    streams: StreamArgs,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -59,6 +65,30 @@ pub struct AxybArgs {
     /// Also write X to this transform file.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+}
+
+/// Two streams with their own clocks instead of --pairs.
+#[derive(clap::Args)]
+pub struct StreamArgs {
+    /// The robot's poses (base_from_flange) stamped on its clock: a pose-stream file (CSV, JSON
+    /// or YAML; docs/formats.md). With --camera-stream and --setup, instead of --pairs.
+    #[arg(
+        long,
+        value_name = "FILE",
+        requires = "camera_stream",
+        requires = "setup",
+        conflicts_with = "pairs"
+    )]
+    robot_stream: Option<PathBuf>,
+    /// The camera's poses (camera_from_target) stamped on its own clock (same format).
+    #[arg(long, value_name = "FILE", requires = "robot_stream")]
+    camera_stream: Option<PathBuf>,
+    /// The largest clock offset searched between the streams, seconds.
+    #[arg(long, value_name = "S", default_value_t = 0.5, requires = "robot_stream")]
+    max_clock_offset: f64,
+    /// The clock offset when it is known (camera time + offset = robot time), seconds: not estimated.
+    #[arg(long, value_name = "S", requires = "robot_stream")]
+    clock_offset: Option<f64>,
 }
 
 /// The inputs of the reprojection method.
@@ -101,6 +131,9 @@ fn parse_robot_poses(text: &str) -> Result<RobotPoses, String> {
 
 pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
     let selection = Selection::<AxxbMethod>::parse(&args.method, "nonlinear, tsai, park, horaud, andreff, daniilidis")?;
+    if args.streams.robot_stream.is_some() {
+        return run_streams(args, selection, ctx);
+    }
     let r = Run {
         pairs: &args.pairs,
         reprojection: &args.reprojection,
@@ -108,6 +141,7 @@ pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
         out: args.out.as_ref(),
         selection: selection.kind(),
         kind: "AX=XB",
+        estimate_scale: args.estimate_scale,
     };
     run(&r, ctx, |set, options, input| {
         calibrate_axxb(set, selection, options, input)
@@ -123,10 +157,51 @@ pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
         out: args.out.as_ref(),
         selection: selection.kind(),
         kind: "AX=YB",
+        estimate_scale: false,
     };
     run(&r, ctx, |set, options, input| {
         calibrate_axyb(set, selection, options, input)
     })
+}
+
+/// `axxb --robot-stream --camera-stream`: read both streams, make the one library call, render.
+fn run_streams(args: &Args, selection: Selection<AxxbMethod>, ctx: &Context) -> Result<(), Error> {
+    let sa = &args.streams;
+    let (Some(robot_path), Some(camera_path), Some(setup)) = (&sa.robot_stream, &sa.camera_stream, args.pairs.setup)
+    else {
+        return Err(InputError::new("two streams need --robot-stream, --camera-stream and --setup").into());
+    };
+    if !(sa.max_clock_offset.is_finite() && sa.max_clock_offset > 0.0) {
+        return Err(InputError::new(format!("--max-clock-offset {} must be positive", sa.max_clock_offset)).into());
+    }
+    let robot = read_pose_stream(robot_path, &ctx.read)?;
+    let camera = read_pose_stream(camera_path, &ctx.read)?;
+    let unit = args.pairs.units.unwrap_or(robot.unit);
+    let options = CalibrateOptions {
+        estimate_scale: args.estimate_scale,
+        ..args.pairs.calibrate_options()?
+    };
+    let stream_options = StreamOptions {
+        max_offset_s: sa.max_clock_offset,
+        known_offset_s: sa.clock_offset,
+    };
+    let streams = Streams {
+        robot: &robot,
+        camera: &camera,
+        setup,
+        unit,
+    };
+    let cal = calibrate_streams(streams, selection, &options, &stream_options).map_err(with_flags)?;
+    let r = Run {
+        pairs: &args.pairs,
+        reprojection: &args.reprojection,
+        json: args.json,
+        out: args.out.as_ref(),
+        selection: selection.kind(),
+        kind: "AX=XB",
+        estimate_scale: false,
+    };
+    render(&r, &cal.inliers, &cal, &[], unit, &[robot_path, camera_path])
 }
 
 struct Run<'a> {
@@ -136,6 +211,7 @@ struct Run<'a> {
     out: Option<&'a PathBuf>,
     selection: SelectionKind,
     kind: &'a str,
+    estimate_scale: bool,
 }
 
 /// The reprojection method's inputs and the corners' provenance, for the output.
@@ -238,7 +314,10 @@ fn run(
     ) -> Result<MotionCalibration, Error>,
 ) -> Result<(), Error> {
     let pa = r.pairs;
-    let options = pa.calibrate_options()?;
+    let options = CalibrateOptions {
+        estimate_scale: r.estimate_scale,
+        ..pa.calibrate_options()?
+    };
     let file = pa.load_file(ctx)?;
     // Every input is read (and every image detected) before anything is solved or written.
     let inputs = corner_inputs(r, &file)?;
@@ -246,27 +325,34 @@ fn run(
     let unit = pa.units.unwrap_or(set.unit);
     let cal = calibrate(&set, &options, inputs.as_ref().map(|i| &i.input)).map_err(with_flags)?;
     let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
+    let mut read = vec![file.path.as_path()];
+    read.extend(r.reprojection.camera.as_deref());
+    render(r, &set, &cal, corners, unit, &read)
+}
+
+/// Check the document, write `--out`, print the text or the JSON.
+/// `read`: the command's input files, which `--out` must not replace.
+fn render(
+    r: &Run,
+    set: &PoseSet,
+    cal: &MotionCalibration,
+    corners: &[PairCorners],
+    unit: LengthUnit,
+    read: &[&Path],
+) -> Result<(), Error> {
     // The whole document is checked finite before anything is written or printed.
-    let mut doc = MotionCalibrationOut::new(
-        &set,
-        &cal,
-        r.selection == SelectionKind::All,
-        &pair_images(corners),
-        unit,
-    )?;
+    let mut doc = MotionCalibrationOut::new(set, cal, r.selection == SelectionKind::All, &pair_images(corners), unit)?;
     doc.map_messages(&flags);
     let json = checked_value(&doc)?;
     if let Some(path) = r.out {
         let (p, ch) = set.setup.x_frames();
-        let mut read = vec![file.path.as_path()];
-        read.extend(r.reprojection.camera.as_deref());
-        output::write_transform(path, p, ch, &cal.solution.x, unit, &read)?;
+        output::write_transform(path, p, ch, &cal.solution.x, unit, read)?;
         eprintln!("wrote {} to {}", set.setup.x_name(), path.display());
     }
     if r.json {
         print!("{}", output::json_text(&json));
     } else {
-        print_calibration(r, &set, &cal, corners, unit);
+        print_calibration(r, set, cal, corners, unit);
     }
     Ok(())
 }
@@ -288,6 +374,22 @@ fn print_calibration(r: &Run, set: &PoseSet, cal: &MotionCalibration, corners: &
     let (solution, name) = (&cal.solution, &cal.result_method);
     let (x, c) = (solution.x, &solution.consistency);
     print_report(&cal.report);
+    if let Some(s) = &cal.scale {
+        println!(
+            "scale of the camera's translations: s = {:.6} ± {:.6} (1σ): metric = s × the given translations \
+             (the checks ran on the scaled translations)",
+            s.value, s.std
+        );
+    }
+    if let Some(d) = &cal.clock_offset_s {
+        println!(
+            "clock offset: {:.3} ± {:.3} ms (1σ) added to the camera's times puts them on the robot's clock; \
+             {} camera frames paired",
+            1e3 * d.value,
+            1e3 * d.std,
+            cal.inliers.pairs.len() + cal.rejected.len()
+        );
+    }
     print_rejection(cal, unit);
     print_consistency(&cal.test, unit);
     println!();

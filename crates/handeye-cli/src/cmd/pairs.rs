@@ -17,8 +17,9 @@ use crate::inputs::Context;
 #[derive(clap::Args)]
 pub struct PairArgs {
     /// The pose pairs: a pose-pairs file (JSON, YAML or CSV), or a file/folder in the layout of --import.
+    /// Required, except by `axxb` with --robot-stream and --camera-stream.
     #[arg(long, value_name = "FILE")]
-    pub pairs: PathBuf,
+    pub pairs: Option<PathBuf>,
     /// Layout of --pairs: pairs (ours), moveit (pose_samples.json), camodocal
     /// (TransformPairsInput.yml), visp (folder of *_rPe_N / *_cPo_N pose vectors), aubo (hand/eye Euler CSV).
     #[arg(long = "import", value_name = "FORMAT", default_value = "pairs")]
@@ -108,7 +109,11 @@ impl PairArgs {
 
     /// Read the pairs with the images the file names, print the file's warnings.
     pub fn load_file(&self, ctx: &Context) -> Result<PoseSetFile, Error> {
-        let file = read_pose_set(&self.pairs, self.import, self.setup, &ctx.read).map_err(|e| with_flags(e.into()))?;
+        let path = self.pairs.as_ref().ok_or_else(|| {
+            InputError::new("no pose pairs given")
+                .help("give --pairs FILE (axxb: or --robot-stream and --camera-stream)")
+        })?;
+        let file = read_pose_set(path, self.import, self.setup, &ctx.read).map_err(|e| with_flags(e.into()))?;
         for w in &file.warnings {
             eprintln!("warning: {w}");
         }
@@ -125,6 +130,12 @@ const FLAGS: &[(&str, &str)] = &[
     ("CheckOptions::max_std_translation_mm =", "--max-std-translation"),
     ("CheckOptions::min_rotating_motions", "--min-motions"),
     ("CheckOptions::min_motion_rotation_deg", "--min-rotation"),
+    (
+        "turn off CalibrateOptions::estimate_scale",
+        "leave out --estimate-scale",
+    ),
+    ("CalibrateOptions::estimate_scale", "--estimate-scale"),
+    ("StreamOptions::known_offset_s", "--clock-offset"),
     ("the option `setup`", "--setup"),
     ("the option `import`", "--import"),
 ];
