@@ -490,4 +490,12 @@ fn two_streams_give_the_clock_offset() {
     // Without --setup: a usage error (exit 2).
     let out = handeye().args(&args[..5]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
+    // A search range beyond 5 s is refused by the library, naming the flag.
+    let out = handeye()
+        .args(args)
+        .args(["--max-clock-offset", "1e12"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--max-clock-offset"));
 }

@@ -131,9 +131,6 @@ fn parse_robot_poses(text: &str) -> Result<RobotPoses, String> {
 
 pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
     let selection = Selection::<AxxbMethod>::parse(&args.method, "nonlinear, tsai, park, horaud, andreff, daniilidis")?;
-    if args.streams.robot_stream.is_some() {
-        return run_streams(args, selection, ctx);
-    }
     let r = Run {
         pairs: &args.pairs,
         reprojection: &args.reprojection,
@@ -143,6 +140,9 @@ pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
         kind: "AX=XB",
         estimate_scale: args.estimate_scale,
     };
+    if args.streams.robot_stream.is_some() {
+        return run_streams(&r, &args.streams, selection, ctx);
+    }
     run(&r, ctx, |set, options, input| {
         calibrate_axxb(set, selection, options, input)
     })
@@ -165,21 +165,17 @@ pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
 }
 
 /// `axxb --robot-stream --camera-stream`: read both streams, make the one library call, render.
-fn run_streams(args: &Args, selection: Selection<AxxbMethod>, ctx: &Context) -> Result<(), Error> {
-    let sa = &args.streams;
-    let (Some(robot_path), Some(camera_path), Some(setup)) = (&sa.robot_stream, &sa.camera_stream, args.pairs.setup)
+fn run_streams(r: &Run, sa: &StreamArgs, selection: Selection<AxxbMethod>, ctx: &Context) -> Result<(), Error> {
+    let (Some(robot_path), Some(camera_path), Some(setup)) = (&sa.robot_stream, &sa.camera_stream, r.pairs.setup)
     else {
         return Err(InputError::new("two streams need --robot-stream, --camera-stream and --setup").into());
     };
-    if !(sa.max_clock_offset.is_finite() && sa.max_clock_offset > 0.0) {
-        return Err(InputError::new(format!("--max-clock-offset {} must be positive", sa.max_clock_offset)).into());
-    }
     let robot = read_pose_stream(robot_path, &ctx.read)?;
     let camera = read_pose_stream(camera_path, &ctx.read)?;
-    let unit = args.pairs.units.unwrap_or(robot.unit);
+    let unit = r.pairs.units.unwrap_or(robot.unit);
     let options = CalibrateOptions {
-        estimate_scale: args.estimate_scale,
-        ..args.pairs.calibrate_options()?
+        estimate_scale: r.estimate_scale,
+        ..r.pairs.calibrate_options()?
     };
     let stream_options = StreamOptions {
         max_offset_s: sa.max_clock_offset,
@@ -192,16 +188,7 @@ fn run_streams(args: &Args, selection: Selection<AxxbMethod>, ctx: &Context) -> 
         unit,
     };
     let cal = calibrate_streams(streams, selection, &options, &stream_options).map_err(with_flags)?;
-    let r = Run {
-        pairs: &args.pairs,
-        reprojection: &args.reprojection,
-        json: args.json,
-        out: args.out.as_ref(),
-        selection: selection.kind(),
-        kind: "AX=XB",
-        estimate_scale: false,
-    };
-    render(&r, &cal.inliers, &cal, &[], unit, &[robot_path, camera_path])
+    render(r, &cal.inliers, &cal, &[], unit, &[robot_path, camera_path])
 }
 
 struct Run<'a> {

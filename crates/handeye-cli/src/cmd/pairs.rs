@@ -136,6 +136,7 @@ const FLAGS: &[(&str, &str)] = &[
     ),
     ("CalibrateOptions::estimate_scale", "--estimate-scale"),
     ("StreamOptions::known_offset_s", "--clock-offset"),
+    ("StreamOptions::max_offset_s", "--max-clock-offset"),
     ("the option `setup`", "--setup"),
     ("the option `import`", "--import"),
 ];

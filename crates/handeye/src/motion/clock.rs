@@ -56,6 +56,32 @@ pub struct StreamOptions {
     pub known_offset_s: Option<f64>,
 }
 
+/// The largest `max_offset_s` accepted, s: the coarse search correlates at every millisecond
+/// within it, so its cost grows with it.
+pub const MAX_SEARCHED_OFFSET_S: f64 = 5.0;
+
+impl StreamOptions {
+    /// Refuse a search range that is not in (0, [`MAX_SEARCHED_OFFSET_S`]] s and a known offset
+    /// that is not finite, naming the field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let max = self.max_offset_s;
+        if !(max.is_finite() && max > 0.0 && max <= MAX_SEARCHED_OFFSET_S) {
+            return Err(InputError::new(format!(
+                "StreamOptions::max_offset_s {max} s is not in (0, {MAX_SEARCHED_OFFSET_S}] s"
+            ))
+            .help("give the largest plausible clock offset between the streams, e.g. 0.5 s"));
+        }
+        if let Some(d) = self.known_offset_s
+            && !d.is_finite()
+        {
+            return Err(InputError::new(format!(
+                "StreamOptions::known_offset_s {d} is not finite"
+            )));
+        }
+        Ok(())
+    }
+}
+
 impl Default for StreamOptions {
     fn default() -> Self {
         Self {
@@ -356,6 +382,7 @@ pub fn calibrate_streams(
         .help("leave out CalibrateOptions::estimate_scale and the reprojection method")
         .into());
     }
+    stream_options.validate()?;
     let max = stream_options.max_offset_s;
     check_spans(&streams, max)?;
     let all = streams.usable_frames(&[-max, max]);
