@@ -34,13 +34,8 @@ def test_constants_have_opencvs_values():
         assert getattr(handeye, f"CALIB_ROBOT_WORLD_HAND_EYE_{name}") == getattr(cv2, f"CALIB_ROBOT_WORLD_HAND_EYE_{name}")
 
 
-NOT_REPRODUCED = "OpenCV's joint Andreff/Li translation is not reproduced (docs/python.md)"
-
-
 @pytest.mark.parametrize("data", ["moveit", "visp"])
-@pytest.mark.parametrize(
-    "name", [pytest.param(m, marks=pytest.mark.xfail(reason=NOT_REPRODUCED)) if m == "ANDREFF" else m for m in METHODS]
-)
+@pytest.mark.parametrize("name", METHODS)
 def test_calibrate_hand_eye_matches_cv2(data, name):
     if data == "moveit":
         robot, camera = eye_to_hand(*moveit_samples())
@@ -56,6 +51,20 @@ def test_calibrate_hand_eye_matches_cv2(data, name):
     print(f"{data} {name}: {angle:.5f}° {dist_mm:.4f} mm from cv2")
     assert angle < 0.05
     assert dist_mm < 2.0
+
+
+@pytest.mark.parametrize("name", METHODS)
+def test_calibrate_hand_eye_matches_cv2_in_millimetres(name):
+    """OpenCV's Andreff and Daniilidis (and Li, below) mix unitless and length rows in one linear
+    system, so cv2's answer depends on the unit of the translations: the same stations in mm give
+    another X than in m (docs/python.md). The library follows `units=`."""
+    robot, camera = visp_franka()
+    args = lists([homogeneous(m[:3, :3], 1000 * m[:3, 3]) for m in robot], [homogeneous(m[:3, :3], 1000 * m[:3, 3]) for m in camera])
+    method = getattr(cv2, f"CALIB_HAND_EYE_{name}")
+    r_cv, t_cv = cv2.calibrateHandEye(*args, method=method)
+    r, t = handeye.calibrate_hand_eye(*args, method=method, units="mm")
+    assert rotation_angle_deg(r, r_cv) < 0.05
+    assert np.linalg.norm(t - t_cv) < 2.0
 
 
 def test_rotation_vectors_and_names_give_the_same_answer():
@@ -121,7 +130,7 @@ def test_the_librarys_variant_is_near_vispss_published_result(name):
 
 
 @pytest.mark.parametrize("data", ["moveit", "visp"])
-@pytest.mark.parametrize("name", ["SHAH", pytest.param("LI", marks=pytest.mark.xfail(reason=NOT_REPRODUCED))])
+@pytest.mark.parametrize("name", ["SHAH", "LI"])
 def test_calibrate_robot_world_hand_eye_matches_cv2(data, name):
     """cv2.calibrateRobotWorldHandEye on the same stations: world = the target,
     world2cam = camera_from_target, base2gripper = flange_from_base."""
