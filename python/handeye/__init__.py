@@ -8,7 +8,7 @@ Two APIs over the same Rust library:
 * The library as objects: :class:`Transform` (frames in its name, an optional covariance),
   :func:`solve_axxb`, :func:`solve_axyb`, :func:`static_chain`, :func:`average`, the fits
   (:func:`fit`, :func:`fit_plane` … :func:`fit_cone`) and frames (:func:`block_frame`,
-  :func:`flange_frame`, :func:`register`) of probe points, :func:`run`, :func:`report`,
+  :func:`flange_frame`, :func:`board_frame`, :func:`register`) of probe points, :func:`run`, :func:`report`,
   :func:`detect`, :func:`calibrate_camera`, whose results wrap the documents the ``handeye``
   command prints with ``--json``.
 
@@ -42,6 +42,7 @@ from ._handeye import (
     __version__,
     average,
     block_frame,
+    board_frame,
     calibrate_camera,
     calibrate_hand_eye,
     calibrate_robot_world_hand_eye,
@@ -111,6 +112,7 @@ __all__ = [
     "__version__",
     "average",
     "block_frame",
+    "board_frame",
     "calibrate_camera",
     "calibrate_hand_eye",
     "calibrate_robot_world_hand_eye",

@@ -543,6 +543,21 @@ def flange_frame(
     """The flange frame from its end face, cylinder and an x-reference (one point, or ≥ 3 around
     the pin hole), as ``handeye frame flange``. Options as for :func:`fit`."""
 
+def board_frame(
+    board: str,
+    points: Points,
+    *,
+    ids: Optional[List[str]] = None,
+    sigma: Optional[float] = None,
+    match_tolerance: float = 0.5,
+    input_units: str = "mm",
+    units: Optional[str] = None,
+) -> Registration:
+    """The board frame from probed points of the board: ``tracker_from_board``, as ``handeye frame
+    board``. ``board`` is a chessboard spec (``chessboard:COLSxROWS:SQUARE``, inner corners with
+    ids ``i_j``) or a file of the board's known points; the probed points are matched by id, else
+    by their distances (``match_tolerance`` mm)."""
+
 def register(
     reference: Points,
     measured: Points,

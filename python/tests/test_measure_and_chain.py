@@ -126,6 +126,23 @@ def test_register_with_ids_recovers_an_exact_transform():
     assert np.abs(r.frame.matrix - truth.matrix).max() < 1e-9
 
 
+def test_board_frame_equals_the_command_and_recovers_exact_truth():
+    board, probed = f"{EX}/measure/board.yaml", f"{EX}/measure/board_probed.csv"
+    r = handeye.board_frame(board, probed)
+    assert r.to_json(pretty=True) == cli_text("frame", "board", "--board", board, "--points", probed, "--json")
+    assert r.frame.name == "tracker_from_board"
+    # A chessboard spec's inner corners (ids i_j, 30 mm apart) moved by a known transform.
+    truth = handeye.Transform.from_rotvec([0.3, 0.5, -0.9], [400.0, 120.0, -800.0], "tracker", "board")
+    corners = np.array([[30.0 * i, 30.0 * j, 0.0] for j in range(6) for i in range(9)])
+    ids = [f"{i}_{j}" for j in range(6) for i in range(9)]
+    pick = [0, 8, 45, 53, 20]
+    exact = handeye.board_frame("chessboard:9x6:30mm", truth.apply(corners)[pick], ids=[ids[k] for k in pick])
+    assert exact.to_dict()["matching"] == "id"
+    assert np.abs(exact.frame.matrix - truth.matrix).max() < 1e-9
+    with pytest.raises(handeye.InputError, match="board"):
+        handeye.board_frame("chessboard:9x6", truth.apply(corners)[pick], ids=[ids[k] for k in pick])
+
+
 def paper(name, parent=None, child=None):
     return handeye.Transform.read(f"{EX}/paper/{name}", parent, child)
 

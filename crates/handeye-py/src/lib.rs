@@ -35,6 +35,7 @@ fn _handeye(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(measure::block_frame, m)?)?;
     m.add_function(wrap_pyfunction!(measure::flange_frame, m)?)?;
     m.add_function(wrap_pyfunction!(measure::register, m)?)?;
+    m.add_function(wrap_pyfunction!(measure::board_frame, m)?)?;
     m.add_class::<transform::Transform>()?;
     m.add_class::<results::Fit>()?;
     m.add_class::<results::BlockFrame>()?;

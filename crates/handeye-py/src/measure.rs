@@ -6,7 +6,7 @@ use handeye::io::LengthUnit;
 use handeye::io::transform_file::split_selector;
 use handeye::measure::{
     BlockOptions, FitOptions, FlangeOptions, FlangePoints, PointReadOptions, PointSet, Points, RegisterOptions,
-    RobustOptions, ShapeKind, block_frame_out, fit_points, flange_frame_out, read_points, register_out,
+    ShapeKind, block_frame_out, board_frame_out, board_points_of, fit_points, flange_frame_out, read_points, register_out,
 };
 use nalgebra::{Point3, Vector3};
 use pyo3::prelude::*;
@@ -89,31 +89,6 @@ fn output_unit(py: Python<'_>, requested: Option<&str>, sets: &[&Named]) -> PyRe
     crate::workflows::output_unit(py, requested, &units, "point sets")
 }
 
-/// The fit options shared by every fit and frame (σ and the tip radius in mm).
-#[derive(Clone, Copy)]
-struct FitArgs {
-    sigma: Option<f64>,
-    robust: bool,
-    threshold: f64,
-    min_arc_deg: f64,
-    tip_radius: f64,
-}
-
-impl FitArgs {
-    fn options(self) -> FitOptions {
-        FitOptions {
-            sigma: self.sigma,
-            robust: self.robust.then(|| RobustOptions {
-                threshold: self.threshold,
-                ..RobustOptions::default()
-            }),
-            min_arc_deg: self.min_arc_deg,
-            tip_radius: self.tip_radius,
-            ..FitOptions::default()
-        }
-    }
-}
-
 fn shape_of(name: &str) -> PyResult<ShapeKind> {
     Ok(match name.to_ascii_lowercase().as_str() {
         "plane" => ShapeKind::Plane,
@@ -158,14 +133,7 @@ pub fn fit(
     let kind = shape_of(shape)?;
     let set = point_set(py, points, ids, parsed(input_units, "input_units")?, "points")?;
     let unit = output_unit(py, units, &[&set])?;
-    let mut options = FitArgs {
-        sigma,
-        robust,
-        threshold,
-        min_arc_deg,
-        tip_radius,
-    }
-    .options();
+    let mut options = FitOptions::probe(sigma, robust.then_some(threshold), min_arc_deg, tip_radius);
     options.outward = direction(outward)?;
     let doc = py
         .detach(|| fit_points(kind, set.points(), &options, unit))
@@ -200,14 +168,12 @@ pub fn block_frame(
     ];
     let unit = output_unit(py, units, &sets.iter().collect::<Vec<_>>())?;
     let options = BlockOptions {
-        fit: FitArgs {
+        fit: FitOptions::probe(
             sigma,
-            robust,
-            threshold,
-            min_arc_deg: handeye::measure::fit::DEFAULT_MIN_ARC_DEG,
+            robust.then_some(threshold),
+            handeye::measure::fit::DEFAULT_MIN_ARC_DEG,
             tip_radius,
-        }
-        .options(),
+        ),
         min_face_angle_deg,
     };
     let faces = [0, 1, 2].map(|k| sets[k].points());
@@ -242,14 +208,7 @@ pub fn flange_frame(
     let x_ref = point_set(py, x_ref, None, u, "x_ref")?;
     let unit = output_unit(py, units, &[&face, &cylinder, &x_ref])?;
     let options = FlangeOptions {
-        fit: FitArgs {
-            sigma,
-            robust,
-            threshold,
-            min_arc_deg,
-            tip_radius,
-        }
-        .options(),
+        fit: FitOptions::probe(sigma, robust.then_some(threshold), min_arc_deg, tip_radius),
         min_xref_fraction,
     };
     let points = FlangePoints {
@@ -289,6 +248,40 @@ pub fn register(
     let names = (parent, child);
     let doc = py
         .detach(|| register_out(&reference.set, &measured.set, names, &options, unit))
+        .map_err(to_py)?;
+    warn(py, &doc.details.warnings)?;
+    json_of(&doc)?;
+    Ok(Registration { doc })
+}
+
+/// The board frame from probed points of the board: `tracker_from_board`, as `handeye frame
+/// board`. `board` is a chessboard spec (`chessboard:COLSxROWS:SQUARE`, ids `i_j`) or a file of
+/// the board's known points; `points` are matched by id, else by their distances.
+#[pyfunction]
+#[pyo3(signature = (board, points, *, ids = None, sigma = None, match_tolerance = 0.5, input_units = "mm",
+    units = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn board_frame(
+    py: Python<'_>,
+    board: &str,
+    points: &Bound<'_, PyAny>,
+    ids: Option<Vec<String>>,
+    sigma: Option<f64>,
+    match_tolerance: f64,
+    input_units: &str,
+    units: Option<&str>,
+) -> PyResult<Registration> {
+    let u = parsed(input_units, "input_units")?;
+    let read = PointReadOptions {
+        default_unit: u,
+        format: None,
+    };
+    let known = board_points_of(board, "board", &read).map_err(input)?;
+    let measured = point_set(py, points, ids, u, "points")?;
+    let unit = output_unit(py, units, &[&measured])?;
+    let options = RegisterOptions { sigma, match_tolerance };
+    let doc = py
+        .detach(|| board_frame_out(&known, &measured.set, &options, unit))
         .map_err(to_py)?;
     warn(py, &doc.details.warnings)?;
     json_of(&doc)?;

@@ -3,7 +3,7 @@
 use handeye::Error;
 use handeye::io::LengthUnit;
 use handeye::measure::output::{FitOut, FitReportOut, ParameterCovarianceOut};
-use handeye::measure::{FitOptions, PointSet, Points, RobustOptions, fit_points};
+use handeye::measure::{FitOptions, PointSet, Points, fit_points};
 
 use crate::inputs::{load_points, points_output_unit};
 use crate::output;
@@ -59,16 +59,8 @@ pub struct FitArgs {
 impl FitArgs {
     /// The library's fit options, σ given in the output unit converted to mm.
     pub fn options(&self) -> FitOptions {
-        FitOptions {
-            sigma: self.sigma,
-            robust: self.robust.then(|| RobustOptions {
-                threshold: self.threshold,
-                ..RobustOptions::default()
-            }),
-            min_arc_deg: self.min_arc,
-            tip_radius: self.tip_radius,
-            ..FitOptions::default()
-        }
+        let threshold = self.robust.then_some(self.threshold);
+        FitOptions::probe(self.sigma, threshold, self.min_arc, self.tip_radius)
     }
 }
 

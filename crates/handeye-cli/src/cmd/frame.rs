@@ -8,8 +8,8 @@ use handeye::measure::output::{
     BlockOut, CylinderCheckOut, FitReportOut, FlangeOut, FrameOut, MatchingOut, RegistrationOut, XRefOut,
 };
 use handeye::measure::{
-    BlockOptions, BoardPoints, FlangeOptions, FlangePoints, PointReadOptions, PointSet, Points, RegisterOptions,
-    block_frame_out, board_frame_out, flange_frame_out, read_board_points,
+    BlockOptions, FlangeOptions, FlangePoints, PointReadOptions, PointSet, Points, RegisterOptions, block_frame_out,
+    board_frame_out, board_points_of, flange_frame_out,
 };
 
 use crate::cmd::fit::FitArgs;
@@ -336,24 +336,12 @@ pub fn registration_text(r: &RegistrationOut, measured: &PointSet, unit: LengthU
     text
 }
 
-/// `--board`: a chessboard spec (`chessboard:…`, `checkerboard:…`) or a file.
-fn board_points(arg: &str, default_unit: LengthUnit) -> Result<BoardPoints, Error> {
-    let kind = arg.split(':').next().unwrap_or_default();
-    if kind.eq_ignore_ascii_case("chessboard") || kind.eq_ignore_ascii_case("checkerboard") {
-        let spec: handeye::board::BoardSpec = arg.parse().map_err(|e: handeye::InputError| e.item("--board"))?;
-        return Ok(BoardPoints::chessboard(&spec)?);
-    }
-    Ok(read_board_points(
-        std::path::Path::new(arg),
-        &PointReadOptions {
-            default_unit,
-            format: None,
-        },
-    )?)
-}
-
 fn run_board(a: &BoardArgs) -> Result<(), Error> {
-    let spec = board_points(&a.board, a.register.input_units)?;
+    let options = PointReadOptions {
+        default_unit: a.register.input_units,
+        format: None,
+    };
+    let spec = board_points_of(&a.board, "--board", &options)?;
     let measured = load_points(&a.points, a.register.input_units)?;
     let unit = points_output_unit(a.register.units, &[&measured]);
     let out = board_frame_out(&spec, &measured, &a.register.options(), unit)?;

@@ -49,6 +49,17 @@ impl BoardPoints {
     }
 }
 
+/// The board's known points from `arg`, a chessboard spec (`chessboard:…`, `checkerboard:…`;
+/// [`BoardPoints::chessboard`]) or a file ([`read_board_points`]); `what` names `arg` in errors.
+pub fn board_points_of(arg: &str, what: &str, options: &PointReadOptions) -> Result<BoardPoints, InputError> {
+    let kind = arg.split(':').next().unwrap_or_default();
+    if kind.eq_ignore_ascii_case("chessboard") || kind.eq_ignore_ascii_case("checkerboard") {
+        let spec: crate::board::BoardSpec = arg.parse().map_err(|e: InputError| e.item(what))?;
+        return BoardPoints::chessboard(&spec);
+    }
+    read_board_points(Path::new(arg), options)
+}
+
 /// The inner corners of a printed grid: `cols × rows` corners `s` apart, ids `i_j`.
 pub fn grid_corners(cols: usize, rows: usize, square_size_mm: f64) -> Vec<ProbedPoint> {
     let mut out = Vec::with_capacity(cols * rows);

@@ -41,7 +41,7 @@ pub mod reject;
 pub mod unit_scale;
 pub mod workflow;
 
-pub use board_points::{BoardPoints, read_board_points};
+pub use board_points::{BoardPoints, board_points_of, read_board_points};
 pub use fit::{Fit, FitOptions, ParameterCovariance, Shape, Sigma, fit};
 pub use frames::{BlockFrame, BlockOptions, FaceAngles, FlangeFrame, FlangeOptions, XRef, block_frame, flange_frame};
 pub use points::{PointFormat, PointReadOptions, PointSet, ProbedPoint, read_points};

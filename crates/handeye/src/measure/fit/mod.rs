@@ -136,6 +136,24 @@ pub struct FitOptions {
     pub outward: Option<Vector3<f64>>,
 }
 
+impl FitOptions {
+    /// The options a user gives a fit or a frame (`handeye fit`, `frame`, the Python package):
+    /// σ in mm (`None`: estimated), outlier rejection at `robust_threshold` σ when given, the
+    /// smallest arc of a circle or cylinder in degrees, the probe's tip radius in mm.
+    pub fn probe(sigma: Option<f64>, robust_threshold: Option<f64>, min_arc_deg: f64, tip_radius: f64) -> Self {
+        Self {
+            sigma,
+            robust: robust_threshold.map(|threshold| RobustOptions {
+                threshold,
+                ..RobustOptions::default()
+            }),
+            min_arc_deg,
+            tip_radius,
+            outward: None,
+        }
+    }
+}
+
 impl Default for FitOptions {
     fn default() -> Self {
         Self {
