@@ -7,6 +7,8 @@
 //! * [`render`](mod@render): a ray-casting renderer through the lens distortion, with
 //!   supersampled anti-aliasing, defocus blur, vignetting and sensor noise.
 //! * [`write`]: the project folder and `ground_truth.json`; [`output`]: what `simulate` prints.
+//! * [`regimes`]: AX=XB sequences over robot and camera noise regimes, the default workflow against
+//!   the closed forms on the same draws.
 //! * [`monte_carlo`](mod@monte_carlo): many seeded cells through the whole pipeline, errors against
 //!   the truth per setting (static, AX=XB with 3, 10, 30 stations).
 //!
@@ -23,6 +25,7 @@ pub mod cell;
 pub mod monte_carlo;
 pub mod noise;
 pub mod output;
+pub mod regimes;
 pub mod render;
 pub mod truth;
 pub mod write;

@@ -1,0 +1,61 @@
+//! The default AX=XB workflow against the closed forms over the robot and camera noise regimes
+//! of `handeye::sim::regimes` (issue 13, item 3): one row per regime, the mean errors over the
+//! same seeded draws, the default's ratio to the best closed form and to Park's, and the
+//! geometric means at the end.
+//!
+//! `cargo run --release -p handeye --example axxb_regimes [DRAWS]` (default 50 draws per regime).
+
+use handeye::sim::regimes::{compare, geometric_mean_ratio_to_park, grid};
+
+fn main() -> Result<(), handeye::Error> {
+    let draws = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(50usize);
+    println!("| regime | draws (skipped) | default °/mm | best closed form °/mm | ÷ best | ÷ Park | inconsistent |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut summaries = Vec::new();
+    let mut worst = (0.0f64, 0.0f64);
+    for (k, regime) in grid().iter().enumerate() {
+        let s = match compare(regime, draws, 1000 * k as u64) {
+            Ok(s) => s,
+            Err(e) => {
+                println!("| {} | 0 | refused: {e} | | | | |", regime.label());
+                continue;
+            }
+        };
+        let (br, bt) = s.ratio_to_best();
+        let (pr, pt) = s.ratio_to_park().unwrap_or((f64::NAN, f64::NAN));
+        let best_r = s
+            .closed_forms
+            .iter()
+            .map(|m| m.rotation_deg)
+            .fold(f64::INFINITY, f64::min);
+        let best_t = s
+            .closed_forms
+            .iter()
+            .map(|m| m.translation_mm)
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "| {} | {} ({}) | {:.4} / {:.3} | {:.4} / {:.3} | {br:.2} / {bt:.2} | {pr:.2} / {pt:.2} | {} |",
+            regime.label(),
+            s.draws,
+            s.skipped,
+            s.default.rotation_deg,
+            s.default.translation_mm,
+            best_r,
+            best_t,
+            s.inconsistent
+        );
+        worst = (worst.0.max(br), worst.1.max(bt));
+        summaries.push(s);
+    }
+    let (gr, gt) = geometric_mean_ratio_to_park(&summaries);
+    println!();
+    println!("{} regimes, {draws} draws each.", summaries.len());
+    println!(
+        "Largest ratio of the default's mean error to the best closed form's: rotation {:.2}, translation {:.2} (target ≤ 1.25).",
+        worst.0, worst.1
+    );
+    println!(
+        "Geometric mean of the default's error over Park's: rotation {gr:.3} (target ≤ 0.95), translation {gt:.3} (target ≤ 0.8)."
+    );
+    Ok(())
+}

@@ -1,0 +1,415 @@
+//! AX=XB sequences with known truth over the noise regimes of the robot and the camera, and the
+//! comparison of the default workflow ([`calibrate_axxb`] with the nonlinear method) against the
+//! closed forms on the same draws (`examples/axxb_regimes.rs` prints the table;
+//! `tests/axxb_weights.rs` asserts the ratios on a subset).
+//!
+//! **Cell.** A UR5e ([`crate::robot::models::ur5e`]) around `q₀ = (0, −90°, 90°, −90°, −90°, 0)`,
+//! every joint offset by a uniform draw within ± [`Regime::spread_deg`] (the base joints by a
+//! third of it). Eye-in-hand: X = flange_from_camera (a seeded tilt up to 10°, offsets of about
+//! 40 mm), the target 500 mm in front of the camera at `q₀`. Eye-to-hand: X = base_from_camera
+//! 600 mm in front of a target on the flange (Y = flange_from_target).
+//!
+//! **Robot noise** ([`RobotNoise`]): a pose error `F̂ = F·exp(ε)` (flange frame), joint-angle
+//! noise through the DH model (`F = FK(q + δ)`, `F̂ = FK(q)`), or DH errors fixed per draw
+//! (`F = FK'(q)` with every `a`, `d`, `α` and joint offset perturbed, `F̂ = FK(q)`).
+//! **Camera noise** ([`CameraNoise`]): the target turned about its own origin by `ω` and moved
+//! in the camera frame by `v`, `Ĉ = (I, v)·C·(exp(ω), 0)`, with the depth (camera z) error
+//! `depth_factor` times the lateral one (1: isotropic; 5–10: like a board pose from PnP).
+
+use nalgebra::{Rotation3, Vector3, Vector6};
+
+use crate::error::Error;
+use crate::geometry::{Se3, so3};
+use crate::io::LengthUnit;
+use crate::motion::{
+    AxxbMethod, AxxbOptions, CalibrateOptions, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
+    solve_axxb_unchecked,
+};
+use crate::robot::KinematicModel;
+use crate::robot::models::ur5e;
+use crate::sim::noise::Gaussian;
+
+/// The robot's error (lengths mm, angles degrees, standard deviations per coordinate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RobotNoise {
+    /// A Gaussian pose error of the reported flange pose, in the flange frame.
+    Pose {
+        /// Rotation σ, degrees.
+        rotation_deg: f64,
+        /// Translation σ, mm.
+        translation_mm: f64,
+    },
+    /// Joint-angle noise, degrees per joint, through the DH model.
+    Joints {
+        /// σ per joint, degrees.
+        sigma_deg: f64,
+    },
+    /// DH parameter errors, drawn once per sequence.
+    Dh {
+        /// σ of every `a` and `d`, mm.
+        length_mm: f64,
+        /// σ of every `α` and joint offset, degrees.
+        angle_deg: f64,
+    },
+}
+
+/// The camera's board-pose error (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CameraNoise {
+    /// Rotation σ of the target about its origin, degrees.
+    pub rotation_deg: f64,
+    /// Lateral (camera x, y) translation σ, mm.
+    pub lateral_mm: f64,
+    /// The depth (camera z) σ over the lateral one.
+    pub depth_factor: f64,
+}
+
+/// One regime: the noise, the number of pairs, the spread of the stations and the setup.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Regime {
+    /// The robot's error.
+    pub robot: RobotNoise,
+    /// The camera's error.
+    pub camera: CameraNoise,
+    /// Pose pairs per sequence.
+    pub pairs: usize,
+    /// Joint offsets from `q₀` within ± this, degrees (base joints a third of it).
+    pub spread_deg: f64,
+    /// Eye-in-hand or eye-to-hand.
+    pub setup: Setup,
+}
+
+/// A drawn sequence and its truth.
+#[derive(Debug, Clone)]
+pub struct Draw {
+    /// The noisy pose pairs.
+    pub set: PoseSet,
+    /// The true X.
+    pub x: Se3,
+}
+
+const Q0_DEG: [f64; 6] = [0.0, -90.0, 90.0, -90.0, -90.0, 0.0];
+
+impl Regime {
+    /// A short label: robot noise, camera noise, pairs, spread, setup.
+    pub fn label(&self) -> String {
+        let robot = match self.robot {
+            RobotNoise::Pose {
+                rotation_deg,
+                translation_mm,
+            } => format!("pose {rotation_deg}°/{translation_mm}mm"),
+            RobotNoise::Joints { sigma_deg } => format!("joints {sigma_deg}°"),
+            RobotNoise::Dh { length_mm, angle_deg } => format!("DH {angle_deg}°/{length_mm}mm"),
+        };
+        let c = &self.camera;
+        let camera = if c.depth_factor == 1.0 {
+            format!("iso {}°/{}mm", c.rotation_deg, c.lateral_mm)
+        } else {
+            format!("pnp {}°/{}mm×{}", c.rotation_deg, c.lateral_mm, c.depth_factor)
+        };
+        let setup = match self.setup {
+            Setup::EyeInHand => "in-hand",
+            Setup::EyeToHand => "to-hand",
+        };
+        format!("{robot}, {camera}, n={}, ±{}°, {setup}", self.pairs, self.spread_deg)
+    }
+
+    /// The sequence of `seed`.
+    pub fn draw(&self, seed: u64) -> Result<Draw, Error> {
+        let mut g = Gaussian::new(seed);
+        let nominal = ur5e();
+        let truth_model = match self.robot {
+            RobotNoise::Dh { length_mm, angle_deg } => perturbed(&nominal, &mut g, length_mm, angle_deg),
+            _ => nominal.clone(),
+        };
+        let q0: Vec<f64> = Q0_DEG.iter().map(|d| d.to_radians()).collect();
+        let f0 = nominal.forward(&q0)?.se3().to_owned();
+        let (x, y) = self.cell(&mut g, &f0);
+        let mut pairs = Vec::with_capacity(self.pairs);
+        for i in 0..self.pairs {
+            let q: Vec<f64> = q0
+                .iter()
+                .enumerate()
+                .map(|(j, q)| {
+                    let s = if j < 3 { self.spread_deg / 3.0 } else { self.spread_deg };
+                    q + g.uniform(-s, s).to_radians()
+                })
+                .collect();
+            let (flange, reported) = self.robot_poses(&nominal, &truth_model, &q, &mut g)?;
+            let camera = match self.setup {
+                Setup::EyeInHand => x.inverse() * flange.inverse() * y,
+                Setup::EyeToHand => x.inverse() * flange * y,
+            };
+            let c = &self.camera;
+            let v = Vector3::new(g.normal(), g.normal(), c.depth_factor * g.normal()) * c.lateral_mm;
+            let w = g.vec3(c.rotation_deg.to_radians());
+            let noisy = Se3::new(Rotation3::identity(), v) * camera * Se3::new(so3::exp(&w), Vector3::zeros());
+            pairs.push(PosePair::new(format!("p{i:02}"), reported, noisy));
+        }
+        Ok(Draw {
+            set: PoseSet::new(self.setup, LengthUnit::Millimetre, pairs)?,
+            x,
+        })
+    }
+
+    /// The true X and Y of a draw, from the flange pose at `q₀`.
+    fn cell(&self, g: &mut Gaussian, f0: &Se3) -> (Se3, Se3) {
+        let tilt = g.vec3(1.0).normalize() * g.uniform(0.0, 10f64.to_radians());
+        let facing = Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+        match self.setup {
+            Setup::EyeInHand => {
+                let offset = g.vec3(40.0) + Vector3::new(0.0, 0.0, 60.0);
+                let x = Se3::new(so3::exp(&tilt), offset);
+                let y = *f0 * x * Se3::new(facing, Vector3::new(0.0, 0.0, 500.0));
+                (x, y)
+            }
+            Setup::EyeToHand => {
+                let y = Se3::new(so3::exp(&tilt), g.vec3(30.0) + Vector3::new(0.0, 0.0, 40.0));
+                let x = *f0 * y * Se3::new(facing, Vector3::new(0.0, 0.0, 600.0));
+                (x, y)
+            }
+        }
+    }
+
+    /// The true and the reported base_from_flange at the commanded joints `q`.
+    fn robot_poses(
+        &self,
+        nominal: &KinematicModel,
+        truth_model: &KinematicModel,
+        q: &[f64],
+        g: &mut Gaussian,
+    ) -> Result<(Se3, Se3), Error> {
+        let commanded = *nominal.forward(q)?.se3();
+        Ok(match self.robot {
+            RobotNoise::Pose {
+                rotation_deg,
+                translation_mm,
+            } => {
+                let e = Vector6::from_iterator(
+                    g.vec3(rotation_deg.to_radians())
+                        .iter()
+                        .chain(g.vec3(translation_mm).iter())
+                        .copied(),
+                );
+                (commanded, commanded * Se3::exp(&e))
+            }
+            RobotNoise::Joints { sigma_deg } => {
+                let actual: Vec<f64> = q.iter().map(|v| v + g.normal() * sigma_deg.to_radians()).collect();
+                (*nominal.forward(&actual)?.se3(), commanded)
+            }
+            RobotNoise::Dh { .. } => (*truth_model.forward(q)?.se3(), commanded),
+        })
+    }
+}
+
+/// `model` with every `a`, `d` (σ `length_mm`), `α` and joint offset (σ `angle_deg`) perturbed.
+fn perturbed(model: &KinematicModel, g: &mut Gaussian, length_mm: f64, angle_deg: f64) -> KinematicModel {
+    let mut m = model.clone();
+    for j in &mut m.joints {
+        j.a += g.normal() * length_mm;
+        j.d += g.normal() * length_mm;
+        j.alpha += (g.normal() * angle_deg).to_radians();
+        j.offset += (g.normal() * angle_deg).to_radians();
+    }
+    m
+}
+
+/// Mean errors of one method over the draws of a regime.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodErrors {
+    /// The method's name (`default` for the workflow).
+    pub method: String,
+    /// Mean rotation error, degrees.
+    pub rotation_deg: f64,
+    /// Mean translation error, mm.
+    pub translation_mm: f64,
+}
+
+/// The comparison over one regime's draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegimeSummary {
+    /// The regime.
+    pub regime: Regime,
+    /// Draws every method answered (the means are over these).
+    pub draws: usize,
+    /// Draws the default workflow refused (degenerate motion) or that a closed form could not solve.
+    pub skipped: usize,
+    /// Draws whose default result failed its own consistency test (returned flagged here).
+    pub inconsistent: usize,
+    /// The default workflow's errors.
+    pub default: MethodErrors,
+    /// Each closed form's errors.
+    pub closed_forms: Vec<MethodErrors>,
+}
+
+impl RegimeSummary {
+    /// The default's mean error over the best closed form's, in rotation and in translation
+    /// (each component's best taken separately).
+    pub fn ratio_to_best(&self) -> (f64, f64) {
+        let best_r = self
+            .closed_forms
+            .iter()
+            .map(|m| m.rotation_deg)
+            .fold(f64::INFINITY, f64::min);
+        let best_t = self
+            .closed_forms
+            .iter()
+            .map(|m| m.translation_mm)
+            .fold(f64::INFINITY, f64::min);
+        (self.default.rotation_deg / best_r, self.default.translation_mm / best_t)
+    }
+
+    /// The default's mean error over Park's, in rotation and in translation.
+    pub fn ratio_to_park(&self) -> Option<(f64, f64)> {
+        let park = self.closed_forms.iter().find(|m| m.method == AxxbMethod::Park.name())?;
+        Some((
+            self.default.rotation_deg / park.rotation_deg,
+            self.default.translation_mm / park.translation_mm,
+        ))
+    }
+}
+
+/// The closed forms compared.
+pub const CLOSED_FORMS: [AxxbMethod; 5] = [
+    AxxbMethod::Tsai,
+    AxxbMethod::Park,
+    AxxbMethod::Horaud,
+    AxxbMethod::Andreff,
+    AxxbMethod::Daniilidis,
+];
+
+/// The default workflow and every closed form on `draws` sequences of `regime` (seeds
+/// `first_seed…`).
+pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeSummary, Error> {
+    let mut sums = vec![(0.0, 0.0); CLOSED_FORMS.len() + 1];
+    let (mut used, mut skipped, mut inconsistent) = (0, 0, 0);
+    let options = CalibrateOptions {
+        accept_inconsistent: true,
+        ..CalibrateOptions::default()
+    };
+    for k in 0..draws as u64 {
+        let d = regime.draw(first_seed + k)?;
+        let Ok(cal) = calibrate_axxb(&d.set, Selection::One(AxxbMethod::Nonlinear), &options, None) else {
+            skipped += 1;
+            continue;
+        };
+        let forms: Result<Vec<Se3>, Error> = CLOSED_FORMS
+            .iter()
+            .map(|m| solve_axxb_unchecked(&d.set, *m, &AxxbOptions::default()).map(|s| s.x))
+            .collect();
+        let Ok(forms) = forms else {
+            skipped += 1;
+            continue;
+        };
+        inconsistent += usize::from(!cal.consistent());
+        used += 1;
+        for (sum, x) in sums.iter_mut().zip(std::iter::once(&cal.solution.x).chain(&forms)) {
+            sum.0 += so3::angle_between(&x.rotation, &d.x.rotation).to_degrees();
+            sum.1 += (x.translation - d.x.translation).norm();
+        }
+    }
+    if used == 0 {
+        return Err(Error::degenerate(
+            "the regime's comparison",
+            format!(
+                "none of the {draws} draws of `{}` could be solved by every method",
+                regime.label()
+            ),
+        ));
+    }
+    let n = used as f64;
+    let errors = |name: &str, s: (f64, f64)| MethodErrors {
+        method: name.to_string(),
+        rotation_deg: s.0 / n,
+        translation_mm: s.1 / n,
+    };
+    Ok(RegimeSummary {
+        regime: *regime,
+        draws: used,
+        skipped,
+        inconsistent,
+        default: errors("default", sums[0]),
+        closed_forms: CLOSED_FORMS
+            .iter()
+            .zip(&sums[1..])
+            .map(|(m, s)| errors(m.name(), *s))
+            .collect(),
+    })
+}
+
+/// The benchmark's grid: every robot noise at the low and high end of its range × isotropic
+/// camera noise (low, high) and PnP-like noise × 5, 10, 20, 40 pairs × small (±10°) and large
+/// (±45°) station spreads; eye-in-hand where the sum of the four choices' indices is even,
+/// eye-to-hand where it is odd.
+pub fn grid() -> Vec<Regime> {
+    let robots = [
+        RobotNoise::Pose {
+            rotation_deg: 0.01,
+            translation_mm: 0.1,
+        },
+        RobotNoise::Pose {
+            rotation_deg: 0.05,
+            translation_mm: 0.5,
+        },
+        RobotNoise::Joints { sigma_deg: 0.002 },
+        RobotNoise::Joints { sigma_deg: 0.01 },
+        RobotNoise::Dh {
+            length_mm: 0.1,
+            angle_deg: 0.01,
+        },
+        RobotNoise::Dh {
+            length_mm: 0.5,
+            angle_deg: 0.05,
+        },
+    ];
+    let cameras = [
+        CameraNoise {
+            rotation_deg: 0.01,
+            lateral_mm: 0.3,
+            depth_factor: 1.0,
+        },
+        CameraNoise {
+            rotation_deg: 0.3,
+            lateral_mm: 6.0,
+            depth_factor: 1.0,
+        },
+        CameraNoise {
+            rotation_deg: 0.05,
+            lateral_mm: 0.2,
+            depth_factor: 8.0,
+        },
+    ];
+    let mut out = Vec::new();
+    for (a, robot) in robots.into_iter().enumerate() {
+        for (b, camera) in cameras.into_iter().enumerate() {
+            for (c, pairs) in [5, 10, 20, 40].into_iter().enumerate() {
+                for (d, spread_deg) in [10.0, 45.0].into_iter().enumerate() {
+                    let setup = if (a + b + c + d) % 2 == 0 {
+                        Setup::EyeInHand
+                    } else {
+                        Setup::EyeToHand
+                    };
+                    out.push(Regime {
+                        robot,
+                        camera,
+                        pairs,
+                        spread_deg,
+                        setup,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The geometric mean of the default's error over Park's across `summaries`, rotation and
+/// translation.
+pub fn geometric_mean_ratio_to_park(summaries: &[RegimeSummary]) -> (f64, f64) {
+    let ratios: Vec<(f64, f64)> = summaries.iter().filter_map(RegimeSummary::ratio_to_park).collect();
+    let n = ratios.len().max(1) as f64;
+    let (lr, lt) = ratios
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (r, t)| (a + r.ln(), b + t.ln()));
+    ((lr / n).exp(), (lt / n).exp())
+}
