@@ -1,7 +1,8 @@
 //! Station planning on the UR5e test cell (`tests/common/plan_cell.rs`): the choice of 8 and of
 //! 30 stations from the information of 1000 feasible candidates (greedy and exchanges), and the
-//! whole plan of 8 stations with the drawing of the 1000 candidates (inverse kinematics).
-//! `cargo bench -p handeye --bench plan`.
+//! whole plan of 8 and of 30 stations with the drawing of the 1000 candidates (inverse
+//! kinematics) and the 50 random plans compared with. One thread: nothing in planning is
+//! parallel. `cargo bench -p handeye --bench plan`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handeye::motion::Setup;
@@ -31,9 +32,15 @@ fn planning(c: &mut Criterion) {
             b.iter(|| choose(&info, &blocks, n).unwrap())
         });
     }
-    group.bench_function("whole plan, 8 stations, 1000 candidates drawn (IK)", |b| {
-        b.iter(|| plan(&cell, &options).unwrap())
-    });
+    for n in [8, 30] {
+        let options = PlanOptions {
+            stations: n,
+            ..options.clone()
+        };
+        group.bench_function(format!("whole plan, {n} stations, 1000 candidates drawn (IK)"), |b| {
+            b.iter(|| plan(&cell, &options).unwrap())
+        });
+    }
     group.finish();
 }
 
