@@ -104,10 +104,18 @@ fn plan_refuses_bad_input_with_exit_2_naming_the_flag() {
     other_setup.extend(["--base-from-camera".to_string(), s(&files[1])]);
     let mut tilt = plan_args(&files);
     tilt.extend(["--max-tilt".to_string(), "120".to_string()]);
+    let mut near = plan_args(&files);
+    near.extend(["--near".to_string(), "0,-90,90".to_string()]);
+    let table = tmp.path().join("bad.csv");
+    std::fs::write(&table, "id,j1,j2\nr1,0,x\n").unwrap();
+    let mut from = plan_args(&files);
+    from.extend(["--from".to_string(), s(&table)]);
     for (args, flag) in [
         (few, "--stations"),
         (other_setup, "--base-from-camera"),
         (tilt, "--max-tilt"),
+        (near, "--near"),
+        (from, "bad.csv"),
     ] {
         let out = handeye().args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
@@ -115,4 +123,122 @@ fn plan_refuses_bad_input_with_exit_2_naming_the_flag() {
         assert!(stderr.contains(flag), "{flag}: {stderr}");
         assert!(out.stdout.is_empty());
     }
+}
+
+/// The rotation (degrees) and translation (mm) between two transform objects' matrices.
+fn difference(a: &Value, b: &Value) -> (f64, f64) {
+    let m = |v: &Value, r: usize, c: usize| v["matrix"][r][c].as_f64().unwrap();
+    let mut trace = 0.0;
+    for i in 0..3 {
+        for k in 0..3 {
+            trace += m(a, k, i) * m(b, k, i);
+        }
+    }
+    let angle = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees();
+    let dt = (0..3).map(|r| (m(a, r, 3) - m(b, r, 3)).powi(2)).sum::<f64>().sqrt();
+    (angle, dt)
+}
+
+#[test]
+fn plan_then_simulate_the_plan_then_axxb_recovers_x() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = inputs(tmp.path());
+    let plan_dir = tmp.path().join("plan");
+    let out = handeye()
+        .args(plan_args(&files))
+        .args(["--json", "--out", &s(&plan_dir)])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let plan: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let sim = tmp.path().join("rehearsal");
+    let out = handeye()
+        .args([
+            "simulate",
+            "--plan",
+            &s(&plan_dir.join("pairs.json")),
+            "--corners",
+            "0.1",
+        ])
+        .args(["--seed", "3", "--json", "--out", &s(&sim)])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["stations"], 6);
+    let out = handeye()
+        .args(["axxb", "--pairs", doc["pairs"].as_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cal: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let truth: Value = serde_json::from_str(&std::fs::read_to_string(sim.join("ground_truth.json")).unwrap()).unwrap();
+    let (dr, dt) = difference(&cal["flange_from_camera"], &truth["hand_eye"]);
+    let p = &plan["predicted_sigma"];
+    let (sr, st) = (
+        p["rotation_total_deg"].as_f64().unwrap(),
+        p["translation_total"].as_f64().unwrap(),
+    );
+    // One rehearsal: within 4σ of the plan's prediction (the spread itself is checked by the
+    // library's Monte Carlo in tests/plan_rehearse.rs).
+    assert!(
+        dr < 4.0 * sr && dt < 4.0 * st,
+        "error {dr}° {dt} mm, predicted σ {sr}° {st} mm"
+    );
+    // The rehearsal does not write over a folder that is not empty: exit 2.
+    let out = handeye()
+        .args([
+            "simulate",
+            "--plan",
+            &s(&plan_dir.join("plan.json")),
+            "--corners",
+            "0.1",
+        ])
+        .args(["--out", &s(&sim)])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn plan_from_a_joint_table_reports_its_infeasible_rows_by_id() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = inputs(tmp.path());
+    let plan_dir = tmp.path().join("plan");
+    let out = handeye()
+        .args(plan_args(&files))
+        .args(["--out", &s(&plan_dir)])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The plan's own joint table, with a row beyond the UR5e's joint limits (±360°).
+    let mut table = std::fs::read_to_string(plan_dir.join("joints.csv")).unwrap();
+    table.push_str("too_far,0,-90,90,-90,-90,400\n");
+    let path = tmp.path().join("joints.csv");
+    std::fs::write(&path, table).unwrap();
+    let mut args = plan_args(&files);
+    let k = args.iter().position(|a| a == "--stations").unwrap();
+    args[k + 1] = "4".into();
+    let out = handeye()
+        .args(&args)
+        .args(["--from", &s(&path), "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &doc["candidates"];
+    assert_eq!(c["source"], "joint table");
+    assert_eq!(c["tried"], 7);
+    assert_eq!(c["feasible"], 6);
+    assert_eq!(
+        c["refused_rows"],
+        serde_json::json!([{"id": "too_far", "reason": "joint limits"}])
+    );
+    for st in doc["stations"].as_array().unwrap() {
+        assert!(st["row"].as_str().unwrap().starts_with('s'), "{st}");
+    }
+    // The text names the refused row too.
+    let out = handeye().args(&args).args(["--from", &s(&path)]).output().unwrap();
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("too_far (joint limits)"));
 }

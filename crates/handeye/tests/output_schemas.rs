@@ -12,6 +12,7 @@ use handeye::io::output::StaticChainOut;
 use handeye::measure::output::{BlockOut, FitOut, FlangeOut, FrameOut, RegistrationOut};
 use handeye::motion::output::{MotionCalibrationOut, VerificationOut};
 use handeye::paper::output::PaperOut;
+use handeye::plan::RehearsalOut;
 use handeye::plan::output::{PairsSkeleton, PlanOut};
 use handeye::robot::output::ForwardOut;
 use handeye::sim::output::{MonteCarloOut, SimulatedOut};
@@ -33,6 +34,7 @@ fn schemas() -> Vec<(&'static str, String)> {
         ("detect", text::<CornerFileOut>()),
         ("simulate-trials", text::<MonteCarloOut>()),
         ("simulate", text::<SimulatedOut>()),
+        ("simulate-plan", text::<RehearsalOut>()),
         ("fit", text::<FitOut>()),
         ("frame-block", text::<FrameOut<BlockOut>>()),
         ("frame-flange", text::<FrameOut<FlangeOut>>()),

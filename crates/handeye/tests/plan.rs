@@ -12,7 +12,7 @@ use handeye::motion::{AxxbMethod, AxxbOptions, PosePair, PoseSet, Setup, solve_a
 use handeye::plan::design::random_subset;
 use handeye::plan::output::{PlanOut, plan_files};
 use handeye::plan::{
-    Feasibility, Plan, PlanCell, PlanNoise, PlanOptions, Station, feasible_candidates, plan, plan_document,
+    Feasibility, Plan, PlanCell, PlanNoise, PlanOptions, PlanSources, Station, feasible_candidates, plan, plan_document,
 };
 use handeye::robot::KinematicAccuracy;
 use handeye::robot::parse_joint_table;
@@ -148,7 +148,11 @@ fn eye_to_hand_stations_are_feasible() {
         candidates: 150,
         ..options(6, 3)
     };
-    let out = plan_document(&cell, &opts, LengthUnit::Millimetre).unwrap();
+    let sources = PlanSources {
+        robot: "ur5e",
+        camera: std::path::Path::new("camera.json"),
+    };
+    let out = plan_document(&cell, &opts, &sources, LengthUnit::Millimetre).unwrap();
     assert_eq!(out.stations.len(), 6);
     let p = plan(&cell, &opts).unwrap();
     for s in &p.stations {

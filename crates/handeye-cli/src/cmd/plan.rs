@@ -8,8 +8,8 @@ use handeye::geometry::{Base, Camera, Flange, Se3, Target};
 use handeye::io::LengthUnit;
 use handeye::motion::Setup;
 use handeye::plan::output::plan_files;
-use handeye::plan::{Feasibility, PlanCell, PlanNoise, PlanOptions, PlanOut, plan_document};
-use handeye::robot::load_model;
+use handeye::plan::{Feasibility, Near, PlanCell, PlanNoise, PlanOptions, PlanOut, PlanSources, plan_document};
+use handeye::robot::{load_model, read_joint_table};
 use handeye::{Error, InputError};
 
 use crate::inputs::{Context, Loaded, load_typed};
@@ -47,9 +47,20 @@ pub struct Args {
     /// The seed of the candidates and of the random plans compared with.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Feasible candidates to choose from.
+    /// Feasible candidates to choose from (drawn views; not with --from).
     #[arg(long, value_name = "M", default_value_t = 1000)]
     candidates: usize,
+    /// Choose from the rows of this joint table instead of drawn views (the joints.csv format:
+    /// an id, then the joints in degrees); its infeasible rows are reported by id.
+    #[arg(long, value_name = "JOINTS_FILE")]
+    from: Option<PathBuf>,
+    /// A start configuration, joints in degrees (J1,J2,…): every station stays within
+    /// --max-joint-distance of it on every joint.
+    #[arg(long, value_name = "JOINTS", value_delimiter = ',', allow_hyphen_values = true)]
+    near: Option<Vec<f64>>,
+    /// With --near: the largest difference of any joint from the start, degrees.
+    #[arg(long, value_name = "DEG", default_value_t = 45.0, requires = "near")]
+    max_joint_distance: f64,
     /// Random feasible plans of the same size to compare with.
     #[arg(long, value_name = "K", default_value_t = 50)]
     random_plans: usize,
@@ -145,15 +156,25 @@ fn options(args: &Args) -> Result<PlanOptions, Error> {
         Some([lo, hi]) => Some((*lo, *hi)),
         Some(_) => return Err(InputError::new("give two distances, MIN,MAX").item("--distance").into()),
     };
+    let from = match &args.from {
+        None => None,
+        Some(path) => Some(read_joint_table(path, true).map_err(|e| Error::from(e.item("--from")))?),
+    };
+    let near = args.near.as_ref().map(|q| Near {
+        joints: q.iter().map(|v| v.to_radians()).collect(),
+        max_distance: args.max_joint_distance.to_radians(),
+    });
     Ok(PlanOptions {
         stations: args.stations,
         seed: args.seed,
         candidates: args.candidates,
+        from,
         random_plans: args.random_plans,
         feasibility: Feasibility {
             margin_px: args.margin,
             max_tilt_deg: args.max_tilt,
             distance_mm,
+            near,
             ..Feasibility::default()
         },
         noise: PlanNoise {
@@ -177,7 +198,11 @@ pub fn run(args: &Args, ctx: &Context) -> Result<(), Error> {
         hand_eye,
         target,
     };
-    let out = plan_document(&cell, &options(args)?, args.units).map_err(map_fields)?;
+    let sources = PlanSources {
+        robot: &args.robot,
+        camera: &args.camera,
+    };
+    let out = plan_document(&cell, &options(args)?, &sources, args.units).map_err(map_fields)?;
     if let Some(dir) = &args.out {
         let mut inputs: Vec<&std::path::Path> = loaded.iter().map(|l| l.path.as_path()).collect();
         inputs.push(&args.camera);
@@ -204,6 +229,9 @@ fn map_fields(e: Error) -> Error {
         ("feasibility.margin_px", "--margin"),
         ("feasibility.max_tilt_deg", "--max-tilt"),
         ("feasibility.distance_mm", "--distance"),
+        ("feasibility.near", "--near"),
+        ("feasibility.near.max_distance", "--max-joint-distance"),
+        ("from", "--from"),
         ("camera", "--camera"),
     ];
     if let Some((_, flag)) = flags.iter().find(|(f, _)| i.item.as_deref() == Some(*f)) {
@@ -214,14 +242,28 @@ fn map_fields(e: Error) -> Error {
 
 fn text(out: &PlanOut) -> String {
     let u = out.units.name();
+    let c = &out.candidates;
+    let tried = if c.source == "joint table" {
+        "joint table rows"
+    } else {
+        "views drawn"
+    };
     let mut s = format!(
-        "{} stations for {} ({}), from {} feasible candidates ({} views drawn)\n",
+        "{} stations for {} ({}), from {} feasible candidates ({} {tried})\n",
         out.stations.len(),
         out.robot,
         out.setup,
-        out.candidates.feasible,
-        out.candidates.tried
+        c.feasible,
+        c.tried
     );
+    if !c.refused_rows.is_empty() {
+        let rows: Vec<String> = c
+            .refused_rows
+            .iter()
+            .map(|r| format!("{} ({})", r.id, r.reason))
+            .collect();
+        s.push_str(&format!("{} rows refused: {}\n", rows.len(), rows.join(", ")));
+    }
     s.push_str("id    joints (deg)                                          distance  tilt\n");
     for st in &out.stations {
         let joints: Vec<String> = st.joints.iter().map(|q| format!("{q:8.2}")).collect();

@@ -7,6 +7,7 @@ use handeye::Error;
 use std::io::IsTerminal;
 
 use handeye::io::checked_value;
+use handeye::plan::{RehearsalOptions, RehearsalOut, read_plan, rehearse};
 use handeye::sim::monte_carlo::{MonteCarloOptions, MonteCarloReport, RENDERED_CORNER_SIGMA_PX, monte_carlo};
 use handeye::sim::output::{MonteCarloOut, SimulatedOut, views_text};
 use handeye::sim::{
@@ -28,6 +29,11 @@ pub struct Args {
         conflicts_with = "trials"
     )]
     out: Option<PathBuf>,
+    /// Rehearse a plan: the plan.json (or pairs.json) of `handeye plan --out`, simulated at its
+    /// stations with its guesses as the truth; writes pairs.json (for `handeye axxb`), the
+    /// images and ground_truth.json into --out. With --corners no image is rendered.
+    #[arg(long, value_name = "FILE", conflicts_with = "trials")]
+    plan: Option<PathBuf>,
     /// Run a Monte Carlo study of this many seeded cells (seeds S, S+1, …) through the whole
     /// pipeline instead of writing one folder: errors against the truth per setting.
     #[arg(long, value_name = "N")]
@@ -81,6 +87,9 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
         None => Views::Rendered,
         Some(sigma_px) => Views::Corners { sigma_px },
     };
+    if let Some(plan) = &args.plan {
+        return run_rehearsal(args, plan, out, views);
+    }
     let cell = build(&CellSpec::preset(preset)?, args.seed)?;
     let w = write_project_with(&cell, out, views)?;
     let seconds = started.elapsed().as_secs_f64();
@@ -100,6 +109,29 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
         println!("  project file   {}", w.project.display());
         println!("  ground truth   {}", w.ground_truth.display());
         println!("next: handeye run {}", w.project.display());
+    }
+    Ok(())
+}
+
+fn run_rehearsal(args: &Args, plan: &std::path::Path, out: &std::path::Path, views: Views) -> Result<(), Error> {
+    let plan = read_plan(plan)?;
+    let options = RehearsalOptions { seed: args.seed, views };
+    let r = rehearse(&plan, out, &options)?;
+    let doc = RehearsalOut::new(&plan, out, &r);
+    if args.json {
+        print!("{}", output::json_of(&doc));
+    } else {
+        println!(
+            "rehearsed {} ({} stations, seed {}) in {}: {} files",
+            doc.plan,
+            doc.stations,
+            args.seed,
+            doc.directory,
+            doc.files.len()
+        );
+        println!("  pose pairs     {}", doc.pairs);
+        println!("  ground truth   {}", doc.ground_truth);
+        println!("next: handeye axxb --pairs {}", doc.pairs);
     }
     Ok(())
 }

@@ -13,6 +13,8 @@
 //! (the controller's values) with a top-level `robot` (a built-in name or a model file relative
 //! to the pairs file) and `joint_units` (`deg`, the default, or `rad`). A transform that names its
 //! frames must be the right one (`flange_from_base` is refused, not inverted).
+//! A `camera_from_target` may carry its `covariance` (`values`, 6×6, as `board-pose --json` and
+//! `simulate --plan` write it): `nonlinear` then weighs each station with it.
 //!
 //! **Images** (optional, for the `reprojection` method): a pair's `image` names the image of the
 //! board seen at that station, relative to the pairs file; a top-level `corners` names a corner
@@ -459,12 +461,44 @@ fn parse_pair(
         let rel = document::string(v).map_err(|e| at(e.item("image")))?;
         views.add_image(&id, rel, dir).map_err(|e| at(e.item("image")))?;
     }
+    let camera_covariance =
+        pose_covariance(cam.1, rec.unit).map_err(|e| at(e.item(format!("{}.covariance", cam.0))))?;
     Ok(PosePair {
         id,
         base_from_flange,
         camera_from_target: rec.se3,
-        camera_covariance: None,
+        camera_covariance,
     })
+}
+
+/// The covariance a transform object may carry (`covariance.values`, 6×6 row-major, as
+/// [`crate::io::TransformOut`] writes it: left perturbation, `(ω [rad], v [unit])`), in rad and
+/// mm; `None` when absent or null. Refuses a matrix that is not 6×6, symmetric and positive
+/// definite.
+fn pose_covariance(transform: &Value, unit: LengthUnit) -> Result<Option<nalgebra::Matrix6<f64>>, InputError> {
+    let Some(c) = transform.get("covariance").filter(|c| !c.is_null()) else {
+        return Ok(None);
+    };
+    let bad = || InputError::new("expected `values`: 6 rows of 6 numbers (rad, and the transform's length unit)");
+    let rows = c
+        .get("values")
+        .and_then(Value::as_array)
+        .filter(|r| r.len() == 6)
+        .ok_or_else(bad)?;
+    let mut m = nalgebra::Matrix6::zeros();
+    for (i, row) in rows.iter().enumerate() {
+        let row = row.as_array().filter(|r| r.len() == 6).ok_or_else(bad)?;
+        for (j, v) in row.iter().enumerate() {
+            let v = v.as_f64().filter(|v| v.is_finite()).ok_or_else(bad)?;
+            let f = |k: usize| if k < 3 { 1.0 } else { unit.in_mm() };
+            m[(i, j)] = v * f(i) * f(j);
+        }
+    }
+    let symmetric = (m - m.transpose()).abs().max() <= 1e-9 * m.abs().max();
+    if !symmetric || m.cholesky().is_none() {
+        return Err(InputError::new("the covariance is not symmetric positive definite"));
+    }
+    Ok(Some(m))
 }
 
 /// Parse a pose-pairs CSV (see the module documentation).

@@ -6,13 +6,17 @@
 //! image to 2.5 times that, within the detectable range), the tilt uniform up to the limit, the
 //! azimuth uniform, the aim point within a quarter of the board's size of its centre and the
 //! roll within ±45° of the board's x axis along the image's rows. Inverse kinematics starts from
-//! the last feasible station's joints and from three random joint vectors within the limits.
+//! the last feasible station's joints and from three random joint vectors within the limits
+//! (with a start configuration: from it, and within its distance of it).
+//!
+//! Or the candidates are the rows of a user's joint table ([`from_table`]), each checked; the
+//! infeasible rows are reported by id with the reason.
 
 use nalgebra::Vector3;
 
 use crate::error::Result;
 use crate::geometry::Se3;
-use crate::plan::feasible::{Infeasible, Station, board_centre, check_station};
+use crate::plan::feasible::{Infeasible, Near, Station, board_centre, check_station};
 use crate::plan::{PlanCell, PlanOptions};
 use crate::robot::KinematicModel;
 use crate::sim::Gaussian;
@@ -27,6 +31,50 @@ pub struct Candidates {
     pub tried: usize,
     /// Draws rejected, by [`Infeasible::name`], in the order of [`Infeasible::ALL`].
     pub rejected: Vec<(&'static str, usize)>,
+    /// The joint table's infeasible rows: id and [`Infeasible::name`] (empty for drawn views).
+    pub refused: Vec<(String, &'static str)>,
+}
+
+/// The candidates of a joint table's `rows` (ids, rad), each checked by [`check_station`].
+/// Refuses a row whose joint count is not the robot's, naming it.
+pub fn from_table(cell: &PlanCell, options: &PlanOptions, rows: &[(String, Vec<f64>)]) -> Result<Candidates> {
+    let mut counts = [0usize; Infeasible::ALL.len()];
+    let (mut stations, mut refused) = (Vec::new(), Vec::new());
+    for (id, q) in rows {
+        if q.len() != cell.robot.dof() {
+            let what = format!(
+                "row {id} has {} joint values; {} has {}",
+                q.len(),
+                cell.robot.name,
+                cell.robot.dof()
+            );
+            return Err(crate::error::InputError::new(what).item("from").into());
+        }
+        match check_station(cell, &options.feasibility, q) {
+            Ok(s) => stations.push(Station {
+                row: Some(id.clone()),
+                ..s
+            }),
+            Err(why) => {
+                counts[reason_index(why)] += 1;
+                refused.push((id.clone(), why.name()));
+            }
+        }
+    }
+    Ok(Candidates {
+        stations,
+        tried: rows.len(),
+        rejected: rejected_counts(counts),
+        refused,
+    })
+}
+
+fn reason_index(why: Infeasible) -> usize {
+    Infeasible::ALL.iter().position(|r| *r == why).unwrap_or(0)
+}
+
+fn rejected_counts(counts: [usize; Infeasible::ALL.len()]) -> Vec<(&'static str, usize)> {
+    Infeasible::ALL.iter().zip(counts).map(|(r, n)| (r.name(), n)).collect()
 }
 
 /// Draws at most this many times the wanted candidates.
@@ -51,7 +99,8 @@ pub fn draw(cell: &PlanCell, options: &PlanOptions) -> Result<Candidates> {
             continue;
         };
         let wanted = cell.base_from_flange_for(&camera_from_target);
-        let starts = ik_starts(&mut g, &cell.robot, stations.last().map(|s| s.joints.as_slice()));
+        let last = stations.last().map(|s| s.joints.as_slice());
+        let starts = ik_starts(&mut g, &cell.robot, last, options.feasibility.near.as_ref());
         let result = match inverse_kinematics(&cell.robot, &wanted, &starts) {
             None => Err(Infeasible::Unreachable),
             Some(q) => match cell.robot.into_limits(&q) {
@@ -61,14 +110,14 @@ pub fn draw(cell: &PlanCell, options: &PlanOptions) -> Result<Candidates> {
         };
         match result {
             Ok(s) => stations.push(s),
-            Err(why) => counts[Infeasible::ALL.iter().position(|r| *r == why).unwrap_or(0)] += 1,
+            Err(why) => counts[reason_index(why)] += 1,
         }
     }
-    let rejected = Infeasible::ALL.iter().zip(counts).map(|(r, n)| (r.name(), n)).collect();
     Ok(Candidates {
         stations,
         tried,
-        rejected,
+        rejected: rejected_counts(counts),
+        refused: Vec::new(),
     })
 }
 
@@ -121,19 +170,25 @@ fn random_view(
     look_at(&(aim + dir * d), &aim, roll).map(|board_from_camera| board_from_camera.inverse())
 }
 
-/// IK starts: the last station's joints, then three random joint vectors within the limits
-/// (and within ±180°).
-fn ik_starts(g: &mut Gaussian, robot: &KinematicModel, last: Option<&[f64]>) -> Vec<Vec<f64>> {
+/// IK starts: the start configuration if any, the last station's joints, then three random
+/// joint vectors within the limits (and within ±180°, or within the start's distance of it).
+fn ik_starts(g: &mut Gaussian, robot: &KinematicModel, last: Option<&[f64]>, near: Option<&Near>) -> Vec<Vec<f64>> {
     let pi = std::f64::consts::PI;
-    let mut starts: Vec<Vec<f64>> = last.map(|q| vec![q.to_vec()]).unwrap_or_default();
+    let mut starts: Vec<Vec<f64>> = near.map(|n| vec![n.joints.clone()]).unwrap_or_default();
+    starts.extend(last.map(|q| q.to_vec()));
     for _ in 0..3 {
         starts.push(
             robot
                 .joints
                 .iter()
-                .map(|j| {
+                .enumerate()
+                .map(|(k, j)| {
                     let (lo, hi) = j.limits.unwrap_or((-pi, pi));
-                    g.uniform(lo.max(-pi), hi.min(pi))
+                    let (lo, hi) = match near.and_then(|n| n.joints.get(k).map(|q| (q, n.max_distance))) {
+                        Some((q, d)) => (lo.max(q - d), hi.min(q + d)),
+                        None => (lo.max(-pi), hi.min(pi)),
+                    };
+                    g.uniform(lo, hi.max(lo))
                 })
                 .collect(),
         );

@@ -12,7 +12,8 @@
 //!    ambiguous: when the board looks the same turned by a half turn, corner (0, 0) must be
 //!    clearly (100 px of `u + v`) the corner nearest the image's top-left, which is how the
 //!    detector labels it ([`crate::board::label`]); a ChArUco board needs at least
-//!    `min_charuco_fraction` of its corners in the image with the margin.
+//!    `min_charuco_fraction` of its corners in the image with the margin;
+//! 5. with a start configuration ([`Near`]), no joint further from it than its `max_distance`.
 
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -22,8 +23,27 @@ use crate::error::{Error, InputError, Result};
 use crate::geometry::Se3;
 use crate::plan::PlanCell;
 
+/// A start configuration the stations must stay near.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Near {
+    /// The start's joint values, rad.
+    pub joints: Vec<f64>,
+    /// The largest difference of any joint from the start, rad.
+    pub max_distance: f64,
+}
+
+impl Near {
+    /// Whether `q` is within the distance of the start on every joint.
+    pub fn contains(&self, q: &[f64]) -> bool {
+        q.len() == self.joints.len()
+            && q.iter()
+                .zip(&self.joints)
+                .all(|(a, b)| (a - b).abs() <= self.max_distance)
+    }
+}
+
 /// The limits of a feasible station.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Feasibility {
     /// Distance of the board (outline or corners) from the image edges, px (default 12).
     pub margin_px: f64,
@@ -33,6 +53,8 @@ pub struct Feasibility {
     pub distance_mm: Option<(f64, f64)>,
     /// Share of a ChArUco board's corners that must be in the image (default 0.5).
     pub min_charuco_fraction: f64,
+    /// Stay near a start configuration (default: none).
+    pub near: Option<Near>,
 }
 
 impl Default for Feasibility {
@@ -42,13 +64,15 @@ impl Default for Feasibility {
             max_tilt_deg: 60.0,
             distance_mm: None,
             min_charuco_fraction: 0.5,
+            near: None,
         }
     }
 }
 
 impl Feasibility {
     /// Refuses a negative or non-finite margin, a tilt outside (0, 90)°, a distance range that
-    /// is not `0 < min < max`, and a ChArUco fraction outside (0, 1].
+    /// is not `0 < min < max`, a ChArUco fraction outside (0, 1], and a start that is not
+    /// finite or whose distance is not positive.
     pub fn validate(&self) -> Result<()> {
         let bad = |field: &str, what: String| Err(Error::from(InputError::new(what).item(field)));
         if !(self.margin_px.is_finite() && self.margin_px >= 0.0) {
@@ -77,6 +101,17 @@ impl Feasibility {
                 format!("{} is not a fraction in (0, 1]", self.min_charuco_fraction),
             );
         }
+        if let Some(n) = &self.near {
+            if n.joints.iter().any(|v| !v.is_finite()) {
+                return bad("feasibility.near", "a joint value of the start is not finite".into());
+            }
+            if !(n.max_distance.is_finite() && n.max_distance > 0.0) {
+                return bad(
+                    "feasibility.near.max_distance",
+                    format!("{}° is not a positive joint distance", n.max_distance.to_degrees()),
+                );
+            }
+        }
         Ok(())
     }
 
@@ -97,6 +132,8 @@ pub enum Infeasible {
     Unreachable,
     /// A joint is outside its limits.
     JointLimits,
+    /// A joint is further from the start configuration than allowed.
+    FarFromStart,
     /// The board faces away from the camera or is tilted beyond the limit.
     Tilt,
     /// The board is too close or too far.
@@ -109,9 +146,10 @@ pub enum Infeasible {
 
 impl Infeasible {
     /// Every reason, in the order of the checks.
-    pub const ALL: [Infeasible; 6] = [
+    pub const ALL: [Infeasible; 7] = [
         Infeasible::Unreachable,
         Infeasible::JointLimits,
+        Infeasible::FarFromStart,
         Infeasible::Tilt,
         Infeasible::Distance,
         Infeasible::Image,
@@ -123,6 +161,7 @@ impl Infeasible {
         match self {
             Infeasible::Unreachable => "unreachable",
             Infeasible::JointLimits => "joint limits",
+            Infeasible::FarFromStart => "far from the start",
             Infeasible::Tilt => "tilt",
             Infeasible::Distance => "distance",
             Infeasible::Image => "not in the image",
@@ -136,6 +175,8 @@ impl Infeasible {
 pub struct Station {
     /// The joint values, rad.
     pub joints: Vec<f64>,
+    /// The id of the joint table's row it came from (none for a drawn view).
+    pub row: Option<String>,
     /// `base_from_flange` by the model's forward kinematics, mm.
     pub base_from_flange: Se3,
     /// What the camera sees there, mm.
@@ -169,6 +210,9 @@ pub fn check_station(cell: &PlanCell, limits: &Feasibility, q: &[f64]) -> std::r
     if cell.robot.limit_violation(q).is_some() {
         return Err(Infeasible::JointLimits);
     }
+    if limits.near.as_ref().is_some_and(|n| !n.contains(q)) {
+        return Err(Infeasible::FarFromStart);
+    }
     let base_from_flange = *cell.robot.forward(q).map_err(|_| Infeasible::Unreachable)?.se3();
     let c = cell.camera_from_target(&base_from_flange);
     let centre = board_centre(&cell.board).map_err(|_| Infeasible::Image)?;
@@ -187,6 +231,7 @@ pub fn check_station(cell: &PlanCell, limits: &Feasibility, q: &[f64]) -> std::r
     let corners = visible_corners(cell, limits, &c)?;
     Ok(Station {
         joints: q.to_vec(),
+        row: None,
         base_from_flange,
         camera_from_target: c,
         distance_mm,

@@ -6,7 +6,10 @@
 //! ([`feasible`]: inside the joint limits, the board in the image with a margin, tilted less
 //! than a limit, at a detectable distance), and chooses the `N` that maximize the information
 //! of X ([`design`]: D-optimal, greedy then exchanges). It reports the plan's predicted σ of X
-//! and, for comparison, that of random feasible plans of the same size ([`output`]).
+//! and, for comparison, that of random feasible plans of the same size ([`output`]). The
+//! candidates may instead be the rows of a user's joint table ([`PlanOptions::from`]), and the
+//! stations may be held near a start configuration ([`Near`]). [`rehearse`](mod@rehearse)
+//! simulates a written plan for `simulate --plan`.
 //!
 //! Frames: `setup` says what X and Y are, as in [`crate::motion::PoseSet`]:
 //!
@@ -24,6 +27,7 @@ pub mod candidates;
 pub mod design;
 pub mod feasible;
 pub mod output;
+pub mod rehearse;
 
 use crate::board::BoardSpec;
 use crate::camera::CameraModel;
@@ -34,8 +38,9 @@ use crate::robot::KinematicModel;
 
 pub use candidates::Candidates;
 pub use design::{Choice, Information, choose, predicted_covariance};
-pub use feasible::{Feasibility, Infeasible, Station, check_station};
-pub use output::{PlanOut, plan_files};
+pub use feasible::{Feasibility, Infeasible, Near, Station, check_station};
+pub use output::{PlanOut, PlanSources, plan_files};
+pub use rehearse::{PlanFile, Rehearsal, RehearsalOptions, RehearsalOut, read_plan, rehearse};
 
 /// The cell as the user roughly knows it.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,14 +114,16 @@ impl Default for PlanNoise {
 }
 
 /// What to plan.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PlanOptions {
     /// Stations wanted (at least 3).
     pub stations: usize,
     /// The seed of the candidates and of the random plans.
     pub seed: u64,
-    /// Feasible candidates to choose from (default 1000).
+    /// Feasible candidates to choose from (default 1000; not with `from`).
     pub candidates: usize,
+    /// The candidates: the rows of a joint table (ids, rad) instead of drawn views.
+    pub from: Option<Vec<(String, Vec<f64>)>>,
     /// Random plans of the same size to compare with (default 50).
     pub random_plans: usize,
     /// The limits of a feasible station.
@@ -135,6 +142,7 @@ impl Default for PlanOptions {
             stations: 10,
             seed: 1,
             candidates: 1000,
+            from: None,
             random_plans: 50,
             feasibility: Feasibility::default(),
             noise: PlanNoise::default(),
@@ -155,7 +163,7 @@ impl PlanOptions {
                 format!("{} stations cannot determine X; plan at least 3", self.stations),
             );
         }
-        if self.candidates < self.stations {
+        if self.from.is_none() && self.candidates < self.stations {
             return bad(
                 "candidates",
                 format!("{} candidates for {} stations", self.candidates, self.stations),
@@ -192,6 +200,8 @@ pub struct Plan {
     pub tried: usize,
     /// How many draws failed each check (IK included), by [`Infeasible::name`].
     pub rejected: Vec<(&'static str, usize)>,
+    /// The joint table's infeasible rows, by id, and why.
+    pub refused: Vec<(String, &'static str)>,
     /// The feasible candidates chosen from.
     pub feasible: usize,
 }
@@ -205,9 +215,14 @@ pub fn plan(cell: &PlanCell, options: &PlanOptions) -> Result<Plan> {
         return Err(Error::degenerate(
             "the plan",
             format!(
-                "only {} feasible stations found in {} draws ({}); {} wanted",
+                "only {} feasible stations found in {} {} ({}); {} wanted",
                 found.stations.len(),
                 found.tried,
+                if options.from.is_some() {
+                    "joint table rows"
+                } else {
+                    "draws"
+                },
                 candidates::rejection_text(&found.rejected),
                 options.stations
             ),
@@ -228,20 +243,41 @@ pub fn plan(cell: &PlanCell, options: &PlanOptions) -> Result<Plan> {
         random_covariances,
         tried: found.tried,
         rejected: found.rejected,
+        refused: found.refused,
         feasible: found.stations.len(),
     })
 }
 
-/// The feasible candidates [`plan`] chooses from (seeded by `options.seed`), after checking
-/// the cell and the options.
+/// The feasible candidates [`plan`] chooses from (drawn, seeded by `options.seed`, or the
+/// joint table's feasible rows), after checking the cell and the options.
 pub fn feasible_candidates(cell: &PlanCell, options: &PlanOptions) -> Result<Candidates> {
     cell.validate()?;
     options.validate()?;
-    candidates::draw(cell, options)
+    if let Some(n) = &options.feasibility.near
+        && n.joints.len() != cell.robot.dof()
+    {
+        let what = format!(
+            "{} joint values for the start; {} has {}",
+            n.joints.len(),
+            cell.robot.name,
+            cell.robot.dof()
+        );
+        return Err(InputError::new(what).item("feasibility.near").into());
+    }
+    match &options.from {
+        Some(rows) => candidates::from_table(cell, options, rows),
+        None => candidates::draw(cell, options),
+    }
 }
 
-/// [`plan`] and its document ([`PlanOut`], lengths in `unit`): what `handeye plan` prints.
-pub fn plan_document(cell: &PlanCell, options: &PlanOptions, unit: crate::io::LengthUnit) -> Result<PlanOut> {
+/// [`plan`] and its document ([`PlanOut`], lengths in `unit`, the robot and camera recorded
+/// from `sources`): what `handeye plan` prints.
+pub fn plan_document(
+    cell: &PlanCell,
+    options: &PlanOptions,
+    sources: &PlanSources,
+    unit: crate::io::LengthUnit,
+) -> Result<PlanOut> {
     let p = plan(cell, options)?;
-    PlanOut::new(cell, options, &p, unit)
+    PlanOut::new(cell, options, &p, sources, unit)
 }

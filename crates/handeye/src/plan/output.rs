@@ -56,6 +56,9 @@ pub struct PlannedStationOut {
     pub id: String,
     /// The joint values, degrees.
     pub joints: Vec<f64>,
+    /// The id of the joint table's row it is (with `--from`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub row: Option<String>,
     /// The flange pose by forward kinematics.
     pub base_from_flange: TransformOut,
     /// The board pose the camera should see there.
@@ -84,16 +87,93 @@ pub struct RandomPlansOut {
     pub worse_in_translation: usize,
 }
 
+/// A joint table's row that is not a feasible station.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RefusedRowOut {
+    /// The row's id.
+    pub id: String,
+    /// Why it is not feasible.
+    pub reason: String,
+}
+
 /// The candidates the plan was chosen from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CandidatesOut {
-    /// Views drawn.
+    /// `drawn views` or `joint table`.
+    pub source: String,
+    /// Views drawn, or the joint table's rows.
     pub tried: usize,
     /// Feasible candidates found.
     pub feasible: usize,
-    /// Draws rejected, by reason.
+    /// Draws (or rows) rejected, by reason.
     pub rejected: BTreeMap<String, usize>,
+    /// The joint table's infeasible rows, by id, in the table's order.
+    pub refused_rows: Vec<RefusedRowOut>,
+}
+
+/// What the plan was made for, so that `simulate --plan` can rehearse it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlanInputsOut {
+    /// The robot: a built-in name, or the model file's absolute path.
+    pub robot: String,
+    /// The camera file's absolute path.
+    pub camera: String,
+    /// The board spec.
+    pub board: String,
+    /// The guess of X given: `flange_from_camera` (eye-in-hand) or `base_from_camera`.
+    pub hand_eye: TransformOut,
+    /// The guess of Y given: `base_from_target` (eye-in-hand) or `flange_from_target`.
+    pub target: TransformOut,
+    /// σ of each corner coordinate the prediction assumes, px.
+    pub corner_sigma_px: f64,
+    /// σ of each joint reading the prediction assumes, degrees.
+    pub joint_sigma_deg: f64,
+}
+
+/// Where a plan's robot and camera came from (recorded in [`PlanInputsOut`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanSources<'a> {
+    /// The robot as given: a built-in name or a model file.
+    pub robot: &'a str,
+    /// The camera file.
+    pub camera: &'a Path,
+}
+
+impl PlanInputsOut {
+    /// The record of `cell` planned with `noise`, from `sources`; lengths in `unit`.
+    pub fn new(
+        cell: &PlanCell,
+        noise: &crate::plan::PlanNoise,
+        sources: &PlanSources,
+        unit: LengthUnit,
+    ) -> Result<Self> {
+        let (xp, xc) = cell.setup.x_frames();
+        let (yp, yc) = cell.setup.y_frames();
+        Ok(Self {
+            robot: robot_reference(sources.robot),
+            camera: absolute_text(sources.camera),
+            board: cell.board.to_string(),
+            hand_eye: TransformOut::new(xp, xc, &cell.hand_eye, unit)?,
+            target: TransformOut::new(yp, yc, &cell.target, unit)?,
+            corner_sigma_px: noise.corner_sigma_px,
+            joint_sigma_deg: noise.joint_sigma_deg,
+        })
+    }
+}
+
+/// A robot as a file may name it: a built-in name as given, a model file as an absolute path.
+pub fn robot_reference(robot: &str) -> String {
+    match crate::robot::builtin(robot) {
+        Some(_) => robot.to_string(),
+        None => absolute_text(Path::new(robot)),
+    }
+}
+
+fn absolute_text(path: &Path) -> String {
+    std::path::absolute(path).map_or_else(|_| path.display().to_string(), |p| p.display().to_string())
 }
 
 /// The plan (`handeye plan --json`).
@@ -124,6 +204,8 @@ pub struct PlanOut {
     pub random_plans: RandomPlansOut,
     /// The candidates.
     pub candidates: CandidatesOut,
+    /// What the plan was made for.
+    pub inputs: PlanInputsOut,
 }
 
 /// The criterion's description in [`PlanOut::criterion`].
@@ -131,8 +213,15 @@ pub const CRITERION: &str = "D-optimal: log det of the inverse predicted covaria
                              in units of their tolerances; greedy choice, then exchanges";
 
 impl PlanOut {
-    /// The document of `plan` for `cell` and `options`, lengths in `unit`; checked finite.
-    pub fn new(cell: &PlanCell, options: &PlanOptions, plan: &Plan, unit: LengthUnit) -> Result<Self> {
+    /// The document of `plan` for `cell` (its robot and camera from `sources`) and `options`,
+    /// lengths in `unit`; checked finite.
+    pub fn new(
+        cell: &PlanCell,
+        options: &PlanOptions,
+        plan: &Plan,
+        sources: &PlanSources,
+        unit: LengthUnit,
+    ) -> Result<Self> {
         let x = cell.hand_eye;
         let stations = plan
             .stations
@@ -142,6 +231,7 @@ impl PlanOut {
                 Ok(PlannedStationOut {
                     id: station_id(k),
                     joints: s.joints.iter().map(|q| q.to_degrees()).collect(),
+                    row: s.row.clone(),
                     base_from_flange: TransformOut::new(Base::NAME, Flange::NAME, &s.base_from_flange, unit)?,
                     camera_from_target: TransformOut::new("camera", "target", &s.camera_from_target, unit)?,
                     distance: s.distance_mm / unit.in_mm(),
@@ -177,10 +267,25 @@ impl PlanOut {
             predicted_sigma: predicted,
             stations,
             candidates: CandidatesOut {
+                source: if options.from.is_some() {
+                    "joint table"
+                } else {
+                    "drawn views"
+                }
+                .to_string(),
                 tried: plan.tried,
                 feasible: plan.feasible,
                 rejected: plan.rejected.iter().map(|(r, n)| (r.to_string(), *n)).collect(),
+                refused_rows: plan
+                    .refused
+                    .iter()
+                    .map(|(id, why)| RefusedRowOut {
+                        id: id.clone(),
+                        reason: why.to_string(),
+                    })
+                    .collect(),
             },
+            inputs: PlanInputsOut::new(cell, &options.noise, sources, unit)?,
         };
         check_finite_document(&out)?;
         Ok(out)
@@ -225,10 +330,7 @@ pub struct PairsSkeleton {
 /// model file, written as an absolute path (the pairs file resolves relative paths from its
 /// own folder).
 pub fn pairs_skeleton(out: &PlanOut, robot: &str) -> PairsSkeleton {
-    let robot = match crate::robot::builtin(robot) {
-        Some(_) => robot.to_string(),
-        None => std::path::absolute(robot).map_or_else(|_| robot.to_string(), |p| p.display().to_string()),
-    };
+    let robot = robot_reference(robot);
     PairsSkeleton {
         comment: "planned by handeye plan: take each station's image, then add its camera_from_target \
                   (handeye board-pose) before handeye axxb"

@@ -151,9 +151,18 @@ pub fn render_png(cell: &Cell, map: &RayMap, view: &View, stream: u64) -> Result
         depth,
         &mut noise,
     );
-    let (w, h) = cell.spec.camera.image_size.unwrap_or((0, 0));
-    let img = image::GrayImage::from_raw(w, h, pixels)
-        .ok_or_else(|| Error::degenerate("the rendered image", "its size does not match the camera"))?;
+    encode_png(&gray_image(pixels, &cell.spec.camera)?)
+}
+
+/// A rendering's pixels as an image of `camera`'s size.
+pub fn gray_image(pixels: Vec<u8>, camera: &crate::camera::CameraModel) -> Result<image::GrayImage> {
+    let (w, h) = camera.image_size.unwrap_or((0, 0));
+    image::GrayImage::from_raw(w, h, pixels)
+        .ok_or_else(|| Error::degenerate("the rendered image", "its size does not match the camera"))
+}
+
+/// PNG bytes of an image.
+pub fn encode_png(img: &image::GrayImage) -> Result<Vec<u8>> {
     let mut bytes = std::io::Cursor::new(Vec::new());
     img.write_to(&mut bytes, image::ImageFormat::Png)
         .map_err(|e| Error::degenerate("the rendered image", format!("PNG encoding failed: {e}")))?;
@@ -398,15 +407,7 @@ pub fn write_project(cell: &Cell, dir: &Path) -> Result<Written> {
 
 /// Write `cell` as a project folder in `dir`, its views as `views`.
 pub fn write_project_with(cell: &Cell, dir: &Path, views: Views) -> Result<Written> {
-    if dir.exists() {
-        let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, "read the folder", e))?;
-        if entries.next().is_some() {
-            return Err(InputError::new("the folder is not empty")
-                .file(dir)
-                .help("give a new or empty folder: the simulator never overwrites files")
-                .into());
-        }
-    }
+    refuse_non_empty(dir)?;
     let image_folders: &[&str] = match views {
         Views::Rendered => &["intrinsics", "images"],
         Views::Corners { .. } => &[],
@@ -512,6 +513,20 @@ pub fn write_project_with(cell: &Cell, dir: &Path, views: Views) -> Result<Writt
         files: names,
         render_seconds,
     })
+}
+
+/// Refuses a folder that exists and is not empty: the simulator never overwrites files.
+pub fn refuse_non_empty(dir: &Path) -> Result<()> {
+    if dir.exists() {
+        let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, "read the folder", e))?;
+        if entries.next().is_some() {
+            return Err(InputError::new("the folder is not empty")
+                .file(dir)
+                .help("give a new or empty folder: the simulator never overwrites files")
+                .into());
+        }
+    }
+    Ok(())
 }
 
 pub(crate) fn json_pretty(v: &Value) -> String {
