@@ -6,7 +6,7 @@ mod common;
 use std::collections::BTreeMap;
 
 use handeye::board::BoardSpec;
-use handeye::camera::{CalibrationOptions, PlanarView, calibrate};
+use handeye::camera::{CalibrationOptions, CovarianceModel, PlanarView, calibrate};
 use nalgebra::Point2;
 use serde_json::Value;
 
@@ -47,7 +47,12 @@ fn opencv_left_from_opencv_corners_matches_calibrate_camera() {
         })
         .collect();
     let t = std::time::Instant::now();
-    let cal = calibrate(&views, (640, 480), &CalibrationOptions::default()).unwrap();
+    // OpenCV's σ are the Gaussian (noise-only) ones.
+    let gaussian = CalibrationOptions {
+        covariance: CovarianceModel::Gaussian,
+        ..CalibrationOptions::default()
+    };
+    let cal = calibrate(&views, (640, 480), &gaussian).unwrap();
     eprintln!("{:?} {} iterations", t.elapsed(), cal.iterations);
     let k = reference["K"].clone();
     let c = cal.camera;

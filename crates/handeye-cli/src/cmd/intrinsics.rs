@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 use handeye::Error;
 use handeye::InputError;
 use handeye::board::BoardSpec;
+use handeye::camera::crossval::{CrossValidationOptions, CrossValidationOut};
 use handeye::camera::output::IntrinsicsOut;
 use handeye::camera::{
-    Calibration, CalibrationOptions, DistortionModel, ImageCalibration, calibrate_corner_file, calibrate_detections,
+    Calibration, CalibrationOptions, CovarianceModel, DistortionModel, ImageCalibration, calibrate_corner_file,
+    calibrate_detections,
 };
 use handeye::camera::{CameraFormat, camera_json, opencv_yaml_text, parse_fixed, ros_yaml_text};
 use handeye::io::{checked_value, write_output};
@@ -46,6 +48,14 @@ pub struct Args {
     /// Down-weight corners whose reprojection error exceeds this (px) with a Huber loss.
     #[arg(long, value_name = "PX")]
     huber: Option<f64>,
+    /// The σ stated: view-clustered (default: noise and the error that differs between views,
+    /// see docs/uncertainty.md) or gaussian (noise only, as OpenCV's calibrateCameraExtended).
+    #[arg(long, value_name = "MODEL", default_value = "view-clustered", value_parser = ["view-clustered", "gaussian"])]
+    covariance: String,
+    /// Check the σ by split-half cross-validation: K random halvings of the views (default 10),
+    /// each half calibrated; the z of each parameter and the projection difference are reported.
+    #[arg(long, value_name = "K", num_args = 0..=1, default_missing_value = "10")]
+    cross_validate: Option<usize>,
     /// Fail (exit code 1, nothing written) if the RMS reprojection error exceeds this (px).
     #[arg(long, value_name = "PX")]
     max_rms: Option<f64>,
@@ -82,7 +92,17 @@ pub fn run(args: &Args) -> Result<(), Error> {
             (calibrate_detections(&results, &args.board, &options)?, results.len())
         }
     };
-    let doc = IntrinsicsOut::new(&cal, &options)?;
+    let cv = args.cross_validate.map(|halvings| CrossValidationOptions {
+        halvings,
+        ..CrossValidationOptions::default()
+    });
+    let doc = IntrinsicsOut::with_cross_validation(&cal, &options, cv.as_ref()).map_err(|e| match e {
+        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
+            ie.item = Some("--cross-validate".into());
+            Error::Input(ie)
+        }
+        other => other,
+    })?;
     for w in &doc.warnings {
         eprintln!("warning: {w}");
     }
@@ -107,6 +127,9 @@ pub fn run(args: &Args) -> Result<(), Error> {
         print!("{}", output::json_text(&json));
     } else {
         print_text(&cal, images_seen);
+        if let Some(cv) = &doc.cross_validation {
+            print_cross_validation(cv);
+        }
     }
     Ok(())
 }
@@ -162,6 +185,7 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
         model,
         fixed,
         loss,
+        covariance: CovarianceModel::from_name(&args.covariance).unwrap_or_default(),
         ..CalibrationOptions::default()
     };
     Ok((options, format))
@@ -202,7 +226,13 @@ fn print_text(cal: &ImageCalibration, images: usize) {
     for (n, v) in cam.model.coefficient_names().iter().zip(cam.coefficients()) {
         println!("  {n} {v:>12.8}{}", sd(n));
     }
-    println!("  (± one standard deviation, as OpenCV's calibrateCameraExtended)");
+    println!(
+        "  (± one standard deviation, {})",
+        match c.covariance_model {
+            CovarianceModel::Gaussian => "noise only, as OpenCV's calibrateCameraExtended",
+            CovarianceModel::ViewClustered(_) => "view-clustered: noise and the error that differs between views",
+        }
+    );
     print_views(cal);
 }
 
@@ -225,4 +255,28 @@ fn print_views(cal: &ImageCalibration) {
     for (p, why) in &cal.skipped {
         println!("  {:<width$}  not used: {why}", p.display());
     }
+}
+
+/// The cross-validation's summary: each parameter's RMS z, the projection difference, the verdict.
+fn print_cross_validation(cv: &CrossValidationOut) {
+    println!(
+        "\n  split-half cross-validation, {} halvings (seed {}), σ {}",
+        cv.halvings, cv.seed, cv.covariance
+    );
+    println!("  {:<6} {:>7} {:>8} {:>8}", "", "RMS z", "max |z|", "|z| > 2");
+    for p in &cv.parameters {
+        println!(
+            "  {:<6} {:>7.2} {:>8.2} {:>7.0} %",
+            p.name,
+            p.rms_z,
+            p.max_abs_z,
+            100.0 * p.fraction_over_2
+        );
+    }
+    let d = &cv.projection_difference;
+    println!(
+        "  projection difference of the halves over a {}×{} grid: median {:.3} px, max {:.3} px",
+        d.columns, d.rows, d.median_px, d.max_px
+    );
+    println!("  {}", cv.verdict.text);
 }

@@ -17,6 +17,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3, Matrix3, Matrix3x6, Point2, Vector2, Vector6};
 
+use crate::camera::clustered::SmallSample;
 use crate::camera::model::{CameraModel, DistortionModel, distort_model, model_jacobian};
 use crate::camera::zhang::{PlanarView, zhang};
 use crate::error::{Error, InputError, Result};
@@ -39,6 +40,52 @@ pub struct CalibrationOptions {
     pub loss: Loss,
     /// A view whose RMS exceeds this many times the median view RMS is flagged as an outlier.
     pub outlier_factor: f64,
+    /// The covariance stated for the intrinsics.
+    pub covariance: CovarianceModel,
+}
+
+/// How the covariance of the intrinsics is estimated (docs/uncertainty.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CovarianceModel {
+    /// `σ̂²·(JᵀJ)⁻¹` (OpenCV's `calibrateCameraExtended`): independent corner errors of one
+    /// standard deviation and a model that fits; noise only.
+    Gaussian,
+    /// Clustered by view ([`crate::camera::clustered`]): errors correlated within an image and
+    /// model misfit that differs between views are included.
+    ViewClustered(SmallSample),
+}
+
+impl Default for CovarianceModel {
+    /// View-clustered with the CR3 correction: the one that passes split-half cross-validation
+    /// on real images and on simulated cells (docs/uncertainty.md).
+    fn default() -> Self {
+        CovarianceModel::ViewClustered(SmallSample::Cr3)
+    }
+}
+
+impl CovarianceModel {
+    /// Its name: `gaussian`, `view_clustered` (CR3), `view_clustered_cr1`, `view_clustered_cr2`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CovarianceModel::Gaussian => "gaussian",
+            CovarianceModel::ViewClustered(SmallSample::Cr3) => "view_clustered",
+            CovarianceModel::ViewClustered(SmallSample::Cr2) => "view_clustered_cr2",
+            CovarianceModel::ViewClustered(SmallSample::Cr1) => "view_clustered_cr1",
+        }
+    }
+
+    /// The model of a name of [`Self::name`] (`view-clustered` with a dash too).
+    pub fn from_name(name: &str) -> Option<Self> {
+        let name = name.trim().to_ascii_lowercase().replace('-', "_");
+        [
+            CovarianceModel::Gaussian,
+            CovarianceModel::ViewClustered(SmallSample::Cr3),
+            CovarianceModel::ViewClustered(SmallSample::Cr2),
+            CovarianceModel::ViewClustered(SmallSample::Cr1),
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
+    }
 }
 
 impl Default for CalibrationOptions {
@@ -48,6 +95,7 @@ impl Default for CalibrationOptions {
             fixed: Vec::new(),
             loss: Loss::Squared,
             outlier_factor: 3.0,
+            covariance: CovarianceModel::default(),
         }
     }
 }
@@ -225,6 +273,11 @@ pub struct Calibration {
     pub covariance: Option<nalgebra::DMatrix<f64>>,
     /// Why the covariance is missing, if it is.
     pub std_dev_error: Option<String>,
+    /// The covariance model of [`Self::covariance`]: the one asked for, or
+    /// [`CovarianceModel::Gaussian`] where the view-clustered one cannot be computed.
+    pub covariance_model: CovarianceModel,
+    /// Why the view-clustered covariance asked for was replaced by the Gaussian one.
+    pub covariance_note: Option<String>,
     /// The closed form's camera, before refinement.
     pub initial_camera: CameraModel,
     /// Levenberg–Marquardt trial steps.
@@ -274,10 +327,11 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
     let mut offset = 0;
     let mut view_results = Vec::with_capacity(views.len());
     let mut sum_sq = 0.0;
-    let (cov, cov_err) = match solution.covariance(ResidualScale::Estimated) {
-        Ok(c) => (Some(c), None),
-        Err(e) => (None, Some(e.to_string())),
-    };
+    let (cov, cov_err, covariance_model, covariance_note) =
+        match stated_covariance(&problem, &solution, &solve_options.fixed, options.covariance) {
+            Ok((c, kind, note)) => (Some(c), None, kind, note),
+            Err(e) => (None, Some(e.to_string()), options.covariance, None),
+        };
     for (k, (view, pose)) in views.iter().zip(&solution.params.locals).enumerate() {
         let n = view.image.len();
         let residuals: Vec<Vector2<f64>> = (0..n)
@@ -322,10 +376,46 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
         std_dev,
         covariance: cov.as_ref().map(|c| c.global.clone()),
         std_dev_error: cov_err,
+        covariance_model,
+        covariance_note,
         initial_camera,
         iterations: solution.iterations,
         converged: solution.termination.is_converged(),
     })
+}
+
+/// The solver's covariance, its global block replaced by the view-clustered one if `kind` asks
+/// for it (the poses keep the Gaussian covariance), with the model used and, if the
+/// view-clustered one could not be computed, why.
+fn stated_covariance(
+    problem: &Reprojection<'_>,
+    solution: &SchurSolution<DVector<f64>, Se3>,
+    fixed: &[usize],
+    kind: CovarianceModel,
+) -> Result<(crate::solve::SchurCovariance, CovarianceModel, Option<String>)> {
+    let mut cov = solution.covariance(ResidualScale::Estimated)?;
+    let CovarianceModel::ViewClustered(correction) = kind else {
+        return Ok((cov, kind, None));
+    };
+    let p = &solution.params;
+    match crate::camera::clustered::view_clustered_covariance(
+        problem,
+        &p.global,
+        &p.locals,
+        &solution.residuals,
+        fixed,
+        correction,
+    ) {
+        Ok(global) => {
+            cov.global = global;
+            Ok((cov, kind, None))
+        }
+        Err(e) => Ok((
+            cov,
+            CovarianceModel::Gaussian,
+            Some(format!("{e}; the σ are the Gaussian ones (noise only)")),
+        )),
+    }
 }
 
 /// A calibration from detections, keyed by image path.
@@ -336,6 +426,8 @@ pub struct ImageCalibration {
     pub calibration: Calibration,
     /// The image of each calibrated view.
     pub paths: Vec<std::path::PathBuf>,
+    /// The views calibrated, in the order of `paths`.
+    pub views: Vec<PlanarView>,
     /// Images not used, with the reason.
     pub skipped: Vec<(std::path::PathBuf, String)>,
 }
@@ -410,6 +502,7 @@ pub fn calibrate_detections(
     Ok(ImageCalibration {
         calibration,
         paths: used.iter().map(|d| d.path.clone()).collect(),
+        views,
         skipped,
     })
 }

@@ -7,6 +7,8 @@
 #[cfg(feature = "images")]
 pub mod board_poses;
 pub mod calibrate;
+pub mod clustered;
+pub mod crossval;
 pub mod file;
 pub mod model;
 pub mod output;
@@ -15,7 +17,7 @@ pub mod pose;
 pub mod usable;
 pub mod zhang;
 
-pub use calibrate::{Calibration, CalibrationOptions, ViewResult, calibrate, parse_fixed};
+pub use calibrate::{Calibration, CalibrationOptions, CovarianceModel, ViewResult, calibrate, parse_fixed};
 #[cfg(feature = "images")]
 pub use calibrate::{ImageCalibration, calibrate_corner_file, calibrate_detections};
 pub use file::{CameraFile, CameraFormat, camera_json, opencv_yaml_text, read_camera_file, ros_yaml_text};

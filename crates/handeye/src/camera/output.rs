@@ -7,6 +7,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::camera::BoardPose;
+use crate::camera::crossval::CrossValidationOut;
 #[cfg(feature = "images")]
 use crate::camera::{CalibrationOptions, DistortionModel, ImageCalibration, ViewResult};
 use crate::error::Result;
@@ -128,6 +129,12 @@ pub struct IntrinsicsOut {
     /// 1σ of each parameter (`fx`, `cx`, `k1`, …), where the calibration has a covariance.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub std_dev: Option<BTreeMap<String, f64>>,
+    /// The covariance model of `std_dev`: `view_clustered` (noise and what differs between
+    /// views, docs/uncertainty.md) or `gaussian` (noise only, as OpenCV).
+    pub std_dev_model: String,
+    /// Split-half cross-validation of the σ, if asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_validation: Option<CrossValidationOut>,
     /// Each view used, in input order.
     pub per_view: Vec<ViewCalibrationOut>,
     /// The images not used, with the reason.
@@ -168,6 +175,19 @@ pub struct NotUsedOut {
 
 #[cfg(feature = "images")]
 impl IntrinsicsOut {
+    /// [`Self::new`], with the split-half cross-validation of `cross_validate` if given.
+    pub fn with_cross_validation(
+        cal: &ImageCalibration,
+        options: &CalibrationOptions,
+        cross_validate: Option<&crate::camera::crossval::CrossValidationOptions>,
+    ) -> Result<Self> {
+        let mut doc = Self::new(cal, options)?;
+        if let Some(cv) = cross_validate {
+            doc.cross_validation = Some(crate::camera::crossval::cross_validate_calibration(cal, options, cv)?);
+        }
+        Ok(doc)
+    }
+
     /// The document of a calibration from images; `options` are the ones it ran with (for the
     /// outlier warning). Refuses a non-finite camera or pose.
     pub fn new(cal: &ImageCalibration, options: &CalibrationOptions) -> Result<Self> {
@@ -196,6 +216,8 @@ impl IntrinsicsOut {
             rms_px: c.rms_px,
             image_size: cam.image_size.map(|(w, h)| [w, h]),
             std_dev: c.std_dev.as_ref().map(|sd| sd.iter().cloned().collect()),
+            std_dev_model: c.covariance_model.name().to_string(),
+            cross_validation: None,
             per_view,
             not_used: cal
                 .skipped
@@ -237,6 +259,9 @@ pub fn intrinsics_warnings(cal: &ImageCalibration, options: &CalibrationOptions)
     }
     if let Some(e) = &c.std_dev_error {
         w.push(format!("no standard deviations: {e}"));
+    }
+    if let Some(note) = &c.covariance_note {
+        w.push(note.clone());
     }
     for (p, v) in cal.paths.iter().zip(&c.views).filter(|(_, v)| v.outlier) {
         w.push(format!(
