@@ -98,12 +98,6 @@ fn simulated(seed: u64, sigma_px: f64) -> (Vec<PlanarView>, Vec<String>) {
     (views, cell.intrinsics.iter().map(|v| v.name.clone()).collect())
 }
 
-const KINDS: [CovarianceModel; 4] = [
-    CovarianceModel::Gaussian,
-    CovarianceModel::ViewClustered(SmallSample::Cr1),
-    CovarianceModel::ViewClustered(SmallSample::Cr2),
-    CovarianceModel::ViewClustered(SmallSample::Cr3),
-];
 const PARAMETERS: [&str; 4] = ["fx", "fy", "cx", "cy"];
 
 /// RMS of `fx, fy, cx, cy`'s `z` pooled over several cross-validations (equal halvings each).
