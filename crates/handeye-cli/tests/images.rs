@@ -221,3 +221,43 @@ fn bad_camera_files_and_too_few_views_exit_2_naming_the_file() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("square"));
 }
+
+/// `intrinsics --cross-validate K` adds the split-half cross-validation to the JSON and the text;
+/// the default σ are the view-clustered ones, `--covariance gaussian` gives OpenCV's.
+#[test]
+fn intrinsics_cross_validates_its_sigma() {
+    let Some(dir) = shared_data("opencv-left") else { return };
+    let mut images: Vec<PathBuf> = (1..=9).map(|i| dir.join(format!("left0{i}.jpg"))).collect();
+    images.extend((11..=14).map(|i| dir.join(format!("left{i}.jpg"))));
+    let run = |extra: &[&str]| {
+        let out = handeye()
+            .args(["intrinsics", "--board", "chessboard:9x6:30mm"])
+            .args(extra)
+            .args(&images)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let doc: Value = serde_json::from_str(&run(&["--json", "--cross-validate=4"])).unwrap();
+    assert_eq!(doc["std_dev_model"], "view_clustered");
+    let cv = &doc["cross_validation"];
+    assert_eq!(cv["halvings"], 4);
+    assert_eq!(cv["covariance"], "view_clustered");
+    assert_eq!(cv["halves"].as_array().unwrap().len(), 4);
+    let names: Vec<&str> = cv["parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names[..4], ["fx", "fy", "cx", "cy"]);
+    assert!(cv["verdict"]["text"].as_str().unwrap().contains("σ"));
+    let gaussian: Value = serde_json::from_str(&run(&["--json", "--covariance", "gaussian"])).unwrap();
+    assert_eq!(gaussian["std_dev_model"], "gaussian");
+    assert!(gaussian.get("cross_validation").is_none());
+    assert_ne!(gaussian["std_dev"]["cx"], doc["std_dev"]["cx"]);
+    let text = run(&["--cross-validate"]);
+    assert!(text.contains("split-half cross-validation, 10 halvings"), "{text}");
+    assert!(text.contains("projection difference"), "{text}");
+}

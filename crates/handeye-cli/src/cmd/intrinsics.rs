@@ -52,9 +52,10 @@ pub struct Args {
     /// see docs/uncertainty.md) or gaussian (noise only, as OpenCV's calibrateCameraExtended).
     #[arg(long, value_name = "MODEL", default_value = "view-clustered", value_parser = ["view-clustered", "gaussian"])]
     covariance: String,
-    /// Check the σ by split-half cross-validation: K random halvings of the views (default 10),
-    /// each half calibrated; the z of each parameter and the projection difference are reported.
-    #[arg(long, value_name = "K", num_args = 0..=1, default_missing_value = "10")]
+    /// Check the σ by split-half cross-validation: K random halvings of the views
+    /// (`--cross-validate` alone: 10), each half calibrated; the z of each parameter, the
+    /// projection difference of the halves and a verdict are reported.
+    #[arg(long, value_name = "K", num_args = 0..=1, require_equals = true, default_missing_value = "10")]
     cross_validate: Option<usize>,
     /// Fail (exit code 1, nothing written) if the RMS reprojection error exceeds this (px).
     #[arg(long, value_name = "PX")]

@@ -222,7 +222,7 @@ fn camera_with_model(camera: CameraModel, d: &[f64], named: Option<&str>) -> Res
 
 /// The fields a JSON camera file may have: ours (what `camera_json` writes and `handeye
 /// intrinsics --json` prints) and those of a `sensor_msgs/CameraInfo` message dump.
-const JSON_FIELDS: [&str; 39] = [
+const JSON_FIELDS: [&str; 41] = [
     "image_width",
     "image_height",
     "image_size",
@@ -237,6 +237,8 @@ const JSON_FIELDS: [&str; 39] = [
     "avg_reprojection_error",
     "camera_name",
     "std_dev",
+    "std_dev_model",
+    "cross_validation",
     "per_view",
     "not_used",
     "iterations",
