@@ -1,5 +1,6 @@
 //! Camera benchmarks: chessboard detection per image (opencv-left, and a 5 MP rendered image),
-//! and the full calibration of the 13 opencv-left views from their detected corners.
+//! the full calibration of the 13 opencv-left views from their detected corners, and its
+//! split-half cross-validation (10 halvings).
 //! `cargo bench -p handeye --bench camera` (needs ../shared/data for the opencv-left parts).
 //! calib-targets runs parts of its corner detection on rayon's pool: `RAYON_NUM_THREADS=1` gives
 //! the one-core figures that compare with OpenCV on one thread (`tools/bench/opencv_detect.py`).
@@ -8,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board, image::read_gray};
+use handeye::camera::crossval::{CrossValidationOptions, cross_validate_calibration};
 use handeye::camera::{CalibrationOptions, calibrate_detections};
 
 #[path = "../tests/common/render.rs"]
@@ -67,6 +69,16 @@ fn detection(c: &mut Criterion) {
         c.bench_function("calibrate 13 opencv-left views from corners", |b| {
             b.iter(|| calibrate_detections(&detections, &board, &CalibrationOptions::default()).unwrap())
         });
+        let cal = calibrate_detections(&detections, &board, &CalibrationOptions::default()).unwrap();
+        let mut group = c.benchmark_group("cross-validation");
+        group.sample_size(10);
+        group.bench_function("cross-validate 13 opencv-left views, 10 halvings", |b| {
+            b.iter(|| {
+                cross_validate_calibration(&cal, &CalibrationOptions::default(), &CrossValidationOptions::default())
+                    .unwrap()
+            })
+        });
+        group.finish();
     } else {
         eprintln!("notice: ../shared/data/opencv-left is absent; only the rendered image is benchmarked");
     }

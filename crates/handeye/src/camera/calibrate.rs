@@ -730,4 +730,68 @@ mod tests {
         assert!(parse_fixed("k7").is_err());
         assert!(calibrate(&views[..2], (640, 480), &CalibrationOptions::default()).is_err());
     }
+
+    fn std_devs_of(cal: &crate::camera::Calibration) -> Vec<f64> {
+        cal.std_dev.as_ref().unwrap().iter().map(|(_, s)| *s).collect()
+    }
+
+    /// Where the model is right and the corner noise independent, the view-clustered σ estimate
+    /// the Gaussian ones: with 40 views each CR3 σ of fx, fy, cx, cy is within 25 % of them.
+    #[test]
+    fn equals_the_gaussian_covariance_where_the_model_is_right() {
+        let truth = CameraModel::pinhole(536.0, 535.0, 342.0, 235.0)
+            .with_distortion(&[-0.26, -0.05, 0.0018, -0.0003, 0.25])
+            .unwrap();
+        let (mut views, _) = synthetic_views(&truth, 40);
+        let mut rng: rand_chacha::ChaCha8Rng = rand::SeedableRng::seed_from_u64(18);
+        let noise = rand_distr::Normal::new(0.0, 0.2).unwrap();
+        for p in views.iter_mut().flat_map(|v| v.image.iter_mut()) {
+            p.x += rand_distr::Distribution::sample(&noise, &mut rng);
+            p.y += rand_distr::Distribution::sample(&noise, &mut rng);
+        }
+        let run = |covariance| {
+            let options = CalibrationOptions {
+                covariance,
+                ..CalibrationOptions::default()
+            };
+            calibrate(&views, (640, 480), &options).unwrap()
+        };
+        let gaussian = std_devs_of(&run(CovarianceModel::Gaussian));
+        let clustered = run(CovarianceModel::ViewClustered(SmallSample::Cr3));
+        assert_eq!(
+            clustered.covariance_model,
+            CovarianceModel::ViewClustered(SmallSample::Cr3)
+        );
+        for (i, (c, g)) in std_devs_of(&clustered).iter().zip(&gaussian).take(4).enumerate() {
+            assert!(
+                (c / g - 1.0).abs() < 0.25,
+                "parameter {i}: view-clustered σ {c} vs Gaussian {g}"
+            );
+        }
+    }
+
+    /// Where the views without one do not determine the intrinsics (two of three views taken
+    /// from the same pose, no distortion), the Gaussian covariance is stated, with the reason.
+    #[test]
+    fn falls_back_to_the_gaussian_covariance_where_a_view_is_indispensable() {
+        let truth = CameraModel::pinhole(536.0, 535.0, 342.0, 235.0);
+        let (mut views, _) = synthetic_views(&truth, 3);
+        views[2] = views[1].clone();
+        for (i, p) in views.iter_mut().flat_map(|v| v.image.iter_mut()).enumerate() {
+            p.x += 0.1 * (i as f64 * 1.7).sin();
+            p.y += 0.1 * (i as f64 * 2.3).cos();
+        }
+        let options = CalibrationOptions {
+            fixed: crate::camera::parse_fixed("distortion").unwrap(),
+            ..CalibrationOptions::default()
+        };
+        let cal = calibrate(&views, (640, 480), &options).unwrap();
+        assert_eq!(cal.covariance_model, CovarianceModel::Gaussian);
+        assert!(
+            cal.covariance_note.as_deref().unwrap_or("").contains("without view"),
+            "{:?}",
+            cal.covariance_note
+        );
+        assert!(cal.std_dev.is_some());
+    }
 }

@@ -19,9 +19,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::camera::calibrate::Reprojection;
 use crate::error::{Error, Result};
-use crate::geometry::Se3;
 use crate::solve::SchurProblem;
 
 /// One view's reduced information `S_k` and score `s_k`, over the free intrinsics.
@@ -30,12 +28,12 @@ struct ViewTerms {
     score: DVector<f64>,
 }
 
-/// The view-clustered covariance (module documentation) of the global parameters at `g`, the
-/// poses `poses` and the stacked residuals `residuals`; zero rows and columns for `fixed`.
-pub(crate) fn view_clustered_covariance(
-    problem: &Reprojection<'_>,
+/// The view-clustered covariance (module documentation) of the global parameters of `problem`
+/// (one local block per view) at `g`, the poses `poses` and the stacked residuals `residuals`; zero rows and columns for `fixed`.
+pub(crate) fn view_clustered_covariance<P: SchurProblem<Global = DVector<f64>>>(
+    problem: &P,
     g: &DVector<f64>,
-    poses: &[Se3],
+    poses: &[P::Local],
     residuals: &DVector<f64>,
     fixed: &[usize],
     correction: SmallSample,
@@ -59,6 +57,11 @@ pub(crate) fn view_clustered_covariance(
     }
     Ok(cov)
 }
+
+/// Where the views without view `k` keep less than this fraction of the information in some
+/// direction (an eigenvalue of `B_k` within it of 1), view `k` is indispensable and the
+/// view-clustered covariance is refused.
+const LEAVE_ONE_OUT_TOLERANCE: f64 = 1e-6;
 
 /// The small-sample correction of the view-clustered covariance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,7 +95,7 @@ fn clustered_sum(terms: &[ViewTerms], nf: usize, correction: SmallSample) -> Res
     let mut cov = DMatrix::zeros(nf, nf);
     for (k, t) in terms.iter().enumerate() {
         let b = (&root_inv * &t.information * &root_inv).symmetric_eigen();
-        if b.eigenvalues.max() >= 1.0 - 1e-9 {
+        if b.eigenvalues.max() >= 1.0 - LEAVE_ONE_OUT_TOLERANCE {
             return Err(degenerate(format!(
                 "the views without view {k} do not determine the intrinsics"
             )));
@@ -110,10 +113,10 @@ fn clustered_sum(terms: &[ViewTerms], nf: usize, correction: SmallSample) -> Res
 }
 
 /// `S_k` and `s_k` of view `k` over the `free` globals.
-fn view_terms(
-    problem: &Reprojection<'_>,
+fn view_terms<P: SchurProblem<Global = DVector<f64>>>(
+    problem: &P,
     g: &DVector<f64>,
-    pose: &Se3,
+    pose: &P::Local,
     k: usize,
     r: &DVector<f64>,
     free: &[usize],
@@ -135,77 +138,4 @@ fn view_terms(
         information,
         score: jf.transpose() * r,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
-    use rand_distr::{Distribution, Normal};
-
-    use crate::camera::calibrate::{CalibrationOptions, CovarianceModel, calibrate};
-    use crate::camera::model::CameraModel;
-    use crate::camera::zhang::tests::synthetic_views;
-
-    use super::SmallSample;
-
-    fn std_devs(cal: &crate::camera::Calibration) -> Vec<f64> {
-        cal.std_dev.as_ref().unwrap().iter().map(|(_, s)| *s).collect()
-    }
-
-    /// Where the model is right and the corner noise independent, the view-clustered σ estimate
-    /// the Gaussian ones: with 40 views each CR3 σ of fx, fy, cx, cy is within 25 % of them.
-    #[test]
-    fn equals_the_gaussian_covariance_where_the_model_is_right() {
-        let truth = CameraModel::pinhole(536.0, 535.0, 342.0, 235.0)
-            .with_distortion(&[-0.26, -0.05, 0.0018, -0.0003, 0.25])
-            .unwrap();
-        let (mut views, _) = synthetic_views(&truth, 40);
-        let mut rng = ChaCha8Rng::seed_from_u64(18);
-        let noise = Normal::new(0.0, 0.2).unwrap();
-        for p in views.iter_mut().flat_map(|v| v.image.iter_mut()) {
-            p.x += noise.sample(&mut rng);
-            p.y += noise.sample(&mut rng);
-        }
-        let run = |covariance| {
-            let options = CalibrationOptions {
-                covariance,
-                ..CalibrationOptions::default()
-            };
-            calibrate(&views, (640, 480), &options).unwrap()
-        };
-        let gaussian = std_devs(&run(CovarianceModel::Gaussian));
-        let clustered = run(CovarianceModel::ViewClustered(SmallSample::Cr3));
-        assert_eq!(
-            clustered.covariance_model,
-            CovarianceModel::ViewClustered(SmallSample::Cr3)
-        );
-        for (i, (c, g)) in std_devs(&clustered).iter().zip(&gaussian).take(4).enumerate() {
-            assert!(
-                (c / g - 1.0).abs() < 0.25,
-                "parameter {i}: view-clustered σ {c} vs Gaussian {g}"
-            );
-        }
-    }
-
-    /// Where the views without one do not determine the intrinsics (two of three views taken
-    /// from the same pose), the Gaussian covariance is stated, with the reason.
-    #[test]
-    fn falls_back_to_the_gaussian_covariance_where_a_view_is_indispensable() {
-        let truth = CameraModel::pinhole(536.0, 535.0, 342.0, 235.0);
-        let (mut views, _) = synthetic_views(&truth, 3);
-        views[2] = views[1].clone();
-        for (i, p) in views.iter_mut().flat_map(|v| v.image.iter_mut()).enumerate() {
-            p.x += 0.1 * (i as f64 * 1.7).sin();
-            p.y += 0.1 * (i as f64 * 2.3).cos();
-        }
-        let cal = calibrate(&views, (640, 480), &CalibrationOptions::default()).unwrap();
-        assert_eq!(cal.covariance_model, CovarianceModel::Gaussian);
-        assert!(
-            cal.covariance_note.as_deref().unwrap_or("").contains("without view"),
-            "{:?}",
-            cal.covariance_note
-        );
-        assert!(cal.std_dev.is_some());
-    }
 }
