@@ -1,0 +1,216 @@
+//! ChArUco detection on boards rendered by the simulator's ray caster (`sim::render`, markers
+//! drawn from calib-targets' dictionary tables) with exact corner truth: boards 30–100 % in view,
+//! tilted up to 60°, rolled, some partly covered, blurred and noisy as the rendered chessboards
+//! of `tests/corners.rs` (blur 0.8 px with noise σ 1, blur 1.5 px with σ 8).
+
+#![cfg(feature = "images")]
+
+use std::path::Path;
+
+use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board};
+use handeye::camera::CameraModel;
+use handeye::geometry::Se3;
+use handeye::sim::cell::look_at;
+use handeye::sim::render::{Occluder, Pattern, RayMap, render};
+use handeye::sim::write::board_pattern;
+use handeye::sim::{Gaussian, ImageNoise};
+use image::GrayImage;
+use nalgebra::{Point2, Point3, Vector3};
+
+const BOARD: &str = "charuco:7x5:30mm:18mm:DICT_6X6_250";
+const WIDTH: u32 = 960;
+const HEIGHT: u32 = 720;
+
+/// One rendered view: where the camera looks on the board (mm, board frame), from how far
+/// (mm), the tilt (degrees, away from the board's normal, towards azimuth `azimuth` degrees),
+/// the roll about the optical axis (degrees), the occluder, blur σ (px) and noise σ (grey
+/// levels).
+struct ViewSpec {
+    aim: (f64, f64),
+    distance: f64,
+    tilt: f64,
+    azimuth: f64,
+    roll: f64,
+    occluder: Option<[f64; 4]>,
+    blur: f64,
+    noise: f64,
+}
+
+fn camera() -> CameraModel {
+    let mut c = CameraModel::pinhole(900.0, 900.0, 479.5, 359.5);
+    c.image_size = Some((WIDTH, HEIGHT));
+    c
+}
+
+/// camera_from_board of a view.
+fn pose(v: &ViewSpec) -> Se3 {
+    let (t, a) = (v.tilt.to_radians(), v.azimuth.to_radians());
+    let aim = Vector3::new(v.aim.0, v.aim.1, 0.0);
+    // The camera sits on the board's front side (board z points away from it).
+    let eye = aim - v.distance * Vector3::new(t.sin() * a.cos(), t.sin() * a.sin(), t.cos());
+    look_at(&eye, &aim, v.roll.to_radians()).unwrap().inverse()
+}
+
+fn pattern(board: &BoardSpec, occluder: Option<[f64; 4]>) -> Pattern {
+    Pattern {
+        occluder: occluder.map(|rect| Occluder { rect, grey: 110.0 }),
+        ..board_pattern(board, [-200.0, 400.0, -200.0, 350.0]).unwrap()
+    }
+}
+
+fn image_noise(v: &ViewSpec) -> ImageNoise {
+    ImageNoise {
+        base_blur_px: v.blur,
+        focus_distance_mm: v.distance,
+        vignetting: 0.0,
+        read_noise_dn: v.noise,
+        electrons_per_dn: 1e12,
+        ..ImageNoise::default()
+    }
+}
+
+/// The view's image and the exact image position of every corner id.
+fn render_view(board: &BoardSpec, v: &ViewSpec, seed: u64) -> (GrayImage, Vec<Option<Point2<f64>>>) {
+    let cam = camera();
+    let camera_from_board = pose(v);
+    let map = RayMap::new(&cam).unwrap();
+    let mut noise = Gaussian::stream(seed, 0);
+    let depth = v.distance;
+    let pixels = render(
+        &map,
+        &camera_from_board,
+        &pattern(board, v.occluder),
+        &image_noise(v),
+        depth,
+        &mut noise,
+    );
+    let truth = board
+        .object_points()
+        .unwrap()
+        .iter()
+        .map(|p| cam.project(&camera_from_board.transform_point(p)))
+        .collect();
+    (GrayImage::from_raw(WIDTH, HEIGHT, pixels).unwrap(), truth)
+}
+
+/// Corner `p` of the board (board frame) is clearly in view: its image at least `margin` px
+/// inside the image and the point at least half a square from the occluder.
+fn clearly_visible(q: Option<Point2<f64>>, p: &Point3<f64>, occluder: Option<[f64; 4]>, margin: f64) -> bool {
+    let inside =
+        q.is_some_and(|q| q.x > margin && q.y > margin && q.x < WIDTH as f64 - margin && q.y < HEIGHT as f64 - margin);
+    let clear = occluder.is_none_or(|[x0, x1, y0, y1]| {
+        let h = 15.0;
+        p.x < x0 - h || p.x > x1 + h || p.y < y0 - h || p.y > y1 + h
+    });
+    inside && clear
+}
+
+fn views() -> Vec<ViewSpec> {
+    let v = |aim, distance, tilt, azimuth, roll, occluder, blur, noise| ViewSpec {
+        aim,
+        distance,
+        tilt,
+        azimuth,
+        roll,
+        occluder,
+        blur,
+        noise,
+    };
+    // The board spans x ∈ [0, 210], y ∈ [0, 150] mm; its centre is (105, 75).
+    vec![
+        v((105.0, 75.0), 450.0, 0.0, 0.0, 0.0, None, 0.8, 1.0),
+        v((105.0, 75.0), 500.0, 30.0, 20.0, 15.0, None, 1.5, 8.0),
+        v((105.0, 75.0), 500.0, 60.0, 0.0, -10.0, None, 0.8, 1.0),
+        v((105.0, 75.0), 520.0, 60.0, 110.0, 40.0, None, 1.5, 8.0),
+        v(
+            (105.0, 75.0),
+            450.0,
+            20.0,
+            200.0,
+            180.0,
+            Some([40.0, 110.0, 20.0, 90.0]),
+            0.8,
+            1.0,
+        ),
+        v(
+            (105.0, 75.0),
+            450.0,
+            40.0,
+            300.0,
+            90.0,
+            Some([120.0, 230.0, 60.0, 170.0]),
+            1.5,
+            8.0,
+        ),
+        // Partly out of view: the camera looks near the board's edge or corner.
+        v((200.0, 75.0), 400.0, 10.0, 0.0, 0.0, None, 0.8, 1.0),
+        v((10.0, 140.0), 380.0, 35.0, 45.0, -30.0, None, 1.5, 8.0),
+        v((190.0, 10.0), 330.0, 50.0, 250.0, 60.0, None, 0.8, 1.0),
+        v(
+            (20.0, 60.0),
+            350.0,
+            25.0,
+            160.0,
+            120.0,
+            Some([0.0, 60.0, 90.0, 160.0]),
+            1.5,
+            8.0,
+        ),
+    ]
+}
+
+/// Every corner found is within 0.25 px of the exact position of its id (a wrong id is a square
+/// off), no id twice, at least 90 % of the corners clearly in view (8 px inside the image, half
+/// a square off the occluder) are found, and the corner RMS over all views is at most 0.03 px.
+#[test]
+fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
+    let board: BoardSpec = BOARD.parse().unwrap();
+    let object = board.object_points().unwrap();
+    let (mut sum2, mut n) = (0.0, 0usize);
+    for (k, v) in views().iter().enumerate() {
+        let (image, truth) = render_view(&board, v, k as u64 + 1);
+        let d = detect_board(
+            Path::new("rendered"),
+            &image,
+            &board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+        );
+        let visible = (0..object.len())
+            .filter(|&i| clearly_visible(truth[i], &object[i], v.occluder, 8.0))
+            .count();
+        let in_image = truth
+            .iter()
+            .filter(|q| q.is_some_and(|q| q.x >= 0.0 && q.y >= 0.0 && q.x < WIDTH as f64 && q.y < HEIGHT as f64))
+            .count();
+        let mut worst: f64 = 0.0;
+        let mut ids = Vec::new();
+        for c in &d.corners {
+            let id = board.corner_id(c.col, c.row);
+            let e = (c.position - truth[id].expect("a found corner projects")).norm();
+            worst = worst.max(e);
+            sum2 += e * e;
+            n += 1;
+            ids.push(id);
+        }
+        eprintln!(
+            "view {k}: {:.0} % of the board in the image, {visible} clearly visible, found {} (worst {worst:.3} px)",
+            100.0 * in_image as f64 / object.len() as f64,
+            d.corners.len()
+        );
+        ids.dedup();
+        assert_eq!(ids.len(), d.corners.len(), "view {k}: an id found twice");
+        assert!(
+            worst <= 0.25,
+            "view {k}: a corner is {worst:.3} px from its id's exact position"
+        );
+        assert!(
+            d.corners.len() * 10 >= visible * 9,
+            "view {k}: found {} of {visible} clearly visible corners",
+            d.corners.len()
+        );
+    }
+    let rms = (sum2 / n as f64).sqrt();
+    eprintln!("corner RMS {rms:.4} px over {n} corners");
+    assert!(rms <= 0.03, "corner RMS {rms:.4} px");
+}
