@@ -5,6 +5,8 @@
 
 #![cfg(feature = "images")]
 
+mod common;
+
 use std::path::Path;
 
 use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_board};
@@ -16,6 +18,7 @@ use handeye::sim::write::board_pattern;
 use handeye::sim::{Gaussian, ImageNoise};
 use image::GrayImage;
 use nalgebra::{Point2, Point3, Vector3};
+use serde_json::Value;
 
 const BOARD: &str = "charuco:7x5:30mm:18mm:DICT_6X6_250";
 const WIDTH: u32 = 960;
@@ -156,17 +159,76 @@ fn views() -> Vec<ViewSpec> {
             1.5,
             8.0,
         ),
+        // About a third of the board in the image.
+        v((-50.0, -30.0), 300.0, 15.0, 30.0, 10.0, None, 0.8, 1.0),
+        v((260.0, 180.0), 300.0, 20.0, 200.0, -20.0, None, 1.5, 8.0),
     ]
 }
 
+/// OpenCV's `CharucoDetector` on the same views (tools/golden/charuco_rendered.py): per view
+/// the mean grey level of the image it read and the corners it found (id, px).
+fn opencv_views() -> Vec<(f64, Vec<(usize, Point2<f64>)>)> {
+    let path = common::repo_root().join("crates/handeye/tests/data/charuco_rendered_opencv.json");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("golden file")).expect("golden JSON");
+    doc["views"]
+        .as_array()
+        .expect("views")
+        .iter()
+        .map(|v| {
+            let (ids, corners) = (
+                v["ids"].as_array().expect("ids"),
+                v["corners"].as_array().expect("corners"),
+            );
+            let found = ids
+                .iter()
+                .zip(corners)
+                .map(|(i, c)| {
+                    let xy = |k: usize| c[k].as_f64().expect("a coordinate");
+                    (i.as_u64().expect("an id") as usize, Point2::new(xy(0), xy(1)))
+                })
+                .collect();
+            (v["mean_grey"].as_f64().expect("mean_grey"), found)
+        })
+        .collect()
+}
+
+/// Write the views to `dir` as `view{k}.png`.
+fn write_views(board: &BoardSpec, dir: &Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    for (k, v) in views().iter().enumerate() {
+        render_view(board, v, k as u64 + 1)
+            .0
+            .save(dir.join(format!("view{k}.png")))
+            .unwrap();
+    }
+}
+
+fn mean_grey(image: &GrayImage) -> f64 {
+    image.as_raw().iter().map(|&p| p as f64).sum::<f64>() / image.as_raw().len() as f64
+}
+
+/// Farthest a found corner may be from its id's exact position, px (a wrong id is a square off).
+const MAX_ERROR_PX: f64 = 0.25;
+
 /// Every corner found is within 0.25 px of the exact position of its id (a wrong id is a square
 /// off), no id twice, at least 90 % of the corners clearly in view (8 px inside the image, half
-/// a square off the occluder) are found, and the corner RMS over all views is at most 0.03 px.
+/// a square off the occluder) are found, at least as many as OpenCV's `CharucoDetector` finds on the
+/// same image within 0.25 px of the truth (OpenCV keeps a corner whose quadrant an occluder covers,
+/// 0.36 px off in view 5; we drop it), and the corner RMS is at most 0.03 px over the low-noise
+/// views and no more than OpenCV's on its corners over the high-noise views (as the rendered
+/// chessboards of `tests/corners.rs`: noise σ 8 puts 0.03 px out of reach of both). With
+/// `HANDEYE_WRITE_CHARUCO_IMAGES=DIR` the views are also written there (for the golden script).
 #[test]
 fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
     let board: BoardSpec = BOARD.parse().unwrap();
     let object = board.object_points().unwrap();
-    let (mut sum2, mut n) = (0.0, 0usize);
+    if let Some(dir) = std::env::var_os("HANDEYE_WRITE_CHARUCO_IMAGES") {
+        write_views(&board, Path::new(&dir));
+    }
+    let opencv = opencv_views();
+    // Squared errors and counts, ours and OpenCV's, at low noise [0] and high noise [1].
+    let (mut sum2, mut n, mut cv_sum2, mut cv_n) = ([0.0; 2], [0usize; 2], [0.0; 2], [0usize; 2]);
+    let (mut ours_total, mut opencv_total) = (0, 0);
     for (k, v) in views().iter().enumerate() {
         let (image, truth) = render_view(&board, v, k as u64 + 1);
         let d = detect_board(
@@ -183,25 +245,63 @@ fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
             .iter()
             .filter(|q| q.is_some_and(|q| q.x >= 0.0 && q.y >= 0.0 && q.x < WIDTH as f64 && q.y < HEIGHT as f64))
             .count();
-        let mut worst: f64 = 0.0;
+        let class = usize::from(v.noise > 2.0);
+        let (mut worst, mut view_sum2): (f64, f64) = (0.0, 0.0);
         let mut ids = Vec::new();
         for c in &d.corners {
             let id = board.corner_id(c.col, c.row);
             let e = (c.position - truth[id].expect("a found corner projects")).norm();
+            if e > 0.1 {
+                eprintln!("  id {id} at {:?}, truth {:?}: {e:.3} px", c.position, truth[id]);
+            }
             worst = worst.max(e);
-            sum2 += e * e;
-            n += 1;
+            view_sum2 += e * e;
+            sum2[class] += e * e;
+            n[class] += 1;
             ids.push(id);
         }
+        let (grey, opencv_found) = &opencv[k];
+        let opencv_errors: Vec<f64> = opencv_found
+            .iter()
+            .map(|(i, p)| {
+                truth
+                    .get(*i)
+                    .copied()
+                    .flatten()
+                    .map_or(f64::INFINITY, |q| (p - q).norm())
+            })
+            .collect();
+        // OpenCV's corners held to our bound: one farther from its id's position is not counted.
+        let opencv_good = opencv_errors.iter().filter(|e| **e <= MAX_ERROR_PX).count();
+        for e in opencv_errors.iter().filter(|e| **e <= MAX_ERROR_PX) {
+            cv_sum2[class] += e * e;
+            cv_n[class] += 1;
+        }
         eprintln!(
-            "view {k}: {:.0} % of the board in the image, {visible} clearly visible, found {} (worst {worst:.3} px)",
+            "view {k}: {:.0} % of the board in the image, {visible} clearly visible, found {} (RMS {:.3}, worst {worst:.3} px); \
+             OpenCV {} (worst {:.3} px), {opencv_good} within {MAX_ERROR_PX} px",
             100.0 * in_image as f64 / object.len() as f64,
-            d.corners.len()
+            d.corners.len(),
+            (view_sum2 / d.corners.len().max(1) as f64).sqrt(),
+            opencv_found.len(),
+            opencv_errors.iter().copied().fold(0.0_f64, f64::max),
         );
+        assert!(
+            (mean_grey(&image) - grey).abs() < 1e-3,
+            "view {k}: not the image the golden file was made from (regenerate it: tools/golden/charuco_rendered.py)"
+        );
+        assert!(
+            d.corners.len() >= opencv_good,
+            "view {k}: found {}, OpenCV {opencv_good} within {MAX_ERROR_PX} px",
+            d.corners.len(),
+        );
+        ours_total += d.corners.len();
+        opencv_total += opencv_good;
+        ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), d.corners.len(), "view {k}: an id found twice");
         assert!(
-            worst <= 0.25,
+            worst <= MAX_ERROR_PX,
             "view {k}: a corner is {worst:.3} px from its id's exact position"
         );
         assert!(
@@ -210,7 +310,18 @@ fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
             d.corners.len()
         );
     }
-    let rms = (sum2 / n as f64).sqrt();
-    eprintln!("corner RMS {rms:.4} px over {n} corners");
-    assert!(rms <= 0.03, "corner RMS {rms:.4} px");
+    let rms = |s: f64, n: usize| (s / n as f64).sqrt();
+    let (low, high) = (rms(sum2[0], n[0]), rms(sum2[1], n[1]));
+    let (cv_low, cv_high) = (rms(cv_sum2[0], cv_n[0]), rms(cv_sum2[1], cv_n[1]));
+    eprintln!(
+        "corner RMS at low noise {low:.4} px over {} corners (OpenCV {cv_low:.4} over {}), at high noise {high:.4} px over {} (OpenCV {cv_high:.4} over {})",
+        n[0], cv_n[0], n[1], cv_n[1]
+    );
+    eprintln!("OpenCV found {opencv_total} corners within {MAX_ERROR_PX} px of the truth, we {ours_total}");
+    assert!(low <= 0.03, "corner RMS {low:.4} px at low noise");
+    // At high noise, as the rendered chessboards of tests/corners.rs: no worse than OpenCV.
+    assert!(
+        high <= cv_high,
+        "corner RMS {high:.4} px at high noise, OpenCV {cv_high:.4}"
+    );
 }

@@ -15,7 +15,7 @@ use crate::board::chess::CoarseToFine;
 use crate::board::image::{bilinear, read_gray};
 use crate::board::label::{BoardCorner, GridCorner, LabelError, Labelling, label_grid};
 use crate::board::spec::{BoardSpec, CharucoMarkers};
-use crate::board::subpixel::{is_saddle, noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
+use crate::board::subpixel::{asymmetry, is_saddle, noise_adaptive_smoothing, refine_corner, refine_corner_smoothed};
 use crate::error::InputError;
 
 /// A detector of a chessboard corner grid, labelled relative to the image (any origin and
@@ -412,16 +412,26 @@ pub fn detect_charuco(
     let detected = corners.len();
     let dropped = drop_inconsistent(&mut corners);
     let need = options.min_corners.max(1);
-    if corners.len() < need || (need >= 3 && !non_collinear(&corners)) {
+    let enough = |c: &[BoardCorner]| c.len() >= need && (need < 3 || non_collinear(c));
+    let not_found = |n: usize, asymmetric: usize| {
         let reason = format!(
-            "{} ChArUco corners consistent with one board ({dropped} dropped as off its homography); a view needs {need} not all on one line",
-            corners.len()
+            "{n} ChArUco corners consistent with one board ({dropped} dropped as off its homography, {asymmetric} as \
+             at the edge of something covering the board); a view needs {need} not all on one line"
         );
         let mut d = BoardDetection::empty(path, DetectStatus::NotFound(reason), w, h);
         d.detected_corners = detected;
-        return d;
+        d
+    };
+    if !enough(&corners) {
+        return not_found(corners.len(), 0);
     }
     let mut d = finish(path, image, board, corners, options);
+    let fraction = options.refine_window.unwrap_or(DEFAULT_REFINE_WINDOW);
+    let asymmetric = drop_asymmetric(image, &mut d.corners, board, fraction);
+    if !enough(&d.corners) {
+        return not_found(d.corners.len(), asymmetric);
+    }
+    d.complete = d.corners.len() == board.corner_count();
     d.detected_corners = detected;
     d
 }
@@ -569,6 +579,20 @@ fn complete_grid(image: &GrayImage, grid: Vec<GridCorner>, board: &BoardSpec) ->
 /// Re-refine every corner (pre-smoothed by `smoothing` px); a corner whose refinement fails
 /// keeps the detector's position.
 fn refine_all(image: &GrayImage, corners: &mut [BoardCorner], board: &BoardSpec, fraction: f64, smoothing: f64) {
+    let windows = refine_windows(corners, board, fraction);
+    for (k, half) in corners.iter_mut().zip(windows) {
+        let Some(half) = half else { continue };
+        if let Some(p) = refine_corner_smoothed(image, k.position, half, smoothing) {
+            k.position = p;
+            k.covariance = None;
+        }
+    }
+}
+
+/// Each corner's refinement half-window: `fraction` of the distance to its nearest found
+/// neighbour (up, down, left or right on the board), clamped to 2.5 px –
+/// [`MAX_REFINE_HALF_WINDOW`]; `None` for a corner without a found neighbour.
+fn refine_windows(corners: &[BoardCorner], board: &BoardSpec, fraction: f64) -> Vec<Option<f64>> {
     let (cols, rows) = (board.cols, board.rows);
     let mut grid: Vec<Option<Point2<f64>>> = vec![None; board.corner_count()];
     for c in corners.iter() {
@@ -576,26 +600,46 @@ fn refine_all(image: &GrayImage, corners: &mut [BoardCorner], board: &BoardSpec,
             grid[c.row * cols + c.col] = Some(c.position);
         }
     }
-    for k in corners.iter_mut() {
-        let mut spacing = f64::INFINITY;
-        for (dc, dr) in [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)] {
-            let (c, r) = (k.col as i64 + dc, k.row as i64 + dr);
-            if c < 0 || r < 0 || c >= cols as i64 || r >= rows as i64 {
-                continue;
+    corners
+        .iter()
+        .map(|k| {
+            let mut spacing = f64::INFINITY;
+            for (dc, dr) in [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)] {
+                let (c, r) = (k.col as i64 + dc, k.row as i64 + dr);
+                if c < 0 || r < 0 || c >= cols as i64 || r >= rows as i64 {
+                    continue;
+                }
+                if let Some(p) = grid[r as usize * cols + c as usize] {
+                    spacing = spacing.min((p - k.position).norm());
+                }
             }
-            if let Some(p) = grid[r as usize * cols + c as usize] {
-                spacing = spacing.min((p - k.position).norm());
-            }
-        }
-        if !spacing.is_finite() {
-            continue;
-        }
-        let half = (fraction * spacing).clamp(2.5, MAX_REFINE_HALF_WINDOW);
-        if let Some(p) = refine_corner_smoothed(image, k.position, half, smoothing) {
-            k.position = p;
-            k.covariance = None;
-        }
-    }
+            spacing
+                .is_finite()
+                .then(|| (fraction * spacing).clamp(2.5, MAX_REFINE_HALF_WINDOW))
+        })
+        .collect()
+}
+
+/// Largest [`asymmetry`] of a ChArUco corner's refinement window: beyond it a quadrant is not
+/// the colour of its opposite (the corner is at the edge of something covering the board) and
+/// the refined position is biased (by 1.9 px on a rendered view), so the corner is dropped: a
+/// wrong corner is worse than a missing one. On the rendered views of
+/// `tests/charuco_rendered.rs` (blur up to 1.5 px, noise up to σ 8, tilts up to 60°) the 130
+/// clean corners read at most 0.13; one whose fourth quadrant is an occluder's grey 0.53.
+pub const MAX_ASYMMETRY: f64 = 0.25;
+
+/// Drop the corners whose window (as [`refine_all`]'s with `fraction`) is not point symmetric
+/// ([`MAX_ASYMMETRY`]); a corner without a found neighbour is judged on the smallest window.
+/// Returns the number dropped.
+fn drop_asymmetric(image: &GrayImage, corners: &mut Vec<BoardCorner>, board: &BoardSpec, fraction: f64) -> usize {
+    let windows = refine_windows(corners, board, fraction);
+    let before = corners.len();
+    let mut halves = windows.iter().map(|half| half.unwrap_or(2.5));
+    corners.retain(|c| {
+        let half = halves.next().unwrap_or(2.5);
+        asymmetry(image, c.position, half).is_some_and(|a| a <= MAX_ASYMMETRY)
+    });
+    before - corners.len()
 }
 
 /// Read and detect one file. Never panics; an unreadable file gives [`DetectStatus::Unreadable`].

@@ -67,6 +67,37 @@ pub(crate) fn is_saddle(image: &GrayImage, p: Point2<f64>, r: f64) -> bool {
     changes == 4
 }
 
+/// How far the image around `c` is from point symmetry, the property [`refine_corner`] relies
+/// on: over the offsets `d` of a disc of radius `half` (Gaussian weights `σ = half/2`, as the
+/// refinement), the weighted RMS of `I(c + d) − I(c − d)` over that of `I(c ± d)` about the
+/// window's weighted mean. Near 0 on a corner (noise and blur only); about 0.3 or more where
+/// one quadrant is not the colour of its opposite (a corner at the edge of something covering
+/// the board), where the refined position is biased. `None` if the disc leaves the image or
+/// the window is flat.
+pub fn asymmetry(image: &GrayImage, c: Point2<f64>, half: f64) -> Option<f64> {
+    let r = half.floor() as i64;
+    let sigma2 = (half / 2.0).powi(2);
+    let (mut pairs, mut weight, mut sum, mut sum2) = (0.0, 0.0, 0.0, 0.0);
+    for dy in 0..=r {
+        for dx in -r..=r {
+            let r2 = (dx * dx + dy * dy) as f64;
+            if !((dy > 0 || dx > 0) && r2 <= half * half) {
+                continue;
+            }
+            let w = (-r2 / (2.0 * sigma2)).exp();
+            let a = bilinear(image, c.x + dx as f64, c.y + dy as f64)?;
+            let b = bilinear(image, c.x - dx as f64, c.y - dy as f64)?;
+            pairs += w * (a - b).powi(2);
+            weight += w;
+            sum += w * (a + b);
+            sum2 += w * (a * a + b * b);
+        }
+    }
+    let mean = sum / (2.0 * weight);
+    let spread = sum2 / (2.0 * weight) - mean * mean;
+    (weight > 0.0 && spread > 1.0).then(|| (pairs / weight / (2.0 * spread)).sqrt())
+}
+
 /// Refine one corner with a window of half-size `half` px, without smoothing. `None` if the
 /// window leaves the image, the fit is degenerate (no corner there), or the estimate moves
 /// further than `half` from the start.
@@ -293,6 +324,27 @@ mod tests {
         // The window would leave the image.
         assert!(refine_corner(&corner_image(Point2::new(2.0, 2.0), 0.2), Point2::new(2.0, 2.0), 5.0).is_none());
         assert!(refine_corner(&flat, Point2::new(f64::NAN, 20.0), 5.0).is_none());
+    }
+
+    #[test]
+    fn a_quadrant_of_another_grey_is_asymmetric() {
+        let c = Point2::new(20.3, 19.8);
+        let clean = corner_image(c, 0.3);
+        let a = asymmetry(&clean, c, 6.0).unwrap();
+        assert!(a < 0.05, "clean corner: {a}");
+        // The quadrant right of and below the corner (dark on the clean image) turned mid-grey,
+        // as where something covering the board ends at the corner.
+        let (s, co) = 0.3_f64.sin_cos();
+        let covered = GrayImage::from_fn(41, 41, |x, y| {
+            let (u, v) = (x as f64 - c.x, y as f64 - c.y);
+            let (a, b) = (co * u + s * v, -s * u + co * v);
+            let p = clean.get_pixel(x, y).0[0];
+            Luma([if a > 1.5 && b > 1.5 { 110 } else { p }])
+        });
+        let a = asymmetry(&covered, c, 6.0).unwrap();
+        assert!(a > 0.25, "covered quadrant: {a}");
+        assert!(asymmetry(&GrayImage::from_pixel(41, 41, Luma([100])), c, 6.0).is_none());
+        assert!(asymmetry(&clean, Point2::new(3.0, 3.0), 6.0).is_none());
     }
 
     #[test]
