@@ -181,3 +181,121 @@ fn intrinsics_and_board_pose_on_rendered_charuco_views() {
         );
     }
 }
+
+/// The paper board's size as a ChArUco board: 9 × 7 squares of 30 mm, 22 mm markers.
+const CELL_BOARD: &str = "charuco:9x7:30mm:22mm:DICT_5X5_100";
+
+fn se3_of(v: &Value) -> Se3 {
+    let a = |k: &str| Vector3::from_iterator((0..3).map(|i| v[k][i].as_f64().expect("number")));
+    Se3::from_rotvec_translation(&a("rotvec"), &a("translation"))
+}
+
+/// (degrees, mm) between two transforms.
+fn deviation(a: &Se3, b: &Se3) -> (f64, f64) {
+    (
+        handeye::geometry::so3::angle_between(&a.rotation, &b.rotation).to_degrees(),
+        (a.translation - b.translation).norm(),
+    )
+}
+
+/// `simulate --board charuco:…` writes a project with `[board] spec = "charuco:…"` and rendered
+/// ChArUco images; `run` calibrates it to within the 95 % region it prints of the truth, and
+/// results.json and the report list the ids of the corners every image saw.
+#[test]
+fn run_on_a_simulated_charuco_cell() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("cell");
+    let out = handeye()
+        .args(["simulate", "--board", CELL_BOARD, "--out", &s(&dir)])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let project = std::fs::read_to_string(dir.join("project.toml")).unwrap();
+    assert!(project.contains(&format!("spec = \"{CELL_BOARD}\"")), "{project}");
+    let report = tmp.path().join("report.html");
+    let out = handeye()
+        .args(["run", &s(&dir.join("project.toml")), "--report", &s(&report)])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let results: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results/results.json")).unwrap()).unwrap();
+    let truth: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("ground_truth.json")).unwrap()).unwrap();
+    let x = se3_of(&results["static"]["flange_from_camera"]);
+    let (r, t) = deviation(&x, &se3_of(&truth["flange_from_camera"]));
+    eprintln!("run: {r:.4}° {t:.3} mm from the truth");
+    // The run prints a 95 % region of about 0.09° and 0.42 mm for this cell.
+    assert!(r < 0.1 && t < 0.5, "{r}° {t} mm");
+    let configurations = results["configurations"].as_array().unwrap();
+    let views = results["camera"]["views"].as_array().unwrap();
+    assert!(!configurations.is_empty() && !views.is_empty());
+    let detections = configurations.iter().map(|c| &c["detection"]).chain(views.iter());
+    for d in detections {
+        let ids = d["corner_ids"].as_array().expect("corner_ids on a ChArUco board");
+        assert_eq!(ids.len(), d["corners_px"].as_array().unwrap().len());
+    }
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert_eq!(
+        html.matches(" corners (ids ").count(),
+        configurations.len() + views.len(),
+        "every image's caption lists its ids"
+    );
+}
+
+/// `axxb --method reprojection` with a ChArUco board: eye-in-hand stations of the simulated cell
+/// with rendered ChArUco images, exact robot poses, board poses disturbed by 0.3° / 2 mm; X is
+/// refined over the detected corners to within 4σ of the truth.
+#[test]
+fn axxb_reprojection_with_a_charuco_board() {
+    use handeye::io::{LengthUnit, transform_to_json};
+    use handeye::sim::{CellSpec, Preset, build, write::render_png};
+    let board: BoardSpec = CELL_BOARD.parse().unwrap();
+    let mut spec = CellSpec::preset(Preset::Paper).unwrap().with_board(board);
+    spec.configurations = 6;
+    spec.configuration_tilt_deg = (15.0, 35.0);
+    let cell = build(&spec, 11).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(tmp.path().join("images")).unwrap();
+    let camera = tmp.path().join("camera.json");
+    let camera_doc = handeye::camera::camera_json(&cell.spec.camera, None).unwrap();
+    std::fs::write(&camera, camera_doc.to_string()).unwrap();
+    let map = RayMap::new(&cell.spec.camera).unwrap();
+    let mut g = Gaussian::new(5);
+    let pairs: Vec<Value> = cell
+        .configurations
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let png = render_png(&cell, &map, &c.view, 1000 + k as u64).unwrap();
+            std::fs::write(tmp.path().join(format!("images/{}.png", c.name)), png).unwrap();
+            let v = nalgebra::Vector6::from_fn(|i, _| if i < 3 { 0.003 } else { 1.2 } * g.normal());
+            let noisy = Se3::exp(&v) * c.view.camera_from_board;
+            let json = |t: &Se3| transform_to_json(None, None, t, LengthUnit::Millimetre).unwrap();
+            serde_json::json!({"id": c.name, "image": format!("images/{}.png", c.name),
+                "base_from_flange": json(&c.base_from_flange), "camera_from_target": json(&noisy)})
+        })
+        .collect();
+    let pairs_path = tmp.path().join("pairs.json");
+    let doc = serde_json::json!({"setup": "eye_in_hand", "units": "mm", "pairs": pairs});
+    std::fs::write(&pairs_path, doc.to_string()).unwrap();
+    let out = handeye()
+        .args(["axxb", "--pairs", &s(&pairs_path), "--method", "reprojection", "--board", CELL_BOARD])
+        .args(["--camera", &s(&camera), "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["result_method"], "reprojection");
+    let x = &doc["flange_from_camera"];
+    let (r, t) = deviation(&se3_of(x), &cell.flange_from_camera);
+    let norm = |k: &str| (0..3).map(|i| x["covariance"][k][i].as_f64().unwrap().powi(2)).sum::<f64>().sqrt();
+    let (sr, st) = (norm("std_rotation_deg"), norm("std_translation"));
+    eprintln!(
+        "charuco reprojection: {r:.5}° {t:.4} mm from the truth; σ {sr:.5}° {st:.4} mm; corner RMS {} px",
+        doc["reprojection"]["rms_px"]
+    );
+    assert!(r < 4.0 * sr && t < 4.0 * st, "{r}° {t} mm");
+    let per_pair = doc["reprojection"]["pairs"].as_array().unwrap();
+    assert_eq!(per_pair.len(), 6);
+    assert!(per_pair.iter().all(|p| p["corners_from"] == "image"));
+}

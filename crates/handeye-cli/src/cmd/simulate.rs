@@ -45,6 +45,10 @@ pub struct Args {
     /// The cell: `paper` (the paper's setup).
     #[arg(long, default_value = "paper")]
     preset: String,
+    /// The printed board instead of the preset's (e.g. charuco:9x7:30mm:22mm:DICT_5X5_100: a
+    /// ChArUco board of the paper board's size, rendered with its markers).
+    #[arg(long, value_name = "SPEC", conflicts_with = "trials")]
+    board: Option<handeye::board::BoardSpec>,
     /// Write a corner file (`corners.json`: the exact corners plus Gaussian noise of this σ per
     /// coordinate, px) instead of rendering images; the project then reads the corners from it.
     #[arg(long, value_name = "PX")]
@@ -80,7 +84,11 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
         None => Views::Rendered,
         Some(sigma_px) => Views::Corners { sigma_px },
     };
-    let cell = build(&CellSpec::preset(preset)?, args.seed)?;
+    let mut spec = CellSpec::preset(preset)?;
+    if let Some(board) = &args.board {
+        spec = spec.with_board(board.clone());
+    }
+    let cell = build(&spec, args.seed)?;
     let w = write_project_with(&cell, out, views)?;
     let seconds = started.elapsed().as_secs_f64();
     let json = checked_value(&SimulatedOut::new(out, &w, seconds))?;

@@ -284,6 +284,14 @@ impl BoardDetection {
         self.corners.iter().map(|c| c.position).collect()
     }
 
+    /// Each corner's ChArUco id ([`BoardSpec::corner_id`]) in the order of [`Self::points`], on
+    /// a ChArUco board; `None` on a chessboard (its labels are positions, not ids).
+    pub fn charuco_ids(&self, board: &BoardSpec) -> Option<Vec<usize>> {
+        board
+            .charuco_markers()
+            .map(|_| self.corners.iter().map(|c| board.corner_id(c.col, c.row)).collect())
+    }
+
     /// The board-frame point (mm, [`BoardSpec::object_points`]) of each corner, by its label, in
     /// the order of [`Self::points`]; an error without a square size.
     pub fn object_points(&self, board: &BoardSpec) -> Result<Vec<nalgebra::Point3<f64>>, InputError> {

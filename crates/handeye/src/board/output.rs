@@ -58,15 +58,14 @@ pub struct ImageDetectionOut {
 impl CornerFileOut {
     /// The corner file of `detections` of `board` (with `ids` on a ChArUco board).
     pub fn new(board: &BoardSpec, detections: &[BoardDetection]) -> Self {
-        let charuco = board.charuco_markers().is_some();
         Self {
             board: board.to_string(),
             images: detections
                 .iter()
                 .map(|d| {
                     let mut out = ImageDetectionOut::new(d);
-                    if charuco && d.found() {
-                        out.ids = Some(d.corners.iter().map(|c| board.corner_id(c.col, c.row)).collect());
+                    if d.found() {
+                        out.ids = d.charuco_ids(board);
                     }
                     out
                 })

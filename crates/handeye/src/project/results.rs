@@ -319,6 +319,10 @@ pub struct DetectionOut {
     pub corners_from: CornersFrom,
     /// The corners, px, board order.
     pub corners_px: Vec<[f64; 2]>,
+    /// Each corner's ChArUco id, in the order of `corners_px` (ChArUco boards only): which
+    /// corners the image saw.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_ids: Option<Vec<usize>>,
 }
 
 /// The fit of a board pose.
@@ -437,6 +441,10 @@ pub struct ViewOut {
     pub corners_from: CornersFrom,
     /// The corners, px.
     pub corners_px: Vec<[f64; 2]>,
+    /// Each corner's ChArUco id, in the order of `corners_px` (ChArUco boards only): which
+    /// corners the image saw.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_ids: Option<Vec<usize>>,
     /// Residual `projected − observed` per corner, px.
     pub residuals_px: Vec<[f64; 2]>,
 }

@@ -568,6 +568,8 @@ fn frames(doc: &RunResults) -> String {
 struct View {
     name: String,
     corners: Vec<(f64, f64)>,
+    /// The ChArUco ids of the corners (ChArUco boards only).
+    ids: Option<Vec<usize>>,
     residuals: Vec<(f64, f64)>,
     rms: Option<f64>,
     outlier: bool,
@@ -587,6 +589,7 @@ fn views(doc: &RunResults) -> Vec<View> {
         .map(|v| View {
             name: v.image.clone(),
             corners: pairs(&v.corners_px),
+            ids: v.corner_ids.clone(),
             residuals: pairs(&v.residuals_px),
             rms: Some(v.rms_px),
             outlier: v.outlier,
@@ -597,6 +600,7 @@ fn views(doc: &RunResults) -> Vec<View> {
     out.extend(doc.configurations.iter().map(|c| View {
         name: c.image.clone(),
         corners: pairs(&c.detection.corners_px),
+        ids: c.detection.corner_ids.clone(),
         residuals: pairs(&c.board_pose.residuals_px),
         rms: Some(c.board_pose.rms_px),
         outlier: false,
@@ -604,6 +608,24 @@ fn views(doc: &RunResults) -> Vec<View> {
         configuration: true,
     }));
     out
+}
+
+/// Ids as sorted ranges: `0–5, 7, 9–11`.
+fn id_ranges(ids: &[usize]) -> String {
+    let mut sorted = ids.to_vec();
+    sorted.sort_unstable();
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for id in sorted {
+        match runs.last_mut() {
+            Some(run) if id == run.1 + 1 => run.1 = id,
+            _ => runs.push((id, id)),
+        }
+    }
+    let text: Vec<String> = runs
+        .iter()
+        .map(|&(a, b)| if a == b { a.to_string() } else { format!("{a}–{b}") })
+        .collect();
+    text.join(", ")
 }
 
 fn short(name: &str) -> String {
@@ -809,9 +831,10 @@ fn images(doc: &RunResults, options: &ReportOptions) -> String {
             Ok(svg) => {
                 let _ = write!(
                     h,
-                    "<figure>{svg}<figcaption>{} · {} corners · RMS {} px</figcaption></figure>",
+                    "<figure>{svg}<figcaption>{} · {} corners{} · RMS {} px</figcaption></figure>",
                     esc(&caption),
                     v.corners.len(),
+                    v.ids.as_deref().map_or_else(String::new, |ids| format!(" (ids {})", id_ranges(ids))),
                     num(v.rms, 4)
                 );
             }

@@ -106,6 +106,12 @@ pub struct CellSpec {
 }
 
 impl CellSpec {
+    /// The same cell with another printed board (a ChArUco board renders its markers; the
+    /// views are checked to frame it as [`build`] checks the preset's).
+    pub fn with_board(self, board: BoardSpec) -> CellSpec {
+        CellSpec { board, ..self }
+    }
+
     /// The spec of a preset.
     pub fn preset(preset: Preset) -> Result<CellSpec> {
         match preset {

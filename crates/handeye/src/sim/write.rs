@@ -189,7 +189,7 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
          name = \"simulated {preset} cell, seed {seed}\"\n\
          \n\
          [board]\n\
-         spec = \"chessboard:{cols}x{rows}:{square}mm\"   # inner corners COLSxROWS, square side\n\
+         spec = \"{spec}\"   # {spec_comment}\n\
          \n\
          [camera]                       # intrinsics from these images (Zhang, then Levenberg–Marquardt)\n\
          images = [\n    {images},\n]\n\
@@ -229,9 +229,12 @@ pub fn project_toml(cell: &Cell, views: Views) -> String {
          joint_sigma_deg = {joint}\n",
         preset = cell.spec.preset.name(),
         seed = cell.seed,
-        cols = board.cols,
-        rows = board.rows,
-        square = board.square_mm.unwrap_or(0.0),
+        spec = board,
+        spec_comment = if board.charuco_markers().is_some() {
+            "ChArUco: squares COLSxROWS, square side, marker side, dictionary"
+        } else {
+            "inner corners COLSxROWS, square side"
+        },
         images = images.join(",\n    "),
         point_sigma = noise.probed_point_sigma_mm(),
         marker_sigma = noise.marker_point_sigma_mm(),

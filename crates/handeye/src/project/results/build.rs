@@ -87,6 +87,7 @@ fn camera(c: &CameraResult) -> Result<CameraOut> {
             outlier: v.outlier,
             corners_from: corners_from(v.from_corner_file),
             corners_px: xy(&v.corners_px),
+            corner_ids: v.corner_ids.clone(),
             residuals_px: dxy(&v.residuals_px),
         })
         .collect();
@@ -170,6 +171,7 @@ fn configuration(c: &ConfigurationResult) -> Result<ConfigurationOut> {
             image_size: [d.image_size.0, d.image_size.1],
             corners_from: corners_from(d.from_corner_file),
             corners_px: xy(&d.corners_px),
+            corner_ids: d.corner_ids.clone(),
         },
         camera_from_board: tc("camera", "board", &p.camera_from_board, p.covariance.as_ref())?,
         board_pose: BoardPoseFitOut {

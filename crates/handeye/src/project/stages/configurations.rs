@@ -30,6 +30,8 @@ pub struct DetectionSummary {
     pub origin_px: Point2<f64>,
     /// Every corner, px, in board order (the board pose's residuals follow it).
     pub corners_px: Vec<Point2<f64>>,
+    /// Each corner's ChArUco id, in the order of `corners_px` (ChArUco boards only).
+    pub corner_ids: Option<Vec<usize>>,
     /// The image's width and height, px.
     pub image_size: (u32, u32),
     /// The corners came from the project's corner file, not from the image.
@@ -163,6 +165,7 @@ fn configuration(
             sharpness_px: d.sharpness_px,
             origin_px: d.corners.first().map_or(Point2::origin(), |c| c.position),
             corners_px: d.points(),
+            corner_ids: d.charuco_ids(&project.board),
             image_size: (d.width, d.height),
             from_corner_file: detected.from_corner_file,
         },

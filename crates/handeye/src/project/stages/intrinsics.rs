@@ -24,6 +24,8 @@ pub struct IntrinsicsView {
     pub outlier: bool,
     /// The detected corners, px, in the calibration's corner order.
     pub corners_px: Vec<Point2<f64>>,
+    /// Each corner's ChArUco id, in the same order (ChArUco boards only).
+    pub corner_ids: Option<Vec<usize>>,
     /// Residual `projected − observed` of each corner, px, in the same order.
     pub residuals_px: Vec<Vector2<f64>>,
     /// The corners came from the project's corner file, not from the image.
@@ -144,6 +146,7 @@ fn calibrated(
                 rms_px: v.rms_px,
                 outlier: v.outlier,
                 corners_px: i.map_or_else(Vec::new, |i| images[i].1.detection.points()),
+                corner_ids: i.and_then(|i| images[i].1.detection.charuco_ids(&project.board)),
                 residuals_px: v.residuals.clone(),
                 from_corner_file: i.is_some_and(|i| images[i].1.from_corner_file),
             }
