@@ -52,6 +52,10 @@ pub struct Args {
     /// with a field of view over 160°, 1280 × 960).
     #[arg(long, default_value = "paper")]
     preset: String,
+    /// The printed board instead of the preset's (e.g. charuco:9x7:30mm:22mm:DICT_5X5_100: a
+    /// ChArUco board of the paper board's size, rendered with its markers).
+    #[arg(long, value_name = "SPEC", conflicts_with_all = ["trials", "plan"])]
+    board: Option<handeye::board::BoardSpec>,
     /// Write a corner file (`corners.json`: the exact corners plus Gaussian noise of this σ per
     /// coordinate, px) instead of rendering images; the project then reads the corners from it.
     #[arg(long, value_name = "PX")]
@@ -90,7 +94,11 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
     if let Some(plan) = &args.plan {
         return run_rehearsal(args, plan, out, views);
     }
-    let cell = build(&CellSpec::preset(preset)?, args.seed)?;
+    let mut spec = CellSpec::preset(preset)?;
+    if let Some(board) = &args.board {
+        spec = spec.with_board(board.clone());
+    }
+    let cell = build(&spec, args.seed)?;
     let w = write_project_with(&cell, out, views)?;
     let seconds = started.elapsed().as_secs_f64();
     let json = checked_value(&SimulatedOut::new(out, &w, seconds))?;
