@@ -273,7 +273,7 @@ impl Cell {
 
 /// `board_from_camera` for a camera at `eye` (board frame) looking at `target`, its x axis the
 /// board's x turned by `roll` about the line of sight.
-pub(crate) fn look_at(eye: &Vector3<f64>, target: &Vector3<f64>, roll: f64) -> Option<Se3> {
+pub fn look_at(eye: &Vector3<f64>, target: &Vector3<f64>, roll: f64) -> Option<Se3> {
     let z = (target - eye).try_normalize(1e-9)?;
     let x0 = (Vector3::x() - z * z.x).try_normalize(1e-9)?;
     let y0 = z.cross(&x0);
