@@ -214,21 +214,14 @@ fn daniilidis_svd(motions: &[Motion], unit_mm: f64, what: &str) -> Result<Se3, E
     let (u1, v1) = (w1.fixed_rows::<4>(0), w1.fixed_rows::<4>(4));
     let (u2, v2) = (w2.fixed_rows::<4>(0), w2.fixed_rows::<4>(4));
     let (a, b, c) = (u1.dot(&v1), u1.dot(&v2) + u2.dot(&v1), u2.dot(&v2));
-    let root = (b * b - 4.0 * a * c).sqrt();
-    let norm = |s: f64| s * s * u1.dot(&u1) + 2.0 * s * u1.dot(&u2) + u2.dot(&u2);
-    let (s1, s2) = ((-b + root) / (2.0 * a), (-b - root) / (2.0 * a));
-    let (s, val) = if norm(s1) > norm(s2) {
-        (s1, norm(s1))
-    } else {
-        (s2, norm(s2))
-    };
-    let lambda2 = (1.0 / val).sqrt();
-    let q = w1 * (s * lambda2) + w2 * lambda2;
-    let x = from_dual_quat(
-        &q.fixed_rows::<4>(0).into_owned(),
-        &q.fixed_rows::<4>(4).into_owned(),
-        unit_mm,
-    );
+    let q = constrained_dual_quat(&w1, &w2, a, b, c);
+    let x = q.and_then(|q| {
+        from_dual_quat(
+            &q.fixed_rows::<4>(0).into_owned(),
+            &q.fixed_rows::<4>(4).into_owned(),
+            unit_mm,
+        )
+    });
     match x {
         Some(x) if x.to_matrix().iter().all(|v| v.is_finite()) => Ok(x),
         _ => Err(Error::degenerate(
@@ -236,6 +229,34 @@ fn daniilidis_svd(motions: &[Motion], unit_mm: f64, what: &str) -> Result<Se3, E
             "the dual-quaternion system has no real solution (motions about one axis, or too noisy)",
         )),
     }
+}
+
+/// Daniilidis' constraint on `q = λ₁·w₁ + λ₂·w₂`: `a·λ₁² + b·λ₁λ₂ + c·λ₂² = 0` (the real and
+/// dual parts orthogonal), its two roots taken in the stable form `(r, a)` and `(c, r)` with
+/// `r = −(b + sign(b)·√(b² − 4ac))/2` (OpenCV divides by `a`, which fails where the SVD's basis
+/// puts the pure-dual direction `(0, q)` in `w₁`, as on exact data), the root whose real part is
+/// the larger share of `q` kept (OpenCV keeps the larger `|λ₁/λ₂·u₁ + u₂|²`: the same root where
+/// the motions determine X), and `q` scaled to a unit real part. `None` without a real root.
+fn constrained_dual_quat(
+    w1: &SVector<f64, 8>,
+    w2: &SVector<f64, 8>,
+    a: f64,
+    b: f64,
+    c: f64,
+) -> Option<SVector<f64, 8>> {
+    let disc = b * b - 4.0 * a * c;
+    if disc.is_nan() || disc < 0.0 {
+        return None;
+    }
+    let r = -0.5 * (b + b.signum() * disc.sqrt());
+    let real_share = |q: &SVector<f64, 8>| q.fixed_rows::<4>(0).norm_squared() / q.norm_squared();
+    let q = [(r, a), (c, r)]
+        .iter()
+        .map(|&(l1, l2)| w1 * l1 + w2 * l2)
+        .filter(|q| q.norm_squared() > 0.0)
+        .max_by(|p, q| real_share(p).total_cmp(&real_share(q)))?;
+    let real = q.fixed_rows::<4>(0).norm();
+    (real > 0.0).then(|| q / real)
 }
 
 /// OpenCV's `homogeneous2dualQuaternion` with lengths in units of `unit_mm` mm: `q` by
