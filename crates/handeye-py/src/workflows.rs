@@ -217,6 +217,7 @@ pub fn run(py: Python<'_>, project: PathBuf, skip_bad: bool, accept_inconsistent
     let options = RunOptions {
         skip_bad,
         accept_inconsistent,
+        ..RunOptions::default()
     };
     let result = py.detach(|| handeye::project::run(&p, &options)).map_err(to_py)?;
     warn(py, &result.warnings)?;

@@ -521,3 +521,97 @@ fn probe_tip_radius_moves_the_probed_frames_by_the_radius() {
     let d = moved.translation;
     assert!((d - nalgebra::Vector3::new(0.0, 0.0, -1.5)).norm() < 0.01, "{d}");
 }
+
+/// A simulated cell of corner files (σ = 0.2 px per coordinate, the paper's 16 intrinsics views),
+/// its project file edited by `edit_camera`.
+fn corner_cell(seed: u64, camera_keys: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("tmp");
+    let cell = handeye::sim::build(&handeye::sim::CellSpec::preset(Preset::Paper).expect("spec"), seed).expect("cell");
+    handeye::sim::write_project_with(&cell, dir.path(), handeye::sim::Views::Corners { sigma_px: 0.2 }).expect("write");
+    let project = dir.path().join(PROJECT_FILE);
+    edit(&project, "[camera]", &format!("[camera]\n{camera_keys}"));
+    (dir, project)
+}
+
+/// `[camera] cross_validate = 10` on a simulated cell, where the σ are honest (exact Gaussian
+/// corner noise, the right model): results.json carries 10 halvings of the project's 16
+/// intrinsics images into disjoint halves of 8, named as the project writes them; the RMS z of
+/// fx, fy, cx, cy lies within 0.5–2 (one cell's halvings scatter 0.6–1.8 where the σ are
+/// honest, docs/uncertainty.md) and the verdict is "explained"; the report draws the z table and
+/// the projection-difference map.
+#[test]
+fn a_project_cross_validates_its_intrinsics_into_results_and_the_report() {
+    let (_dir, project) = corner_cell(1, "cross_validate = 10");
+    let p = read_project(&project).expect("project");
+    let r = run(&p, &RunOptions::default()).expect("run");
+    let doc = handeye::project::results(&r).expect("results");
+    let cv = doc.camera.cross_validation.as_ref().expect("cross-validation in results.json");
+    assert_eq!((cv.halvings, cv.halves.len(), cv.seed), (10, 10, 1));
+    assert_eq!(cv.covariance, "view_clustered");
+    let images: Vec<&str> = doc.camera.views.iter().map(|v| v.image.as_str()).collect();
+    assert_eq!(images.len(), 16);
+    for h in &cv.halves {
+        assert_eq!((h.first.len(), h.second.len()), (8, 8));
+        let mut all: Vec<&str> = h.first.iter().chain(&h.second).map(String::as_str).collect();
+        all.sort_unstable();
+        let mut expected = images.clone();
+        expected.sort_unstable();
+        assert_eq!(all, expected, "the halves are the project's images, as written");
+    }
+    for name in ["fx", "fy", "cx", "cy"] {
+        let z = cv.parameters.iter().find(|q| q.name == name).expect(name);
+        println!("{name}: RMS z {:.2}, max |z| {:.2}", z.rms_z, z.max_abs_z);
+        assert!((0.5..=2.0).contains(&z.rms_z), "{name}: RMS z {:.2}", z.rms_z);
+    }
+    assert!(cv.verdict.explained, "{}", cv.verdict.text);
+    let d = &cv.projection_difference;
+    assert_eq!((d.columns, d.rows, d.rms_px.len()), (16, 12, 192));
+    assert!(d.rms_px.iter().all(Option::is_some));
+    // The same document as the JSON value (the shape `intrinsics --json` writes).
+    let json = results_json(&r).expect("json");
+    assert_eq!(json["camera"]["cross_validation"]["halvings"], 10);
+
+    let html = handeye::report::report_html(&doc, &handeye::report::ReportOptions::default());
+    assert!(html.contains("Split-half cross-validation of the σ"));
+    assert!(html.contains(&format!("<p class=\"ok\">{}</p>", cv.verdict.text)));
+    assert!(html.contains("<th>RMS z</th><th>max |z|</th><th>|z| &gt; 2</th>"));
+    for q in &cv.parameters {
+        assert!(
+            html.contains(&format!("<tr><td class=\"l\">{}</td><td>{:.2}</td>", q.name, q.rms_z)),
+            "no row of {}",
+            q.name
+        );
+    }
+    let map = &html[html.find("<figure id=\"projection-difference\">").expect("the map")..];
+    let map = &map[..map.find("</figure>").expect("end of the map")];
+    assert!(map.contains("<svg") && map.contains("px</text>") && !map.contains("NaN"));
+    assert!(map.matches("<rect").count() >= 192, "a rectangle per grid cell");
+
+    // Without the key: nothing in results.json, no section in the report.
+    let plain = RunOptions::default();
+    let (_d2, project) = corner_cell(1, "");
+    let r = run(&read_project(&project).expect("project"), &plain).expect("run");
+    let doc = handeye::project::results(&r).expect("results");
+    assert!(doc.camera.cross_validation.is_none());
+    let html = handeye::report::report_html(&doc, &handeye::report::ReportOptions::default());
+    assert!(!html.contains("Split-half cross-validation") && !html.contains("projection-difference"));
+}
+
+/// The caller's `cross_validate` overrides the project's key (here `false`); 0 halvings, or a
+/// camera read from a file, are bad input naming the option.
+#[test]
+fn the_run_option_overrides_the_project_key_and_bad_values_are_refused() {
+    let (_dir, project) = corner_cell(2, "cross_validate = false");
+    let p = read_project(&project).expect("project");
+    let options = |k| RunOptions {
+        cross_validate: Some(k),
+        ..RunOptions::default()
+    };
+    let r = run(&p, &options(3)).expect("run");
+    let cv = r.camera.cross_validation.as_ref().expect("cross-validation");
+    assert_eq!(cv.halves.len(), 3);
+    let e = run(&p, &options(0)).expect_err("0 halvings");
+    assert_eq!(e.exit_code(), 2, "{e}");
+    let handeye::Error::Input(ie) = &e else { panic!("{e}") };
+    assert_eq!(ie.item.as_deref(), Some("cross_validate"));
+}

@@ -27,6 +27,11 @@ pub struct Args {
     /// explain (the χ² consistency test fails; results.json says so), instead of exit code 1.
     #[arg(long)]
     accept_inconsistent: bool,
+    /// Check the intrinsics' σ by split-half cross-validation: K random halvings of the
+    /// intrinsics images (`--cross-validate` alone: 10), overriding the project's `[camera]
+    /// cross_validate`; in results.json (`camera.cross_validation`) and the report.
+    #[arg(long, value_name = "K", num_args = 0..=1, require_equals = true, default_missing_value = "10")]
+    cross_validate: Option<usize>,
     /// Print one JSON document (results.json) on stdout instead of the summary.
     #[arg(long)]
     json: bool,
@@ -53,6 +58,8 @@ pub struct Settings<'a> {
     /// Return the numbers even when the configurations disagree beyond their predicted errors
     /// (flagged in results.json).
     pub accept_inconsistent: bool,
+    /// Cross-validation halvings, overriding the project's.
+    pub cross_validate: Option<usize>,
     /// Also write the report here.
     pub report: Option<&'a Path>,
     /// Refuse project files outside the project's folder.
@@ -69,10 +76,22 @@ pub struct Outcome {
 }
 
 /// The library's option fields, as this command's flags.
-const FLAGS: [(&str, &str); 2] = [
+const FLAGS: [(&str, &str); 3] = [
     ("skip_bad", "--skip-bad"),
     ("accept_inconsistent", "--accept-inconsistent"),
+    ("cross_validate", "--cross-validate"),
 ];
+
+/// The library's option fields in `e`, message and item, as this command's flags.
+fn flag_names(e: Error) -> Error {
+    match e.with_option_names(&FLAGS) {
+        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
+            ie.item = Some("--cross-validate".into());
+            Error::Input(ie)
+        }
+        other => other,
+    }
+}
 
 /// Read the project, run it, write results.json and flange_from_camera.json into `out` (and the
 /// report to `report`), all together or none: every output is checked before the first is
@@ -82,6 +101,7 @@ pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
         out,
         skip_bad,
         accept_inconsistent,
+        cross_validate,
         report,
         confine,
     } = *settings;
@@ -113,8 +133,9 @@ pub fn execute(project: &Path, settings: &Settings) -> Result<Outcome, Error> {
     let options = RunOptions {
         skip_bad,
         accept_inconsistent,
+        cross_validate,
     };
-    let result = run(&p, &options).map_err(|e| e.with_option_names(&FLAGS))?;
+    let result = run(&p, &options).map_err(flag_names)?;
     let write_start = std::time::Instant::now();
     let document = results(&result)?;
     let mut outputs = OutputSet::new();
@@ -159,6 +180,7 @@ pub fn run_command(args: &Args) -> Result<(), Error> {
             out: args.out.as_deref(),
             skip_bad: args.skip_bad,
             accept_inconsistent: args.accept_inconsistent,
+            cross_validate: args.cross_validate,
             report: args.report.as_deref(),
             confine: args.confine,
         },
@@ -229,6 +251,7 @@ pub fn summary_text(r: &RunResult) -> String {
         r.name.as_ref().map_or_else(String::new, |n| format!(" ({n})"))
     );
     s += &camera_text(r);
+    s += &cross_validation_text(r);
     s += &stages_text(r);
     s += &configurations_text(r);
     s += &mean_text(r);
@@ -259,6 +282,18 @@ fn camera_text(r: &RunResult) -> String {
             cam.fx, cam.fy, cam.cx, cam.cy
         ),
     }
+}
+
+/// The cross-validation line: halvings, the projection difference, the verdict.
+fn cross_validation_text(r: &RunResult) -> String {
+    let Some(cv) = &r.camera.cross_validation else {
+        return String::new();
+    };
+    let d = &cv.projection_difference;
+    format!(
+        "             split-half cross-validation, {} halvings (σ {}): projection difference median {:.3} px, max {:.3} px; {}\n",
+        cv.halvings, cv.covariance, d.median_px, d.max_px, cv.verdict.text
+    )
 }
 
 /// The world, board and flange lines.

@@ -15,6 +15,7 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::camera::crossval::CrossValidationOut;
 use crate::io::{CovarianceOut, LengthUnit, TransformOut};
 
 /// The comment at the top of every results.json.
@@ -424,6 +425,10 @@ pub struct CameraOut {
     pub rms_px: Option<f64>,
     /// 1σ of each parameter (`fx`, `cx`, `k1`, …), where the calibration has a covariance.
     pub std_dev: Option<BTreeMap<String, f64>>,
+    /// The split-half cross-validation of `std_dev` (`[camera] cross_validate` or `run
+    /// --cross-validate`): the document `intrinsics --json` writes under the same key.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_validation: Option<CrossValidationOut>,
     /// The intrinsics images.
     pub views: Vec<ViewOut>,
 }

@@ -7,7 +7,8 @@
 //!    flange markers in that frame (`flange_from_tracker · markers`);
 //! 4. **detect**: the board in every image (intrinsics and configurations, in parallel), or its
 //!    corners from the project's corner file;
-//! 5. **intrinsics**: the camera (Zhang + Levenberg–Marquardt), or a camera file;
+//! 5. **intrinsics**: the camera (Zhang + Levenberg–Marquardt), or a camera file; on request
+//!    the split-half cross-validation of its σ;
 //! 6. **configurations**: per configuration `camera_from_board` (PnP), `tracker_from_flange`
 //!    (markers registered), and eq. 4, with first-order covariances;
 //! 7. **labelling**: for a symmetric board, that every configuration labels the same corner;
@@ -58,6 +59,10 @@ pub struct RunOptions {
     /// Return the result even when the configurations disagree more than their predicted errors
     /// explain ([`RunResult::consistency`] says so), instead of [`Error::Inconsistent`](crate::Error::Inconsistent).
     pub accept_inconsistent: bool,
+    /// Cross-validate the intrinsics' σ with this many split-half halvings
+    /// ([`crate::camera::crossval`]), overriding the project's `[camera] cross_validate`; `None`:
+    /// as the project says. Refused with 0 or with a camera file.
+    pub cross_validate: Option<usize>,
 }
 
 /// Wall time of one stage.
@@ -137,7 +142,13 @@ pub fn run(project: &Project, options: &RunOptions) -> Result<RunResult> {
     clock.lap("flange");
     let detections = detect::detect(project)?;
     clock.lap("detect");
-    let camera = intrinsics::intrinsics(project, &detections, options.skip_bad, &mut notes)?;
+    let camera = intrinsics::intrinsics(
+        project,
+        &detections,
+        options.skip_bad,
+        options.cross_validate,
+        &mut notes,
+    )?;
     clock.lap("intrinsics");
     let robot_model = configurations::robot_model(project)?;
     let inputs = Inputs {

@@ -12,7 +12,8 @@
 //! * static against AX=XB as the paper's Table II, with σ where the document has covariances;
 //! * each configuration's estimate and the mean, with 95 % uncertainty ellipses;
 //! * a 3-D view (top, front, side) of the tracker, block (world), board, flange and camera frames;
-//! * the camera: intrinsics with σ, RMS per view, per-view corner residual scatter, coverage of
+//! * the camera: intrinsics with σ, the split-half cross-validation of the σ where the run made
+//!   one (z per parameter, verdict, projection difference as a heat map over the image), RMS per view, per-view corner residual scatter, coverage of
 //!   the image by the corners of all intrinsics images, thumbnails with the detected corners;
 //! * the probe measurements: residuals of the fitted planes, circle and cylinder.
 //!
@@ -25,6 +26,7 @@
 //! ```
 
 pub mod data;
+pub mod heatmap;
 pub mod html;
 pub mod plot;
 mod sections;

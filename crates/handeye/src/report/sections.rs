@@ -5,8 +5,10 @@ use std::str::FromStr;
 
 use super::ReportOptions;
 use super::data::{self, sigmas};
+use super::heatmap::HeatMap;
 use super::html::{esc, num, vec3};
 use super::plot::{self, Chart, Item, Marker};
+use crate::camera::crossval::{CrossValidationOut, ProjectionDifferenceOut};
 use crate::geometry::{Se3, so3};
 use crate::io::TransformOut;
 use crate::project::results::{AxxbOut, CameraModelOut, CameraOut, CornersFrom, LabellingOut, RunResults};
@@ -634,6 +636,9 @@ fn short(name: &str) -> String {
 
 fn camera(doc: &RunResults) -> String {
     let mut h = intrinsics_table(&doc.camera);
+    if let Some(cv) = &doc.camera.cross_validation {
+        h += &cross_validation(cv, &doc.camera.camera);
+    }
     let vs = views(doc);
     if vs.is_empty() {
         return h + "</section>\n";
@@ -692,6 +697,71 @@ fn intrinsics_table(cam: &CameraOut) -> String {
     }
     h += "</table>\n";
     h
+}
+
+/// The split-half cross-validation of the σ: z per parameter with the verdict, and the
+/// projection difference of the halves as a heat map over the image.
+fn cross_validation(cv: &CrossValidationOut, model: &CameraModelOut) -> String {
+    let mut h = "<h3 id=\"cross-validation\">Split-half cross-validation of the σ</h3>\n".to_string();
+    let _ = writeln!(
+        h,
+        "<p>{} random halvings (seed {}) of the intrinsics images into two halves, each calibrated with the same \
+         options; per parameter z = (p₁ − p₂)/√(σ₁² + σ₂²) with each half's σ ({}). Where the σ are honest the RMS z \
+         is about 1 and |z| &gt; 2 in about 5 % of the halvings; the halvings reuse the same images, so one \
+         calibration's RMS z scatters (0.6–1.8 on a simulated cell where the σ are honest).</p>",
+        cv.halvings,
+        cv.seed,
+        esc(&cv.covariance)
+    );
+    let _ = writeln!(
+        h,
+        "<p class=\"{}\">{}</p>",
+        if cv.verdict.explained { "ok" } else { "bad" },
+        esc(&cv.verdict.text)
+    );
+    h += "<table><tr><th class=\"l\">parameter</th><th>RMS z</th><th>max |z|</th><th>|z| &gt; 2</th></tr>\n";
+    for p in &cv.parameters {
+        let flag = if p.rms_z > crate::camera::crossval::EXPLAINED_RMS_Z {
+            " class=\"bad\""
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{}</td><td{flag}>{}</td><td>{}</td><td>{} %</td></tr>",
+            esc(&p.name),
+            num(Some(p.rms_z), 2),
+            num(Some(p.max_abs_z), 2),
+            num(Some(100.0 * p.fraction_over_2), 0)
+        );
+    }
+    h += "</table>\n";
+    h + &projection_map(&cv.projection_difference, model)
+}
+
+/// The projection difference of the halves, RMS over the halvings per grid cell, over the image.
+fn projection_map(d: &ProjectionDifferenceOut, model: &CameraModelOut) -> String {
+    let size = (model.image_width.unwrap_or(0), model.image_height.unwrap_or(0));
+    let map = HeatMap {
+        title: "projection difference of the halves (RMS over the halvings)",
+        image_size: size,
+        u_px: &d.u_px,
+        v_px: &d.v_px,
+        values: &d.rms_px,
+        unit: "px",
+    };
+    format!(
+        "<figure id=\"projection-difference\">{}<figcaption style=\"max-width:640px\">Each pixel of a {}×{} grid mapped \
+         through one half's camera to a ray and back through the other's, RMS over the halvings (px): median {} px, \
+         max {} px over all halvings. No rotation between the halves' camera frames is fitted, so this is an upper \
+         bound; it is large where the images have no corners, since there both models extrapolate. Grey: a camera \
+         has no ray or no image for that pixel.</figcaption></figure>\n",
+        map.svg(),
+        d.columns,
+        d.rows,
+        num(Some(d.median_px), 3),
+        num(Some(d.max_px), 3)
+    )
 }
 
 /// RMS reprojection error per view, outliers in red.

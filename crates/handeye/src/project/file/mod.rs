@@ -48,6 +48,9 @@ pub enum CameraSource {
         images: Vec<FileRef>,
         /// Model and fixed parameters.
         options: CalibrationOptions,
+        /// `cross_validate`: the number of split-half halvings of the intrinsics' σ
+        /// ([`crate::camera::crossval`]), or `None` for no cross-validation.
+        cross_validate: Option<usize>,
     },
     /// A camera file (OpenCV, ROS, JSON, ViSP).
     File(FileRef),

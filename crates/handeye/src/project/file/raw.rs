@@ -49,6 +49,8 @@ pub(super) struct RawCamera {
     pub file: Option<Text>,
     pub distortion: Option<Text>,
     pub fix: Option<Spanned<Vec<Text>>>,
+    /// A number of halvings or a boolean: kept as a TOML value and checked by the validation.
+    pub cross_validate: Option<Spanned<toml::Value>>,
 }
 
 /// `[world]`: three probed faces or the frame, given.

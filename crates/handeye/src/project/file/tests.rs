@@ -222,7 +222,7 @@ fn every_simulated_project_and_the_documented_one_round_trip() {
         let names: Vec<&str> = p.configurations.iter().map(|c| c.name.as_str()).collect();
         let expected: Vec<&str> = cell.configurations.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(names, expected);
-        let CameraSource::Images { images, options } = &p.camera else {
+        let CameraSource::Images { images, options, .. } = &p.camera else {
             panic!("intrinsics images")
         };
         assert_eq!(images.len(), cell.intrinsics.len());

@@ -6,6 +6,7 @@
 use toml::Spanned;
 
 use crate::board::BoardSpec;
+use crate::camera::crossval::CrossValidationOptions;
 use crate::camera::{CalibrationOptions, DistortionModel, parse_fixed};
 use crate::error::InputError;
 use crate::geometry::MeanMethod;
@@ -119,10 +120,20 @@ fn camera(cx: &Ctx, c: &Spanned<RawCamera>) -> Result<CameraSource> {
         (Some(_), Some(_)) => Err(cx
             .err("camera", Some(c.span()), "both `images` and `file` are given")
             .help("give one of them")),
-        (None, Some(f)) => Ok(CameraSource::File(f)),
+        (None, Some(f)) => match &raw.cross_validate {
+            Some(v) => Err(cx
+                .err(
+                    "camera.cross_validate",
+                    Some(v.span()),
+                    "cross-validation needs the intrinsics images, but the camera is read from a file",
+                )
+                .help("remove `cross_validate`, or calibrate from images (images = [\"…\"])")),
+            None => Ok(CameraSource::File(f)),
+        },
         (Some(list), None) => Ok(CameraSource::Images {
             images: images(cx, list.get_ref())?,
             options: calibration_options(cx, raw)?,
+            cross_validate: cross_validate(cx, &raw.cross_validate)?,
         }),
         (None, None) => Err(cx
             .err("camera", Some(c.span()), "neither `images` nor `file` is given")
@@ -193,6 +204,27 @@ fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> 
         fixed,
         ..CalibrationOptions::default()
     })
+}
+
+/// The most halvings `[camera] cross_validate` may ask for.
+pub(super) const MAX_HALVINGS: i64 = 1000;
+
+/// `[camera] cross_validate`: a number of halvings from 1 to [`MAX_HALVINGS`], `true` (the
+/// default number, 10) or `false` (none, as when absent).
+fn cross_validate(cx: &Ctx, v: &Option<Spanned<toml::Value>>) -> Result<Option<usize>> {
+    let Some(v) = v else { return Ok(None) };
+    match v.get_ref() {
+        toml::Value::Boolean(false) => Ok(None),
+        toml::Value::Boolean(true) => Ok(Some(CrossValidationOptions::default().halvings)),
+        toml::Value::Integer(n) if (1..=MAX_HALVINGS).contains(n) => Ok(Some(*n as usize)),
+        other => Err(cx
+            .err(
+                "camera.cross_validate",
+                Some(v.span()),
+                format!("expected a number of halvings from 1 to {MAX_HALVINGS}, or true or false, found {other}"),
+            )
+            .help("e.g. cross_validate = 10 (10 random halvings of the intrinsics images)")),
+    }
 }
 
 /// `[world]`: three probed faces, or `tracker_from_world`.

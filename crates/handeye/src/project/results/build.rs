@@ -96,6 +96,7 @@ fn camera(c: &CameraResult) -> Result<CameraOut> {
         camera: camera_model(&c.camera, c.rms_px)?,
         rms_px: c.rms_px,
         std_dev: c.std_dev.as_ref().map(|s| s.iter().cloned().collect()),
+        cross_validation: c.cross_validation.clone(),
         views,
     })
 }

@@ -1,12 +1,15 @@
 //! Stage 5, **intrinsics**: the camera from the intrinsics images (Zhang + Levenberg–Marquardt),
-//! or from a camera file.
+//! or from a camera file; on request (`[camera] cross_validate`, or the caller's override), the
+//! split-half cross-validation of the intrinsics' σ ([`crate::camera::crossval`]) with the
+//! stage's own calibration options.
 
 use std::path::PathBuf;
 
 use nalgebra::{Point2, Vector2};
 
 use crate::board::{BoardDetection, DetectStatus};
-use crate::camera::{CalibrationOptions, CameraModel, calibrate_detections, read_camera_file};
+use crate::camera::crossval::{CrossValidationOptions, CrossValidationOut, cross_validate};
+use crate::camera::{CalibrationOptions, CameraModel, ImageCalibration, calibrate_detections, read_camera_file};
 use crate::error::{Error, InputError, Result};
 use crate::project::file::{CameraSource, FileRef, Project};
 
@@ -47,18 +50,38 @@ pub struct CameraResult {
     pub covariance: Option<nalgebra::DMatrix<f64>>,
     /// Per intrinsics image.
     pub views: Vec<IntrinsicsView>,
+    /// The split-half cross-validation of the σ, if asked for (its halves name the images as
+    /// written in the project).
+    pub cross_validation: Option<CrossValidationOut>,
+}
+
+/// The number of cross-validation halvings and who asked for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Halvings {
+    /// The project's `[camera] cross_validate`.
+    Project(usize),
+    /// The caller's option `cross_validate`, which overrides the project.
+    Caller(usize),
 }
 
 /// The camera of `project`: read from its camera file, or calibrated from the intrinsics images
 /// found in `detections`. With `skip_bad`, an image without the board is left out (in
-/// `notes.skipped`); outlier views are warned about.
+/// `notes.skipped`); outlier views are warned about. `cross_validate` (a number of halvings)
+/// overrides the project's `[camera] cross_validate`; it is refused with a camera file or 0.
 pub fn intrinsics(
     project: &Project,
     detections: &Detections,
     skip_bad: bool,
+    cross_validate: Option<usize>,
     notes: &mut Notes,
 ) -> Result<CameraResult> {
     match &project.camera {
+        CameraSource::File(_) if cross_validate.is_some() => Err(InputError::new(
+            "cross-validation needs the intrinsics images, but the project reads the camera from a file",
+        )
+        .item("cross_validate")
+        .help("calibrate from images ([camera] images = [\"…\"]) or run without cross-validation")
+        .into()),
         CameraSource::File(f) => {
             let c = read_camera_file(&f.path).map_err(|e| in_field(e.into(), project, f, "the camera file"))?;
             Ok(CameraResult {
@@ -68,9 +91,26 @@ pub fn intrinsics(
                 std_dev: None,
                 covariance: None,
                 views: Vec::new(),
+                cross_validation: None,
             })
         }
-        CameraSource::Images { options, .. } => calibrated(project, &detections.intrinsics, options, skip_bad, notes),
+        CameraSource::Images {
+            options,
+            cross_validate: from_project,
+            ..
+        } => {
+            let halvings = match (cross_validate, from_project) {
+                (Some(0), _) => {
+                    return Err(InputError::new("0 halvings: cross-validation needs at least one")
+                        .item("cross_validate")
+                        .help("give a number of halvings from 1 (10 is the default), or none")
+                        .into());
+                }
+                (Some(k), _) => Some(Halvings::Caller(k)),
+                (None, k) => k.map(Halvings::Project),
+            };
+            calibrated(project, &detections.intrinsics, options, skip_bad, halvings, notes)
+        }
     }
 }
 
@@ -122,6 +162,7 @@ fn calibrated(
     images: &[(FileRef, Detected)],
     options: &CalibrationOptions,
     skip_bad: bool,
+    halvings: Option<Halvings>,
     notes: &mut Notes,
 ) -> Result<CameraResult> {
     let usable = usable(project, images, skip_bad, notes)?;
@@ -152,6 +193,10 @@ fn calibrated(
             }
         })
         .collect::<Vec<_>>();
+    let names: Vec<String> = views.iter().map(|v| v.image.clone()).collect();
+    let cross_validation = halvings
+        .map(|h| cross_validation(project, &cal, &names, options, h))
+        .transpose()?;
     for v in views.iter().filter(|v| v.outlier) {
         notes.warnings.push(format!(
             "intrinsics image {}: RMS {:.3} px, an outlier view",
@@ -165,5 +210,35 @@ fn calibrated(
         std_dev: cal.calibration.std_dev.clone(),
         covariance: cal.calibration.covariance.clone(),
         views,
+        cross_validation,
+    })
+}
+
+/// The cross-validation of `cal`'s views (named `names`) with the stage's `options`. Its bad
+/// input (too few views) names the project's key, or the caller's option.
+fn cross_validation(
+    project: &Project,
+    cal: &ImageCalibration,
+    names: &[String],
+    options: &CalibrationOptions,
+    halvings: Halvings,
+) -> Result<CrossValidationOut> {
+    let (Halvings::Project(k) | Halvings::Caller(k)) = halvings;
+    let size = cal
+        .calibration
+        .camera
+        .image_size
+        .ok_or_else(|| Error::degenerate("the cross-validation", "the calibration has no image size"))?;
+    let cv = CrossValidationOptions {
+        halvings: k,
+        ..CrossValidationOptions::default()
+    };
+    cross_validate(&cal.views, names, size, options, &cv).map_err(|e| match (e, halvings) {
+        (Error::Input(ie), Halvings::Project(_)) => Error::Input(
+            ie.file(&project.path)
+                .item("camera.cross_validate")
+                .help("add intrinsics images, or remove `cross_validate`"),
+        ),
+        (e, _) => e,
     })
 }
