@@ -6,7 +6,8 @@ use handeye::io::LengthUnit;
 use handeye::io::transform_file::split_selector;
 use handeye::measure::{
     BlockOptions, FitOptions, FlangeOptions, FlangePoints, PointReadOptions, PointSet, Points, RegisterOptions,
-    ShapeKind, block_frame_out, board_frame_out, board_points_of, fit_points, flange_frame_out, read_points, register_out,
+    ShapeKind, block_frame_out, board_frame_out, board_points_of, fit_points, flange_frame_out, read_points,
+    register_out,
 };
 use nalgebra::{Point3, Vector3};
 use pyo3::prelude::*;
