@@ -77,7 +77,7 @@ impl Information {
     /// The station's information `JᵀΣ⁻¹J` (module documentation). Fails as degenerate when its
     /// covariance cannot be formed (fewer than 4 corners or a singular projection).
     pub fn station(&self, cell: &PlanCell, s: &Station) -> Result<Info12> {
-        let sigma_c = self.board_pose_covariance(cell, s)?;
+        let sigma_c = board_pose_covariance(cell, s, self.noise.corner_sigma_px)?;
         let accuracy = KinematicAccuracy {
             length_sigma_mm: 0.0,
             angle_sigma: 0.0,
@@ -103,29 +103,6 @@ impl Information {
         Ok((info + info.transpose()) / 2.0)
     }
 
-    /// `σ_px²·(J_pᵀJ_p)⁻¹` of the board pose from the station's visible corners.
-    fn board_pose_covariance(&self, cell: &PlanCell, s: &Station) -> Result<Matrix6<f64>> {
-        let c = &cell.camera;
-        let pts = cell.board.object_points()?;
-        let mut h = Matrix6::<f64>::zeros();
-        for (i, _) in &s.corners {
-            if let Some((_, _, jp)) = project_with_jacobians(
-                [c.fx, c.fy, c.cx, c.cy],
-                &c.distortion,
-                c.model,
-                &s.camera_from_target,
-                &pts[*i],
-            ) {
-                h += jp.transpose() * jp;
-            }
-        }
-        let inv = h
-            .try_inverse()
-            .filter(|_| s.corners.len() >= 4)
-            .ok_or_else(|| Error::degenerate("the plan", "a station's board pose cannot be determined"))?;
-        Ok(inv * self.noise.corner_sigma_px.powi(2))
-    }
-
     /// The criterion `log det(D·S·D)` of a total information, `None` when `I` or `I_YY` is not
     /// positive definite.
     pub fn log_det(&self, info: &Info12) -> Option<f64> {
@@ -142,6 +119,31 @@ impl Information {
         let y: Vec<f64> = yy.l().diagonal().iter().copied().collect();
         Some(ld(&full) - ld(&y))
     }
+}
+
+/// `σ_px²·(J_pᵀJ_p)⁻¹`, the board pose's covariance (camera frame, left) from the station's
+/// visible corners with independent noise `σ_px` per coordinate. Fails as degenerate with fewer
+/// than 4 corners or a singular projection.
+pub fn board_pose_covariance(cell: &PlanCell, s: &Station, sigma_px: f64) -> Result<Matrix6<f64>> {
+    let c = &cell.camera;
+    let pts = cell.board.object_points()?;
+    let mut h = Matrix6::<f64>::zeros();
+    for (i, _) in &s.corners {
+        if let Some((_, _, jp)) = project_with_jacobians(
+            [c.fx, c.fy, c.cx, c.cy],
+            &c.distortion,
+            c.model,
+            &s.camera_from_target,
+            &pts[*i],
+        ) {
+            h += jp.transpose() * jp;
+        }
+    }
+    let inv = h
+        .try_inverse()
+        .filter(|_| s.corners.len() >= 4)
+        .ok_or_else(|| Error::degenerate("the plan", "a station's board pose cannot be determined"))?;
+    Ok(inv * sigma_px.powi(2))
 }
 
 /// The predicted covariance of X for a total information (Y marginalized): `S⁻¹`. Fails as

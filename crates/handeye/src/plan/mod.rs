@@ -28,6 +28,8 @@ pub mod design;
 pub mod feasible;
 pub mod output;
 pub mod rehearse;
+pub mod static_output;
+pub mod static_plan;
 
 use crate::board::BoardSpec;
 use crate::camera::CameraModel;
@@ -40,6 +42,8 @@ pub use candidates::Candidates;
 pub use design::{Choice, Information, choose, predicted_covariance};
 pub use feasible::{Feasibility, Infeasible, Near, Station, check_station};
 pub use output::{PlanOut, PlanSources, plan_files};
+pub use static_output::{StaticPlanOut, static_plan_document};
+pub use static_plan::{StaticNoise, StaticPlan, StaticPlanOptions, plan_static};
 pub use rehearse::{PlanFile, Rehearsal, RehearsalOptions, RehearsalOut, read_plan, rehearse};
 
 /// The cell as the user roughly knows it.

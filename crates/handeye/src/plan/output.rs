@@ -227,18 +227,7 @@ impl PlanOut {
             .stations
             .iter()
             .enumerate()
-            .map(|(k, s)| {
-                Ok(PlannedStationOut {
-                    id: station_id(k),
-                    joints: s.joints.iter().map(|q| q.to_degrees()).collect(),
-                    row: s.row.clone(),
-                    base_from_flange: TransformOut::new(Base::NAME, Flange::NAME, &s.base_from_flange, unit)?,
-                    camera_from_target: TransformOut::new("camera", "target", &s.camera_from_target, unit)?,
-                    distance: s.distance_mm / unit.in_mm(),
-                    tilt_deg: s.tilt.to_degrees(),
-                    corners: s.corners.len(),
-                })
-            })
+            .map(|(k, s)| PlannedStationOut::new(k, s, unit))
             .collect::<Result<Vec<_>>>()?;
         let predicted = SigmaOut::new(&plan.covariance, &x, unit);
         let random: Vec<SigmaOut> = plan
@@ -246,8 +235,6 @@ impl PlanOut {
             .iter()
             .map(|c| SigmaOut::new(c, &x, unit))
             .collect();
-        let rot: Vec<f64> = random.iter().map(|s| s.rotation_total_deg).collect();
-        let tr: Vec<f64> = random.iter().map(|s| s.translation_total).collect();
         let out = PlanOut {
             setup: cell.setup.name().to_string(),
             robot: cell.robot.name.clone(),
@@ -257,38 +244,76 @@ impl PlanOut {
             log_det: plan.log_det,
             tolerance_deg: options.tolerance_deg,
             tolerance_mm: options.tolerance_mm,
-            random_plans: RandomPlansOut {
-                plans: random.len(),
-                median_rotation_total_deg: if rot.is_empty() { 0.0 } else { median(&rot) },
-                median_translation_total: if tr.is_empty() { 0.0 } else { median(&tr) },
-                worse_in_rotation: rot.iter().filter(|v| **v > predicted.rotation_total_deg).count(),
-                worse_in_translation: tr.iter().filter(|v| **v > predicted.translation_total).count(),
-            },
+            random_plans: RandomPlansOut::new(&random, &predicted),
             predicted_sigma: predicted,
             stations,
-            candidates: CandidatesOut {
-                source: if options.from.is_some() {
-                    "joint table"
-                } else {
-                    "drawn views"
-                }
-                .to_string(),
-                tried: plan.tried,
-                feasible: plan.feasible,
-                rejected: plan.rejected.iter().map(|(r, n)| (r.to_string(), *n)).collect(),
-                refused_rows: plan
-                    .refused
-                    .iter()
-                    .map(|(id, why)| RefusedRowOut {
-                        id: id.clone(),
-                        reason: why.to_string(),
-                    })
-                    .collect(),
-            },
+            candidates: CandidatesOut::new(
+                options.from.is_some(),
+                plan.tried,
+                plan.feasible,
+                &plan.rejected,
+                &plan.refused,
+            ),
             inputs: PlanInputsOut::new(cell, &options.noise, sources, unit)?,
         };
         check_finite_document(&out)?;
         Ok(out)
+    }
+}
+
+impl PlannedStationOut {
+    /// The station at position `k` (0-based) of a plan, lengths in `unit`.
+    pub fn new(k: usize, s: &crate::plan::Station, unit: LengthUnit) -> Result<Self> {
+        Ok(Self {
+            id: station_id(k),
+            joints: s.joints.iter().map(|q| q.to_degrees()).collect(),
+            row: s.row.clone(),
+            base_from_flange: TransformOut::new(Base::NAME, Flange::NAME, &s.base_from_flange, unit)?,
+            camera_from_target: TransformOut::new("camera", "target", &s.camera_from_target, unit)?,
+            distance: s.distance_mm / unit.in_mm(),
+            tilt_deg: s.tilt.to_degrees(),
+            corners: s.corners.len(),
+        })
+    }
+}
+
+impl RandomPlansOut {
+    /// The comparison of a plan's σ `predicted` with the random plans' σ.
+    pub fn new(random: &[SigmaOut], predicted: &SigmaOut) -> Self {
+        let rot: Vec<f64> = random.iter().map(|s| s.rotation_total_deg).collect();
+        let tr: Vec<f64> = random.iter().map(|s| s.translation_total).collect();
+        Self {
+            plans: random.len(),
+            median_rotation_total_deg: if rot.is_empty() { 0.0 } else { median(&rot) },
+            median_translation_total: if tr.is_empty() { 0.0 } else { median(&tr) },
+            worse_in_rotation: rot.iter().filter(|v| **v > predicted.rotation_total_deg).count(),
+            worse_in_translation: tr.iter().filter(|v| **v > predicted.translation_total).count(),
+        }
+    }
+}
+
+impl CandidatesOut {
+    /// The record of the candidates: from a joint table or drawn, with the counts.
+    pub fn new(
+        from_table: bool,
+        tried: usize,
+        feasible: usize,
+        rejected: &[(&'static str, usize)],
+        refused: &[(String, &'static str)],
+    ) -> Self {
+        Self {
+            source: if from_table { "joint table" } else { "drawn views" }.to_string(),
+            tried,
+            feasible,
+            rejected: rejected.iter().map(|(r, n)| (r.to_string(), *n)).collect(),
+            refused_rows: refused
+                .iter()
+                .map(|(id, why)| RefusedRowOut {
+                    id: id.clone(),
+                    reason: why.to_string(),
+                })
+                .collect(),
+        }
     }
 }
 

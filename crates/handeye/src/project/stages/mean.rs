@@ -123,39 +123,30 @@ fn static_uncertainty(
         omitted.push(format!("the camera intrinsics ({}, no covariance)", camera.source));
     }
 
+    let mut shared = SharedErrors {
+        sources,
+        board: b,
+        flange: [flange_frame, reference_markers].into_iter().flatten().collect(),
+        intrinsics,
+    };
     let mut errors = Vec::with_capacity(configurations.len());
     for c in configurations.iter_mut() {
-        let a = *c.tracker_from_flange.transform.se3();
-        let t = *c.flange_from_camera.transform.se3();
-        let ad_a_inv = a.inverse().adjoint();
-        let mut e = b.map(&ad_a_inv);
-        match c.registration_covariance {
-            Some(r) => {
-                let k = sources.add(format!("{}: flange markers", c.name), dm(&r));
-                e = e.plus(&Linear::of(k, dm(&(-ad_a_inv))));
-                for k in [flange_frame, reference_markers].into_iter().flatten() {
-                    e = e.plus(&Linear::of(k, -DMatrix::identity(6, 6)));
-                }
-            }
-            None => omitted.push(format!(
-                "{}: tracker_from_flange (given without an uncertainty)",
-                c.name
-            )),
-        }
-        let ad_t = t.adjoint();
-        match c.board_pose.covariance {
-            Some(p) => {
-                let k = sources.add(format!("{}: board pose (corners)", c.name), dm(&p));
-                e = e.plus(&Linear::of(k, dm(&(-ad_t))));
-            }
-            None => omitted.push(format!("{}: the board pose (no covariance)", c.name)),
-        }
-        if let (Some(k), Some(sens)) = (intrinsics, &c.intrinsics_sensitivity) {
-            e = e.plus(&Linear::of(k, -dm(&ad_t) * sens));
-        }
-        c.flange_from_camera.covariance = Some(e.covariance(&sources));
+        let e = configuration_error(
+            &mut shared,
+            &ConfigurationErrors {
+                name: &c.name,
+                tracker_from_flange: c.tracker_from_flange.transform.se3(),
+                flange_from_camera: c.flange_from_camera.transform.se3(),
+                registration_covariance: c.registration_covariance.as_ref(),
+                board_pose_covariance: c.board_pose.covariance.as_ref(),
+                intrinsics_sensitivity: c.intrinsics_sensitivity.as_ref(),
+            },
+            &mut omitted,
+        );
+        c.flange_from_camera.covariance = Some(e.covariance(&shared.sources));
         errors.push(e);
     }
+    let sources = shared.sources;
     let m = Linear::mean(&errors);
     let contributions: Vec<(String, Matrix6<f64>)> = m
         .contributions(&sources)
@@ -167,6 +158,76 @@ fn static_uncertainty(
         StaticBudget { contributions, omitted },
         ErrorModel { sources, errors },
     )
+}
+
+/// The error sources every configuration shares, registered in [`SharedErrors::sources`].
+#[derive(Debug, Clone)]
+pub struct SharedErrors {
+    /// The sources (each configuration's own are added by [`configuration_error`]).
+    pub sources: Sources,
+    /// `b`, the left error of `tracker_from_board` (tracker frame).
+    pub board: Linear,
+    /// Errors of the flange frame and of the reference markers (6-dimensional, flange frame),
+    /// which enter every configuration whose flange pose was registered from markers.
+    pub flange: Vec<usize>,
+    /// The intrinsics' source, if their covariance is known.
+    pub intrinsics: Option<usize>,
+}
+
+/// One configuration's estimates and covariances, as [`configuration_error`] needs them.
+#[derive(Debug, Clone, Copy)]
+pub struct ConfigurationErrors<'a> {
+    /// Its name (names its sources).
+    pub name: &'a str,
+    /// `A = tracker_from_flange`.
+    pub tracker_from_flange: &'a Se3,
+    /// `T = flange_from_camera`, eq. 4.
+    pub flange_from_camera: &'a Se3,
+    /// The marker registration's covariance (tracker frame, left); `None`: the flange pose was
+    /// given without an uncertainty.
+    pub registration_covariance: Option<&'a Matrix6<f64>>,
+    /// The board pose's covariance (camera frame, left).
+    pub board_pose_covariance: Option<&'a Matrix6<f64>>,
+    /// The board pose's sensitivity to the intrinsics (`6 × n`).
+    pub intrinsics_sensitivity: Option<&'a DMatrix<f64>>,
+}
+
+/// The first-order error of eq. 4 in one configuration, `ε_T = −Ad_{A⁻¹}·a + Ad_{A⁻¹}·b −
+/// Ad_T·c` (see [`static_mean`]'s uncertainty): registers the configuration's own sources (its
+/// marker registration, its board pose) in `shared.sources`, and names in `omitted` what has no
+/// uncertainty.
+pub fn configuration_error(
+    shared: &mut SharedErrors,
+    c: &ConfigurationErrors<'_>,
+    omitted: &mut Vec<String>,
+) -> Linear {
+    let ad_a_inv = c.tracker_from_flange.inverse().adjoint();
+    let mut e = shared.board.map(&ad_a_inv);
+    match c.registration_covariance {
+        Some(r) => {
+            let k = shared.sources.add(format!("{}: flange markers", c.name), dm(r));
+            e = e.plus(&Linear::of(k, dm(&(-ad_a_inv))));
+            for &k in &shared.flange {
+                e = e.plus(&Linear::of(k, -DMatrix::identity(6, 6)));
+            }
+        }
+        None => omitted.push(format!(
+            "{}: tracker_from_flange (given without an uncertainty)",
+            c.name
+        )),
+    }
+    let ad_t = c.flange_from_camera.adjoint();
+    match c.board_pose_covariance {
+        Some(p) => {
+            let k = shared.sources.add(format!("{}: board pose (corners)", c.name), dm(p));
+            e = e.plus(&Linear::of(k, dm(&(-ad_t))));
+        }
+        None => omitted.push(format!("{}: the board pose (no covariance)", c.name)),
+    }
+    if let (Some(k), Some(sens)) = (shared.intrinsics, c.intrinsics_sensitivity) {
+        e = e.plus(&Linear::of(k, -dm(&ad_t) * sens));
+    }
+    e
 }
 
 /// The configurations' errors to first order: each one's error `ε_i = Σ_k J_ik·δ_k` over the
