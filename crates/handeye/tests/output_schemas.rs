@@ -14,6 +14,7 @@ use handeye::motion::output::{MotionCalibrationOut, VerificationOut};
 use handeye::paper::output::PaperOut;
 use handeye::plan::RehearsalOut;
 use handeye::plan::output::{PairsSkeleton, PlanOut};
+use handeye::plan::static_output::StaticPlanOut;
 use handeye::robot::output::ForwardOut;
 use handeye::sim::output::{MonteCarloOut, SimulatedOut};
 use schemars::{JsonSchema, schema_for};
@@ -47,6 +48,7 @@ fn schemas() -> Vec<(&'static str, String)> {
         ("paper", text::<PaperOut>()),
         ("plan", text::<PlanOut>()),
         ("plan-pairs", text::<PairsSkeleton>()),
+        ("plan-static", text::<StaticPlanOut>()),
         ("static", text::<StaticChainOut>()),
     ]
 }

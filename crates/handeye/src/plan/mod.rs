@@ -42,9 +42,9 @@ pub use candidates::Candidates;
 pub use design::{Choice, Information, choose, predicted_covariance};
 pub use feasible::{Feasibility, Infeasible, Near, Station, check_station};
 pub use output::{PlanOut, PlanSources, plan_files};
-pub use static_output::{StaticPlanOut, static_plan_document};
-pub use static_plan::{StaticNoise, StaticPlan, StaticPlanOptions, plan_static};
 pub use rehearse::{PlanFile, Rehearsal, RehearsalOptions, RehearsalOut, read_plan, rehearse};
+pub use static_output::{StaticPlanOut, static_plan_document, static_plan_files};
+pub use static_plan::{StaticNoise, StaticPlan, StaticPlanOptions, plan_static};
 
 /// The cell as the user roughly knows it.
 #[derive(Debug, Clone, PartialEq)]

@@ -377,13 +377,19 @@ pub fn pairs_skeleton(out: &PlanOut, robot: &str) -> PairsSkeleton {
 
 /// The joint table: a header `id,j1,…,jn`, then one line per station in degrees.
 pub fn joint_table_csv(out: &PlanOut) -> String {
-    let n = out.stations.first().map_or(0, |s| s.joints.len());
+    stations_csv(&out.stations)
+}
+
+/// The joint table of planned stations (or configurations): a header `id,j1,…,jn`, then one
+/// line per station in degrees (the format `plan --from` and `simulate` read).
+pub fn stations_csv(stations: &[PlannedStationOut]) -> String {
+    let n = stations.first().map_or(0, |s| s.joints.len());
     let mut text = String::from("id");
     for k in 1..=n {
         text.push_str(&format!(",j{k}"));
     }
     text.push('\n');
-    for s in &out.stations {
+    for s in stations {
         text.push_str(&s.id);
         for q in &s.joints {
             text.push_str(&format!(",{q:.6}"));

@@ -183,6 +183,12 @@ fn bad_file(path: &Path, e: impl std::fmt::Display) -> Error {
 pub fn read_plan(path: &Path) -> Result<PlanFile> {
     let text = read_text(path)?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad_file(path, e))?;
+    if value.get("method").and_then(|m| m.as_str()) == Some("static") {
+        return Err(bad_file(
+            path,
+            "this is a static method's plan (`handeye plan --static`), not a plan of AX=XB stations",
+        ));
+    }
     if value.get("pairs").is_some() {
         let skeleton: PairsSkeleton = serde_json::from_value(value).map_err(|e| bad_file(path, e))?;
         let plan_path = path.with_file_name("plan.json");

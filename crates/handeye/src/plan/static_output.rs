@@ -1,5 +1,7 @@
 //! What `plan --static` prints: the static plan's document ([`StaticPlanOut`], its `--json`).
 
+use std::path::{Path, PathBuf};
+
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -7,9 +9,13 @@ use crate::error::Result;
 use crate::io::finite::check_finite_document;
 use crate::io::output::TransformOut;
 use crate::io::units::LengthUnit;
+use crate::io::{OutputSet, checked_value};
 use crate::plan::PlanCell;
-use crate::plan::output::{CandidatesOut, PlanSources, PlannedStationOut, RandomPlansOut, SigmaOut, robot_reference};
+use crate::plan::output::{
+    CandidatesOut, PlanSources, PlannedStationOut, RandomPlansOut, SigmaOut, robot_reference, stations_csv,
+};
 use crate::plan::static_plan::{StaticPlan, StaticPlanOptions, scalar_sigma};
+use crate::sim::write::json_pretty;
 
 /// The criterion's description in [`StaticPlanOut::criterion`].
 pub const STATIC_CRITERION: &str = "log det of the predicted covariance of the mean flange_from_camera, rotation and \
@@ -186,4 +192,19 @@ pub fn static_plan_document(
 ) -> Result<StaticPlanOut> {
     let p = crate::plan::plan_static(cell, options)?;
     StaticPlanOut::new(cell, options, &p, sources, unit)
+}
+
+/// The files of a static plan in `dir`: `static_plan.json` ([`StaticPlanOut`]) and
+/// `joints.csv` (the configurations' ids and joints in degrees, as
+/// [`crate::plan::output::joint_table_csv`] writes a plan's), both written or neither, none over
+/// an input.
+pub fn static_plan_files(dir: &Path, out: &StaticPlanOut, inputs: &[&Path]) -> Result<Vec<PathBuf>> {
+    let mut set = OutputSet::new();
+    set.folder(dir);
+    set.add(dir.join("static_plan.json"), json_pretty(&checked_value(out)?));
+    set.add(dir.join("joints.csv"), stations_csv(&out.configurations));
+    for input in inputs {
+        set.protect(*input);
+    }
+    set.commit()
 }

@@ -34,7 +34,9 @@ use nalgebra::{DMatrix, Matrix6, Vector6};
 
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{Flange, Tracker};
-use crate::measure::{BlockOptions, FitOptions, FlangeOptions, ProbedPoint, RegisterOptions, block_frame, flange_frame, register};
+use crate::measure::{
+    BlockOptions, FitOptions, FlangeOptions, ProbedPoint, RegisterOptions, block_frame, flange_frame, register,
+};
 use crate::motion::Setup;
 use crate::plan::design::{board_pose_covariance, random_subset};
 use crate::plan::feasible::{Feasibility, Station};
@@ -51,14 +53,17 @@ use crate::uncertainty::budget::{Linear, Sources};
 pub struct StaticNoise {
     /// σ of each corner coordinate, px (default 0.008, the rendered paper cell's).
     pub corner_sigma_px: f64,
-    /// σ per coordinate of a marker centre measured by the tracker, mm (default 0.0434: marker
-    /// 0.02 mm and the tracker's volumetric 0.065 mm RMS).
+    /// σ per coordinate of a marker centre measured by the tracker, mm (default 0.0425: marker
+    /// 0.02 mm and the tracker's volumetric 0.065 mm RMS, `√(0.02² + 0.065²/3)`).
     pub marker_sigma_mm: f64,
-    /// σ per coordinate of a probed point, mm (default 0.0622: probe 0.05 mm and the tracker).
+    /// σ per coordinate of a probed point, mm (default 0.0625: probe 0.05 mm and the tracker,
+    /// `√(0.05² + 0.065²/3)`).
     pub probe_sigma_mm: f64,
-    /// σ of the board's placement on the block in its plane, mm (default 0.03).
+    /// σ of the board's placement on the block along its x and y axes, mm (default 0.03; the
+    /// board lies flat on the face, so none along its normal).
     pub board_placement_sigma_mm: f64,
-    /// σ of the board's rotation about its normal on the block, degrees (default 0.005).
+    /// σ of the board's rotation about its normal on the block, degrees (default 0.005; none
+    /// about its x and y axes).
     pub board_placement_sigma_deg: f64,
 }
 
@@ -122,33 +127,47 @@ impl Default for StaticPlanOptions {
 }
 
 impl StaticPlanOptions {
-    /// Refuses a count of 0, a gain outside (0, 1), fewer candidates than configurations, and
-    /// non-positive or non-finite noise and tolerances, naming the field.
+    /// Refuses a count of 0, a gain outside (0, 1), fewer candidates than configurations,
+    /// non-positive or non-finite σ and tolerances (the board placement's σ may be 0), naming
+    /// the field.
     pub fn validate(&self) -> Result<()> {
         let bad = |field: &str, what: String| Err(Error::from(InputError::new(what).item(field)));
-        let most = self.configurations.unwrap_or(self.max_configurations);
+        let (most, field) = match self.configurations {
+            Some(k) => (k, "configurations"),
+            None => (self.max_configurations, "max_configurations"),
+        };
         if most == 0 {
-            return bad("configurations", "0 configurations cannot determine X; plan at least 1".into());
+            return bad(field, "0 configurations cannot determine X; plan at least 1".into());
         }
         if !(self.min_gain > 0.0 && self.min_gain < 1.0) {
             return bad("min_gain", format!("{} is not a fraction in (0, 1)", self.min_gain));
         }
         if self.from.is_none() && self.candidates < most {
-            return bad("candidates", format!("{} candidates for {most} configurations", self.candidates));
+            return bad(
+                "candidates",
+                format!("{} candidates for {most} configurations", self.candidates),
+            );
         }
         let n = &self.noise;
         let positive = [
             ("noise.corner_sigma_px", n.corner_sigma_px),
             ("noise.marker_sigma_mm", n.marker_sigma_mm),
             ("noise.probe_sigma_mm", n.probe_sigma_mm),
-            ("noise.board_placement_sigma_mm", n.board_placement_sigma_mm),
-            ("noise.board_placement_sigma_deg", n.board_placement_sigma_deg),
             ("tolerance_deg", self.tolerance_deg),
             ("tolerance_mm", self.tolerance_mm),
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return bad(field, format!("{v} is not a finite positive number"));
+            }
+        }
+        let placement = [
+            ("noise.board_placement_sigma_mm", n.board_placement_sigma_mm),
+            ("noise.board_placement_sigma_deg", n.board_placement_sigma_deg),
+        ];
+        for (field, v) in placement {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, format!("{v} is not a finite σ ≥ 0"));
             }
         }
         self.feasibility.validate()
@@ -197,6 +216,11 @@ pub struct StaticPlan {
 }
 
 /// The prediction's model: every candidate's first-order error over the sources.
+///
+/// The covariance of a set's mean is that of [`Linear::mean`] of its errors, computed from
+/// sums: with own sources distinct per candidate, `Σ = (1/N²)·(Σ_i O_i + Σ_k G_k·Σ_k·G_kᵀ)`,
+/// `O_i` candidate i's own covariance and `G_k = Σ_i J_ik` the summed Jacobians of shared source
+/// `k`, so one more candidate costs a few 6×6 products.
 #[derive(Debug, Clone)]
 pub struct StaticModel {
     /// The sources; the first `shared` of them are shared by every configuration.
@@ -209,6 +233,26 @@ pub struct StaticModel {
     pub scale: Vector6<f64>,
     /// The sources taken as exact.
     pub omitted: Vec<String>,
+    /// `O_i`, each candidate's own sources' covariance.
+    own: Vec<Matrix6<f64>>,
+    /// `J_ik`, each candidate's Jacobian of each shared source (zero where it does not enter).
+    jacobians: Vec<Vec<Matrix6<f64>>>,
+    /// `Σ_k` of the shared sources.
+    shared_covariances: Vec<Matrix6<f64>>,
+}
+
+/// The sums over a set of candidates that give its mean's covariance.
+#[derive(Debug, Clone)]
+struct Sums {
+    n: usize,
+    own: Matrix6<f64>,
+    jacobians: Vec<Matrix6<f64>>,
+}
+
+/// A 6×6 `DMatrix` as a `Matrix6` (every source here is 6-dimensional).
+fn m6(m: &DMatrix<f64>) -> Matrix6<f64> {
+    debug_assert_eq!(m.shape(), (6, 6));
+    Matrix6::from_iterator(m.iter().copied())
 }
 
 impl StaticModel {
@@ -238,29 +282,48 @@ impl StaticModel {
                 Ok(configuration_error(&mut shared, &c, &mut omitted))
             })
             .collect::<Result<Vec<_>>>()?;
+        let sources = shared.sources;
+        let own = errors
+            .iter()
+            .map(|e| {
+                e.contributions(&sources)
+                    .into_iter()
+                    .filter(|(k, _)| *k >= n_shared)
+                    .map(|(_, c)| c)
+                    .sum()
+            })
+            .collect();
+        let jacobians = errors
+            .iter()
+            .map(|e| {
+                (0..n_shared)
+                    .map(|k| e.jacobian(k).map_or_else(Matrix6::zeros, m6))
+                    .collect()
+            })
+            .collect();
+        let shared_covariances = (0..n_shared).map(|k| m6(sources.covariance(k))).collect();
         let (r, t) = (tolerances.0.to_radians(), tolerances.1);
         Ok(Self {
-            sources: shared.sources,
+            sources,
             shared: n_shared,
             errors,
             scale: Vector6::new(r, r, r, t, t, t),
             omitted,
+            own,
+            jacobians,
+            shared_covariances,
         })
     }
 
-    /// The predicted covariance of the mean over the candidates `chosen`.
+    /// The predicted covariance of the mean over the candidates `chosen` (distinct indices).
     pub fn covariance(&self, chosen: &[usize]) -> Matrix6<f64> {
-        self.mean(chosen).covariance(&self.sources)
+        self.covariance_of(&self.sums(chosen), None)
     }
 
     /// The part of [`Self::covariance`] from the shared sources.
     pub fn shared_covariance(&self, chosen: &[usize]) -> Matrix6<f64> {
-        self.mean(chosen)
-            .contributions(&self.sources)
-            .into_iter()
-            .filter(|(k, _)| *k < self.shared)
-            .map(|(_, c)| c)
-            .sum()
+        let s = self.sums(chosen);
+        self.shared_of(&s.jacobians, None) / (s.n.max(1) as f64).powi(2)
     }
 
     /// The criterion `log det(D⁻¹·Σ·D⁻¹)`, `None` when `Σ` is not positive definite.
@@ -275,9 +338,45 @@ impl StaticModel {
         Some(l.l().diagonal().iter().map(|v| 2.0 * v.ln()).sum())
     }
 
-    fn mean(&self, chosen: &[usize]) -> Linear {
-        let items: Vec<Linear> = chosen.iter().map(|&i| self.errors[i].clone()).collect();
-        Linear::mean(&items)
+    fn sums(&self, chosen: &[usize]) -> Sums {
+        let mut s = Sums {
+            n: 0,
+            own: Matrix6::zeros(),
+            jacobians: vec![Matrix6::zeros(); self.shared],
+        };
+        for &i in chosen {
+            self.add(&mut s, i);
+        }
+        s
+    }
+
+    fn add(&self, s: &mut Sums, i: usize) {
+        s.n += 1;
+        s.own += self.own[i];
+        for (g, j) in s.jacobians.iter_mut().zip(&self.jacobians[i]) {
+            *g += j;
+        }
+    }
+
+    /// `Σ_k G_k·Σ_k·G_kᵀ` of summed Jacobians `g`, with candidate `extra`'s added.
+    fn shared_of(&self, g: &[Matrix6<f64>], extra: Option<usize>) -> Matrix6<f64> {
+        (0..self.shared)
+            .map(|k| {
+                let gk = match extra {
+                    Some(i) => g[k] + self.jacobians[i][k],
+                    None => g[k],
+                };
+                gk * self.shared_covariances[k] * gk.transpose()
+            })
+            .sum()
+    }
+
+    /// The covariance of the mean of the set summed in `s`, with candidate `extra` added.
+    fn covariance_of(&self, s: &Sums, extra: Option<usize>) -> Matrix6<f64> {
+        let n = s.n + usize::from(extra.is_some());
+        let own = s.own + extra.map_or_else(Matrix6::zeros, |i| self.own[i]);
+        let c = (own + self.shared_of(&s.jacobians, extra)) / (n.max(1) as f64).powi(2);
+        (c + c.transpose()) / 2.0
     }
 }
 
@@ -306,15 +405,13 @@ fn shared_errors(cell: &PlanCell, noise: &StaticNoise) -> Result<(SharedErrors, 
     let ad_y = cell.target.adjoint();
     let k = sources.add("world frame (block faces)", dm(&world));
     let mut b = Linear::of(k, dm(&(ad_y * b_sim.inverse().adjoint())));
-    let (r, t) = (noise.board_placement_sigma_deg.to_radians(), noise.board_placement_sigma_mm);
-    let placement = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
-        r * r,
-        r * r,
-        r * r,
-        t * t,
-        t * t,
-        t * t,
-    ]));
+    let (r, t) = (
+        noise.board_placement_sigma_deg.to_radians(),
+        noise.board_placement_sigma_mm,
+    );
+    // ρ in the board frame, as the simulator draws it and the project's placement_sigma says
+    // it: a rotation about the board's normal z and a shift along its x and y.
+    let placement = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![0.0, 0.0, r * r, t * t, t * t, 0.0]));
     let k = sources.add("board placement on the block", placement);
     b = b.plus(&Linear::of(k, dm(&ad_y)));
     let f = sources.add("flange frame (probed face, cylinder, pin)", dm(&flange));
@@ -389,7 +486,9 @@ fn marker_covariance(spec: &CellSpec, sigma: f64) -> Result<Matrix6<f64>> {
         sigma: Some(sigma),
         ..RegisterOptions::default()
     };
-    Ok(register::<Tracker, Flange>(&points, &points, &options)?.transform.covariance)
+    Ok(register::<Tracker, Flange>(&points, &points, &options)?
+        .transform
+        .covariance)
 }
 
 /// The greedy choice (module documentation): the chosen indices, the covariance after each
@@ -398,14 +497,13 @@ fn choose(model: &StaticModel, options: &StaticPlanOptions) -> Result<(Vec<usize
     let n = model.errors.len();
     let most = options.configurations.unwrap_or(options.max_configurations).min(n);
     let (mut chosen, mut steps) = (Vec::new(), Vec::new());
+    let mut sums = model.sums(&[]);
     let mut last: Option<f64> = None;
     while chosen.len() < most {
         let best = (0..n)
             .filter(|i| !chosen.contains(i))
             .filter_map(|i| {
-                let mut with = chosen.clone();
-                with.push(i);
-                let c = model.covariance(&with);
+                let c = model.covariance_of(&sums, Some(i));
                 model.log_det(&c).map(|v| (i, v, c))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1));
@@ -420,13 +518,14 @@ fn choose(model: &StaticModel, options: &StaticPlanOptions) -> Result<(Vec<usize
             && 1.0 - scalar_sigma(v) / scalar_sigma(prev) < options.min_gain
         {
             let why = format!(
-                "a {}th configuration would lower the σ by less than {} %",
+                "configuration {} would lower the σ by less than {} %",
                 chosen.len() + 1,
                 options.min_gain * 100.0
             );
             return Ok((chosen, steps, why));
         }
         chosen.push(i);
+        model.add(&mut sums, i);
         steps.push(c);
         last = Some(v);
     }
@@ -452,10 +551,12 @@ fn random_sets(model: &StaticModel, k: usize, options: &StaticPlanOptions) -> Ve
 /// (exit 2); fails as degenerate when no feasible candidate is found.
 pub fn plan_static(cell: &PlanCell, options: &StaticPlanOptions) -> Result<StaticPlan> {
     if cell.setup != Setup::EyeInHand {
-        return Err(InputError::new("the static method plans a camera on the flange (eye_in_hand)")
-            .item("setup")
-            .help("use --setup eye_in_hand, or plan AX=XB stations without --static")
-            .into());
+        return Err(
+            InputError::new("the static method plans a camera on the flange (eye_in_hand)")
+                .item("setup")
+                .help("use --setup eye_in_hand, or plan AX=XB stations without --static")
+                .into(),
+        );
     }
     cell.validate()?;
     options.validate()?;

@@ -35,6 +35,11 @@ impl Sources {
         &self.names[k]
     }
 
+    /// A source's covariance.
+    pub fn covariance(&self, k: usize) -> &DMatrix<f64> {
+        &self.covariances[k]
+    }
+
     /// Number of sources.
     pub fn len(&self) -> usize {
         self.names.len()
@@ -87,6 +92,11 @@ impl Linear {
         Self {
             terms: self.terms.iter().map(|(k, j)| (*k, &m * j)).collect(),
         }
+    }
+
+    /// The Jacobian `J_k` of source `k`, if the error depends on it.
+    pub fn jacobian(&self, source: usize) -> Option<&DMatrix<f64>> {
+        self.terms.iter().find(|(k, _)| *k == source).map(|(_, j)| j)
     }
 
     /// `s·ε`.
