@@ -279,7 +279,15 @@ fn axxb_reprojection_with_a_charuco_board() {
     let doc = serde_json::json!({"setup": "eye_in_hand", "units": "mm", "pairs": pairs});
     std::fs::write(&pairs_path, doc.to_string()).unwrap();
     let out = handeye()
-        .args(["axxb", "--pairs", &s(&pairs_path), "--method", "reprojection", "--board", CELL_BOARD])
+        .args([
+            "axxb",
+            "--pairs",
+            &s(&pairs_path),
+            "--method",
+            "reprojection",
+            "--board",
+            CELL_BOARD,
+        ])
         .args(["--camera", &s(&camera), "--json"])
         .output()
         .unwrap();
@@ -288,7 +296,12 @@ fn axxb_reprojection_with_a_charuco_board() {
     assert_eq!(doc["result_method"], "reprojection");
     let x = &doc["flange_from_camera"];
     let (r, t) = deviation(&se3_of(x), &cell.flange_from_camera);
-    let norm = |k: &str| (0..3).map(|i| x["covariance"][k][i].as_f64().unwrap().powi(2)).sum::<f64>().sqrt();
+    let norm = |k: &str| {
+        (0..3)
+            .map(|i| x["covariance"][k][i].as_f64().unwrap().powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
     let (sr, st) = (norm("std_rotation_deg"), norm("std_translation"));
     eprintln!(
         "charuco reprojection: {r:.5}° {t:.4} mm from the truth; σ {sr:.5}° {st:.4} mm; corner RMS {} px",

@@ -545,7 +545,11 @@ fn a_project_cross_validates_its_intrinsics_into_results_and_the_report() {
     let p = read_project(&project).expect("project");
     let r = run(&p, &RunOptions::default()).expect("run");
     let doc = handeye::project::results(&r).expect("results");
-    let cv = doc.camera.cross_validation.as_ref().expect("cross-validation in results.json");
+    let cv = doc
+        .camera
+        .cross_validation
+        .as_ref()
+        .expect("cross-validation in results.json");
     assert_eq!((cv.halvings, cv.halves.len(), cv.seed), (10, 10, 1));
     assert_eq!(cv.covariance, "view_clustered");
     let images: Vec<&str> = doc.camera.views.iter().map(|v| v.image.as_str()).collect();

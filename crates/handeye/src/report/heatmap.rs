@@ -29,7 +29,13 @@ pub struct HeatMap<'a> {
 /// Sequential colour scale (viridis' anchors at 0, ¼, ½, ¾ and 1, linear between): dark violet
 /// at 0, yellow at 1; `t` is clamped to [0, 1].
 pub fn colour(t: f64) -> RGBColor {
-    const ANCHORS: [(u8, u8, u8); 5] = [(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)];
+    const ANCHORS: [(u8, u8, u8); 5] = [
+        (68, 1, 84),
+        (59, 82, 139),
+        (33, 145, 140),
+        (94, 201, 98),
+        (253, 231, 37),
+    ];
     let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
     let x = t * 4.0;
     let i = (x.floor() as usize).min(3);

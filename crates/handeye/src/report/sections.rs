@@ -904,7 +904,9 @@ fn images(doc: &RunResults, options: &ReportOptions) -> String {
                     "<figure>{svg}<figcaption>{} · {} corners{} · RMS {} px</figcaption></figure>",
                     esc(&caption),
                     v.corners.len(),
-                    v.ids.as_deref().map_or_else(String::new, |ids| format!(" (ids {})", id_ranges(ids))),
+                    v.ids
+                        .as_deref()
+                        .map_or_else(String::new, |ids| format!(" (ids {})", id_ranges(ids))),
                     num(v.rms, 4)
                 );
             }
