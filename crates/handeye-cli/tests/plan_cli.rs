@@ -242,3 +242,109 @@ fn plan_from_a_joint_table_reports_its_infeasible_rows_by_id() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("too_far (joint limits)"));
 }
+
+/// `plan --static` arguments for the UR5e cell: `extra` after the common ones.
+fn static_args(files: &[PathBuf; 3], extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = plan_args(files).into_iter().take_while(|a| a != "--stations").collect();
+    a.extend(
+        ["--static", "--candidates", "60", "--random-plans", "12"]
+            .iter()
+            .chain(extra)
+            .map(|a| a.to_string()),
+    );
+    a
+}
+
+#[test]
+fn plan_static_chooses_configurations_with_their_sigma_floor_and_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = inputs(tmp.path());
+    let out_dir = tmp.path().join("static");
+    let out = handeye()
+        .args(static_args(
+            &files,
+            &["--stations", "3", "--json", "--out", &s(&out_dir)],
+        ))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["method"], "static");
+    let configurations = doc["configurations"].as_array().unwrap();
+    assert_eq!(configurations.len(), 3);
+    assert_eq!(doc["steps"].as_array().unwrap().len(), 3);
+    let p = &doc["predicted_sigma"];
+    let floor = &doc["shared_floor"];
+    for key in ["rotation_total_deg", "translation_total"] {
+        let (p, f) = (p[key].as_f64().unwrap(), floor[key].as_f64().unwrap());
+        assert!(f > 0.0 && f < p, "{key}: floor {f}, predicted {p}");
+    }
+    assert_eq!(doc["random_plans"]["plans"], 12);
+    assert_eq!(doc["inputs"]["noise"]["corner_sigma_px"], 0.008);
+    let written: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("static_plan.json")).unwrap()).unwrap();
+    assert_eq!(written, doc);
+    // The joint table: ids and degrees, the JSON's joints.
+    let csv = std::fs::read_to_string(out_dir.join("joints.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 4, "{csv}");
+    assert_eq!(lines[0], "id,j1,j2,j3,j4,j5,j6");
+    for (line, k) in lines[1..].iter().zip(configurations) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[0], k["id"].as_str().unwrap());
+        for (c, q) in cells[1..].iter().zip(k["joints"].as_array().unwrap()) {
+            assert!((c.parse::<f64>().unwrap() - q.as_f64().unwrap()).abs() < 1e-6);
+        }
+    }
+    assert!(!out_dir.join("pairs.json").exists());
+}
+
+#[test]
+fn plan_static_without_a_count_stops_by_gain_and_prints_its_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = inputs(tmp.path());
+    let out = handeye().args(static_args(&files, &[])).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for needle in [
+        "camera configurations for the static method on ur5e",
+        "would lower the σ by less than 5 %",
+        "base_from_flange",
+        "predicted σ of the mean flange_from_camera",
+        "which more configurations do not average out",
+        "random feasible sets of",
+        "taken as exact: the camera intrinsics",
+    ] {
+        assert!(text.contains(needle), "{needle}:\n{text}");
+    }
+    assert!(text.contains("\ns01 "), "{text}");
+}
+
+#[test]
+fn plan_static_refuses_eye_to_hand_and_bad_flags_with_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let files = inputs(tmp.path());
+    let mut eye_to_hand = static_args(&files, &[]);
+    let k = eye_to_hand.iter().position(|a| a == "eye_in_hand").unwrap();
+    eye_to_hand[k] = "eye_to_hand".into();
+    let mut marker_without_static = plan_args(&files);
+    marker_without_static.extend(["--marker-sigma".to_string(), "0.05".to_string()]);
+    for (args, flag) in [
+        (eye_to_hand, "--setup"),
+        (static_args(&files, &["--min-gain", "1.5"]), "--min-gain"),
+        (static_args(&files, &["--marker-sigma=-1"]), "--marker-sigma"),
+        (static_args(&files, &["--stations", "0"]), "--stations"),
+        (static_args(&files, &["--joint-sigma", "0.01"]), "--joint-sigma"),
+        (marker_without_static, "--marker-sigma"),
+        (
+            static_args(&files, &["--placement-sigma-deg", "NaN"]),
+            "--placement-sigma-deg",
+        ),
+    ] {
+        let out = handeye().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {stderr}");
+        assert!(stderr.contains(flag), "{flag}: {stderr}");
+        assert!(out.stdout.is_empty());
+    }
+}

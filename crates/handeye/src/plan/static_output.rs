@@ -96,7 +96,8 @@ pub struct StaticPlanOut {
     /// The predicted σ of the mean `flange_from_camera` (flange frame).
     pub predicted_sigma: SigmaOut,
     /// The part of it from the errors all configurations share (world frame, board placement,
-    /// flange frame, reference markers): a floor no number of configurations lowers.
+    /// flange frame, reference markers): a floor that more configurations do not average out
+    /// (it depends on the views' directions, not on their number).
     pub shared_floor: SigmaOut,
     /// The predicted σ after each greedy step.
     pub steps: Vec<StepOut>,

@@ -11,7 +11,10 @@
 //! What does not: `b`, the world frame (the block's faces probed as the paper preset probes them,
 //! σ [`StaticNoise::probe_sigma_mm`]) and the board's placement on the block; the flange frame
 //! (probed in the reference configuration) and the reference markers. These set a floor
-//! ([`StaticPlan::shared_covariance`]) that no number of configurations lowers. The intrinsics
+//! ([`StaticPlan::shared_covariance`]) that more configurations do not average out: the flange
+//! frame's and the reference markers' share is the same for any set, the board's is moved into
+//! the flange frame by each view (`Ad_{A_i⁻¹}`), so it depends on the views' directions but not
+//! on how many there are. The intrinsics
 //! are taken as exact (the camera file has no covariance): their shared error is not in it.
 //!
 //! The tracker's place does not change the prediction (the registration's covariance in the
@@ -193,7 +196,8 @@ pub struct StaticPlan {
     pub stations: Vec<Station>,
     /// The predicted covariance of the mean `flange_from_camera` (left, flange frame, rad², mm²).
     pub covariance: Matrix6<f64>,
-    /// The part of it from the errors every configuration shares (the floor).
+    /// The part of it from the errors every configuration shares (the floor: more
+    /// configurations do not average it out).
     pub shared_covariance: Matrix6<f64>,
     /// The criterion `log det(D⁻¹·Σ·D⁻¹)` (lower is better).
     pub log_det: f64,
@@ -262,7 +266,7 @@ impl StaticModel {
     pub fn new(cell: &PlanCell, stations: &[Station], noise: &StaticNoise, tolerances: (f64, f64)) -> Result<Self> {
         let (mut shared, marker_cov) = shared_errors(cell, noise)?;
         let n_shared = shared.sources.len();
-        let mut omitted = vec!["the camera intrinsics (taken as exact)".to_string()];
+        let mut omitted = vec!["the camera intrinsics (a camera file has no covariance)".to_string()];
         let errors = stations
             .iter()
             .enumerate()
