@@ -186,8 +186,11 @@ fn setup_transforms(args: &Args, ctx: &Context) -> Result<((Se3, Se3), Vec<Loade
     Ok(((x, y), vec![lx, ly]))
 }
 
+/// A joint table's rows: ids and joints (rad).
+type JointRows = Vec<(String, Vec<f64>)>;
+
 /// The candidates' source and limits, shared by both plans.
-fn candidates(args: &Args) -> Result<(Option<Vec<(String, Vec<f64>)>>, Feasibility), Error> {
+fn candidates(args: &Args) -> Result<(Option<JointRows>, Feasibility), Error> {
     let distance_mm = match args.distance.as_deref() {
         None => None,
         Some([lo, hi]) => Some((*lo, *hi)),
