@@ -165,9 +165,12 @@ fn views() -> Vec<ViewSpec> {
     ]
 }
 
+/// One view's corners: (id, px).
+type Corners = Vec<(usize, Point2<f64>)>;
+
 /// OpenCV's `CharucoDetector` on the same views (tools/golden/charuco_rendered.py): per view
 /// the mean grey level of the image it read and the corners it found (id, px).
-fn opencv_views() -> Vec<(f64, Vec<(usize, Point2<f64>)>)> {
+fn opencv_views() -> Vec<(f64, Corners)> {
     let path = common::repo_root().join("crates/handeye/tests/data/charuco_rendered_opencv.json");
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("golden file")).expect("golden JSON");
     doc["views"]

@@ -96,7 +96,7 @@ pub fn run_simulate(args: &Args) -> Result<(), Error> {
     }
     let mut spec = CellSpec::preset(preset)?;
     if let Some(board) = &args.board {
-        spec = spec.with_board(board.clone());
+        spec = spec.with_board(*board);
     }
     let cell = build(&spec, args.seed)?;
     let w = write_project_with(&cell, out, views)?;
