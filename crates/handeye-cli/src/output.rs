@@ -122,3 +122,18 @@ pub fn frame_sigmas_text(covariance: &nalgebra::Matrix6<f64>, se3_mm: &Se3, unit
         trans.z * s
     )
 }
+
+/// The table of a cross-validation's `z`: name, RMS, largest, share over 2.
+pub fn z_table(rows: &[handeye::camera::crossval::ParameterZOut]) -> String {
+    let mut text = format!("  {:<6} {:>7} {:>8} {:>8}\n", "", "RMS z", "max |z|", "|z| > 2");
+    for p in rows {
+        text += &format!(
+            "  {:<6} {:>7.2} {:>8.2} {:>7.0} %\n",
+            p.name,
+            p.rms_z,
+            p.max_abs_z,
+            100.0 * p.fraction_over_2
+        );
+    }
+    text
+}

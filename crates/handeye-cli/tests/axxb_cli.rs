@@ -499,3 +499,82 @@ fn two_streams_give_the_clock_offset() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--max-clock-offset"));
 }
+
+#[test]
+fn cross_validate_reports_the_halves_of_moveits_samples_beside_the_same_result() {
+    let Some(dir) = shared_data("moveit-pose-samples") else {
+        return;
+    };
+    let f = dir.join("pose_samples.json");
+    let base = [
+        "axxb",
+        "--pairs",
+        f.to_str().unwrap(),
+        "--import",
+        "moveit",
+        "--setup",
+        "eye_to_hand",
+        "--json",
+    ];
+    let plain = json(&base);
+    let doc = json(&[&base[..], &["--cross-validate=6"]].concat());
+    assert!(plain.get("cross_validation").is_none());
+    assert_eq!(
+        doc["base_from_camera"], plain["base_from_camera"],
+        "the result is the same"
+    );
+    let cv = &doc["cross_validation"];
+    assert_eq!(cv["halvings"], 6);
+    assert_eq!(cv["units"], "m");
+    let halves = cv["halves"].as_array().unwrap();
+    assert_eq!(halves.len(), 6);
+    for h in halves {
+        let (a, b) = (h["first"].as_array().unwrap(), h["second"].as_array().unwrap());
+        assert_eq!(a.len() + b.len(), 50);
+        assert!(a.iter().all(|id| !b.contains(id)), "the halves are disjoint");
+    }
+    let names: Vec<&str> = cv["components"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["rx", "ry", "rz", "tx", "ty", "tz"]);
+    // Seen: RMS Mahalanobis z 0.79 over 10 halvings (crates/handeye/tests/axxb_crossval.rs).
+    let m = cv["rms_mahalanobis"].as_f64().unwrap();
+    assert!(m > 0.4 && m < 1.5, "{m}");
+    assert_eq!(cv["verdict"]["explained"], true);
+    // The halves' X differ by about a millimetre: in metres in a metre document.
+    let t = cv["median_translation"].as_f64().unwrap();
+    assert!(t > 1e-4 && t < 1e-2, "{t}");
+}
+
+#[test]
+fn cross_validate_in_text_and_refused_below_8_stations_naming_the_flag() {
+    // examples/axxb: 10 stations, halves of 5.
+    let out = handeye()
+        .args(["axxb", "--pairs", &ex("pairs.json"), "--cross-validate=4"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        text.contains("split-half cross-validation of X's covariance, 4 halvings"),
+        "{text}"
+    );
+    assert!(text.contains("RMS Mahalanobis z"), "{text}");
+    // The first 6 of its pairs.
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(ex("pairs.json")).unwrap()).unwrap();
+    doc["pairs"].as_array_mut().unwrap().truncate(6);
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("six.json");
+    std::fs::write(&f, doc.to_string()).unwrap();
+    let out = handeye()
+        .args(["axxb", "--pairs", f.to_str().unwrap(), "--cross-validate"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--cross-validate") && err.contains("at least 8"), "{err}");
+    assert!(out.stdout.is_empty());
+}

@@ -20,27 +20,6 @@ fn deviation(estimate: &Se3, reference: &Se3) -> (f64, f64) {
     )
 }
 
-/// ViSP's Franka data: robot poses from ViSP's pose vectors, board poses from OpenCV 5.1 (our own
-/// detection comes with the camera issue).
-fn visp_set(dir: &std::path::Path) -> PoseSet {
-    let text = std::fs::read_to_string(dir.join("opencv-5.1-board-poses.json")).expect("board poses");
-    let board: serde_json::Value = serde_json::from_str(&text).expect("JSON");
-    let pairs = (1..=8)
-        .map(|n| {
-            let b = &board[format!("franka_pose_cPo_{n}")];
-            let v = |k: &str| Vector3::from_iterator((0..3).map(|i| b[k][i].as_f64().expect("number")));
-            PosePair {
-                id: n.to_string(),
-                base_from_flange: read_visp_pose_vector(&dir.join(format!("franka_pose_rPe_{n}.yaml")))
-                    .expect("pose vector"),
-                camera_from_target: Se3::from_rotvec_translation(&v("thetau"), &(v("t") * 1000.0)),
-                camera_covariance: None,
-            }
-        })
-        .collect();
-    PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid")
-}
-
 /// ViSP's published eMc (flange_from_camera), from the ViSP tutorial:
 /// t = (0.05771519632, −0.03392488515, −0.04227690244) m, θu in rad.
 fn visp_published() -> Se3 {
@@ -55,7 +34,7 @@ fn visp_franka_eye_in_hand_matches_the_published_flange_from_camera() {
     let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
         return;
     };
-    let set = visp_set(&dir);
+    let set = common::visp_set(&dir);
     let published = visp_published();
     let options = AxxbOptions::default();
     for method in AxxbMethod::ALL {
@@ -501,7 +480,7 @@ fn the_default_workflow_on_the_real_data() {
     let default = CalibrateOptions::default();
     let nonlinear = Selection::One(AxxbMethod::Nonlinear);
     if let Some(dir) = common::shared_data("visp-franka-eye-in-hand") {
-        let r = calibrate_axxb(&visp_set(&dir), nonlinear, &default, None);
+        let r = calibrate_axxb(&common::visp_set(&dir), nonlinear, &default, None);
         describe("visp", &r);
         let c = r.expect("ViSP's data are consistent");
         let (r, t) = deviation(&c.solution.x, &visp_published());

@@ -7,6 +7,7 @@ use handeye::InputError;
 use handeye::board::BoardSpec;
 use handeye::camera::read_camera_file;
 use handeye::io::{LengthUnit, checked_value};
+use handeye::motion::crossval::{Equation, PairsCrossValidationOptions, PairsCrossValidationOut, cross_validate_pairs};
 use handeye::motion::output::{MotionCalibrationOut, PairImage};
 use handeye::motion::reprojection::{ReprojectionSolution, RobotPoses};
 use handeye::motion::views::{PairCorners, corner_views};
@@ -17,7 +18,8 @@ use handeye::motion::{
 
 use crate::cmd::images::{self, DetectArgs};
 use crate::cmd::pairs::{
-    PairArgs, flags, print_consistency, print_rejection, print_report, print_residuals, with_flags,
+    CrossValidateArgs, PairArgs, cross_validate_flag, flags, print_consistency, print_rejection, print_report,
+    print_residuals, with_flags,
 };
 use crate::inputs::Context;
 use crate::output;
@@ -40,6 +42,8 @@ pub struct Args {
     #[arg(long)]
     estimate_scale: bool,
     #[command(flatten)]
+    cross_validation: CrossValidateArgs,
+    #[command(flatten)]
     streams: StreamArgs,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
@@ -59,6 +63,8 @@ pub struct AxybArgs {
     method: String,
     #[command(flatten)]
     reprojection: ReprojectionArgs,
+    #[command(flatten)]
+    cross_validation: CrossValidateArgs,
     /// Print one JSON document on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -140,8 +146,17 @@ pub fn run_axxb(args: &Args, ctx: &Context) -> Result<(), Error> {
         selection: selection.kind(),
         kind: "AX=XB",
         estimate_scale: args.estimate_scale,
+        cross_validate: args.cross_validation.cross_validate,
+        equation: Equation::Axxb,
     };
     if args.streams.robot_stream.is_some() {
+        if r.cross_validate.is_some() {
+            return Err(
+                InputError::new("--cross-validate is for pose pairs, not for two streams")
+                    .help("leave out --cross-validate with --robot-stream")
+                    .into(),
+            );
+        }
         return run_streams(&r, &args.streams, selection, ctx);
     }
     run(&r, ctx, |set, options, input| {
@@ -159,6 +174,8 @@ pub fn run_axyb(args: &AxybArgs, ctx: &Context) -> Result<(), Error> {
         selection: selection.kind(),
         kind: "AX=YB",
         estimate_scale: false,
+        cross_validate: args.cross_validation.cross_validate,
+        equation: Equation::Axyb,
     };
     run(&r, ctx, |set, options, input| {
         calibrate_axyb(set, selection, options, input)
@@ -189,7 +206,7 @@ fn run_streams(r: &Run, sa: &StreamArgs, selection: Selection<AxxbMethod>, ctx: 
         unit,
     };
     let cal = calibrate_streams(streams, selection, &options, &stream_options).map_err(with_flags)?;
-    render(r, &cal.inliers, &cal, &[], unit, &[robot_path, camera_path])
+    render(r, &cal.inliers, &cal, &[], unit, &[robot_path, camera_path], None)
 }
 
 struct Run<'a> {
@@ -200,6 +217,8 @@ struct Run<'a> {
     selection: SelectionKind,
     kind: &'a str,
     estimate_scale: bool,
+    cross_validate: Option<usize>,
+    equation: Equation,
 }
 
 /// The reprojection method's inputs and the corners' provenance, for the output.
@@ -312,10 +331,21 @@ fn run(
     let set = file.set;
     let unit = pa.units.unwrap_or(set.unit);
     let cal = calibrate(&set, &options, inputs.as_ref().map(|i| &i.input)).map_err(with_flags)?;
+    let cv = r
+        .cross_validate
+        .map(|halvings| {
+            let cv = PairsCrossValidationOptions {
+                halvings,
+                ..PairsCrossValidationOptions::default()
+            };
+            cross_validate_pairs(&set, r.equation, &options, &cv, unit)
+        })
+        .transpose()
+        .map_err(|e| with_flags(cross_validate_flag(e)))?;
     let corners = inputs.as_ref().map(|i| i.corners.as_slice()).unwrap_or_default();
     let mut read = vec![file.path.as_path()];
     read.extend(r.reprojection.camera.as_deref());
-    render(r, &set, &cal, corners, unit, &read)
+    render(r, &set, &cal, corners, unit, &read, cv)
 }
 
 /// Check the document, write `--out`, print the text or the JSON.
@@ -327,9 +357,11 @@ fn render(
     corners: &[PairCorners],
     unit: LengthUnit,
     read: &[&Path],
+    cross_validation: Option<PairsCrossValidationOut>,
 ) -> Result<(), Error> {
     // The whole document is checked finite before anything is written or printed.
     let mut doc = MotionCalibrationOut::new(set, cal, r.selection == SelectionKind::All, &pair_images(corners), unit)?;
+    doc.cross_validation = cross_validation;
     doc.map_messages(&flags);
     let json = checked_value(&doc)?;
     if let Some(path) = r.out {
@@ -341,6 +373,9 @@ fn render(
         print!("{}", output::json_text(&json));
     } else {
         print_calibration(r, set, cal, corners, unit);
+        if let Some(cv) = &doc.cross_validation {
+            print_cross_validation(cv);
+        }
     }
     Ok(())
 }
@@ -464,4 +499,21 @@ fn print_reprojection(rp: &ReprojectionSolution, set: &PoseSet, corners: &[PairC
             .unwrap_or_default();
         println!("  {:<width$}  {rms:>8.4}  {cr:>15.4}  {:>17.d$}  {image}", p.id, ct * s);
     }
+}
+
+/// The text of `--cross-validate`.
+fn print_cross_validation(cv: &PairsCrossValidationOut) {
+    println!(
+        "\nsplit-half cross-validation of X's covariance, {} halvings (seed {}): z of log(X₂·X₁⁻¹)",
+        cv.halvings, cv.seed
+    );
+    print!("{}", output::z_table(&cv.components));
+    println!(
+        "  halves apart (median): {:.4}°, {:.4} {}; RMS Mahalanobis z {:.2}",
+        cv.median_rotation_deg,
+        cv.median_translation,
+        cv.units.name(),
+        cv.rms_mahalanobis
+    );
+    println!("  {}", cv.verdict.text);
 }

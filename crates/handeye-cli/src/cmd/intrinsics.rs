@@ -16,6 +16,7 @@ use handeye::io::{checked_value, write_output};
 use handeye::solve::Loss;
 
 use crate::cmd::images::{self, DetectArgs};
+use crate::cmd::pairs::cross_validate_flag;
 use crate::output;
 
 #[derive(clap::Args)]
@@ -97,13 +98,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
         halvings,
         ..CrossValidationOptions::default()
     });
-    let doc = IntrinsicsOut::with_cross_validation(&cal, &options, cv.as_ref()).map_err(|e| match e {
-        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
-            ie.item = Some("--cross-validate".into());
-            Error::Input(ie)
-        }
-        other => other,
-    })?;
+    let doc = IntrinsicsOut::with_cross_validation(&cal, &options, cv.as_ref()).map_err(cross_validate_flag)?;
     for w in &doc.warnings {
         eprintln!("warning: {w}");
     }
@@ -264,16 +259,7 @@ fn print_cross_validation(cv: &CrossValidationOut) {
         "\n  split-half cross-validation, {} halvings (seed {}), σ {}",
         cv.halvings, cv.seed, cv.covariance
     );
-    println!("  {:<6} {:>7} {:>8} {:>8}", "", "RMS z", "max |z|", "|z| > 2");
-    for p in &cv.parameters {
-        println!(
-            "  {:<6} {:>7.2} {:>8.2} {:>7.0} %",
-            p.name,
-            p.rms_z,
-            p.max_abs_z,
-            100.0 * p.fraction_over_2
-        );
-    }
+    print!("{}", output::z_table(&cv.parameters));
     let d = &cv.projection_difference;
     println!(
         "  projection difference of the halves over a {}×{} grid: median {:.3} px, max {:.3} px",

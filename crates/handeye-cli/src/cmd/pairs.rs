@@ -13,6 +13,27 @@ use handeye::motion::{ImportFormat, PoseSetFile, read_pose_set};
 
 use crate::inputs::Context;
 
+/// `axxb`/`axyb --cross-validate[=K]`.
+#[derive(clap::Args)]
+pub struct CrossValidateArgs {
+    /// Check the covariance of X by split-half cross-validation: K random halvings of the
+    /// stations (`--cross-validate` alone: 10), each half solved by the default workflow; the z
+    /// of each component of the halves' difference and a verdict are reported (needs 8 stations).
+    #[arg(long, value_name = "K", num_args = 0..=1, require_equals = true, default_missing_value = "10")]
+    pub cross_validate: Option<usize>,
+}
+
+/// The cross-validation's input errors named by the flag (`--cross-validate`).
+pub fn cross_validate_flag(e: Error) -> Error {
+    match e {
+        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
+            ie.item = Some("--cross-validate".into());
+            Error::Input(ie)
+        }
+        other => other,
+    }
+}
+
 /// The options that say where the pairs come from and how they are checked.
 #[derive(clap::Args)]
 pub struct PairArgs {

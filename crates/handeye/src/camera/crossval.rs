@@ -196,7 +196,7 @@ pub fn cross_validate_calibration(
 }
 
 /// A random half (`⌊n/2⌋` indices, sorted) by a partial Fisher–Yates shuffle.
-fn random_half(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+pub(crate) fn random_half(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
     let mut order: Vec<usize> = (0..n).collect();
     for i in 0..n / 2 {
         let j = rng.random_range(i..n);
@@ -290,7 +290,7 @@ fn summarize(
     axes: (Vec<f64>, Vec<f64>),
     covariance: CovarianceModel,
 ) -> CrossValidationOut {
-    let parameters = parameter_summaries(halvings);
+    let parameters = z_summaries(halvings.iter().flat_map(|h| &h.z));
     let worst = parameters
         .iter()
         .filter(|p| VERDICT_PARAMETERS.contains(&p.name.as_str()))
@@ -307,10 +307,10 @@ fn summarize(
     }
 }
 
-/// RMS, largest and fraction over 2 of each parameter's `z`, in parameter order.
-fn parameter_summaries(halvings: &[Halving]) -> Vec<ParameterZOut> {
+/// RMS, largest and fraction over 2 of each named `z`, in the order the names first come.
+pub(crate) fn z_summaries<'a>(zs: impl Iterator<Item = &'a (String, f64)>) -> Vec<ParameterZOut> {
     let mut by_name: Vec<(String, Vec<f64>)> = Vec::new();
-    for (name, z) in halvings.iter().flat_map(|h| &h.z) {
+    for (name, z) in zs {
         match by_name.iter_mut().find(|(n, _)| n == name) {
             Some((_, zs)) => zs.push(*z),
             None => by_name.push((name.clone(), vec![*z])),
@@ -385,7 +385,7 @@ fn verdict(worst: f64) -> VerdictOut {
 }
 
 /// An error of halving `i`, named.
-fn in_halving(e: Error, i: usize) -> Error {
+pub(crate) fn in_halving(e: Error, i: usize) -> Error {
     match e {
         Error::Input(mut ie) => {
             ie.message = format!("cross-validation halving {i}: {}", ie.message);

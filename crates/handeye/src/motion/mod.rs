@@ -8,8 +8,9 @@
 //! station residuals); `checks`, `options`; `nonlinear` (the refinement); `scale` (unknown scale);
 //! `consensus`, `reprojection`; `dispatch` (one method by name); `opencv` (OpenCV's formulations,
 //! for ported code); `calibrate` (the workflow: checks, outlier rejection, the estimate, its
-//! consistency test); `clock` (two streams: the clock offset with X); `output` (the workflow's
-//! typed document); `pairs_file`, `views` (reading pairs).
+//! consistency test); `crossval` (split-half cross-validation of X's covariance); `clock` (two
+//! streams: the clock offset with X); `output` (the workflow's typed document); `pairs_file`,
+//! `views` (reading pairs).
 
 pub mod axxb;
 pub mod axyb;
@@ -18,6 +19,7 @@ pub mod checks;
 pub mod clock;
 pub mod consensus;
 pub mod consistency;
+pub mod crossval;
 pub mod dispatch;
 mod linalg;
 pub mod method;

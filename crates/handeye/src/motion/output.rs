@@ -17,6 +17,7 @@ use crate::io::{LengthUnit, TransformOut};
 use crate::motion::calibrate::{MotionCalibration, RejectedPair};
 use crate::motion::checks::MotionReport;
 use crate::motion::consistency::{ConsistencyTest, TestedNoise};
+use crate::motion::crossval::PairsCrossValidationOut;
 use crate::motion::pairs::{Consistency, PoseSet, Setup};
 use crate::motion::reprojection::ReprojectionSolution;
 use crate::motion::solution::{Disagreement, HandEyeSolution, ValueStd};
@@ -72,6 +73,10 @@ pub struct MotionCalibrationOut {
     /// on the robot's clock, s, with its 1σ.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clock_offset_s: Option<ValueStd>,
+    /// With `--cross-validate` ([`crate::motion::crossval`]): does the covariance of X explain
+    /// how far two halves of the stations are apart?
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_validation: Option<PairsCrossValidationOut>,
 }
 
 /// X and Y under their `a_from_b` names (two of the four are set, by the setup).
@@ -397,6 +402,7 @@ impl MotionCalibrationOut {
                 .flatten(),
             scale: cal.scale,
             clock_offset_s: cal.clock_offset_s,
+            cross_validation: None,
         })
     }
 

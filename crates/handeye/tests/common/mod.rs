@@ -38,3 +38,27 @@ pub fn gauss(rng: &mut ChaCha8Rng) -> f64 {
 pub fn gauss3(rng: &mut ChaCha8Rng, sigma: f64) -> Vector3<f64> {
     Vector3::new(gauss(rng), gauss(rng), gauss(rng)) * sigma
 }
+
+/// ViSP's Franka data: robot poses from ViSP's pose vectors, board poses from OpenCV 5.1 (our own
+/// detection comes with the camera issue).
+pub fn visp_set(dir: &std::path::Path) -> handeye::motion::PoseSet {
+    let text = std::fs::read_to_string(dir.join("opencv-5.1-board-poses.json")).expect("board poses");
+    let board: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let pairs = (1..=8)
+        .map(|n| {
+            let b = &board[format!("franka_pose_cPo_{n}")];
+            let v = |k: &str| Vector3::from_iterator((0..3).map(|i| b[k][i].as_f64().expect("number")));
+            handeye::motion::PosePair {
+                id: n.to_string(),
+                base_from_flange: handeye::motion::pairs_file::read_visp_pose_vector(
+                    &dir.join(format!("franka_pose_rPe_{n}.yaml")),
+                )
+                .expect("pose vector"),
+                camera_from_target: handeye::geometry::Se3::from_rotvec_translation(&v("thetau"), &(v("t") * 1000.0)),
+                camera_covariance: None,
+            }
+        })
+        .collect();
+    handeye::motion::PoseSet::new(handeye::motion::Setup::EyeInHand, handeye::io::LengthUnit::Metre, pairs)
+        .expect("valid")
+}
