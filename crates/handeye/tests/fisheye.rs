@@ -171,7 +171,8 @@ fn fisheye_dual<D: num_dual::DualNum<Primitive = f64> + Copy>(v: nalgebra::SVect
 
 #[test]
 fn fisheye_jacobians_match_num_dual() {
-    let k = [-0.013, 0.021, -0.018, 0.0042, 0.0, 0.0, 0.0, 0.0];
+    let mut k = [0.0; model::MAX_COEFFICIENTS];
+    k[..4].copy_from_slice(&[-0.013, 0.021, -0.018, 0.0042]);
     // Up to θ = 78° off the axis (r = 4.9).
     for (x, y) in [(0.31, -0.22), (1.2, 0.9), (-3.1, 3.8), (1e-3, -2e-3)] {
         let v = nalgebra::SVector::<f64, 6>::from([x, y, k[0], k[1], k[2], k[3]]);
@@ -274,5 +275,5 @@ fn recovers_a_fisheye_camera_exactly() {
         ..options
     };
     let cal = calibrate(&views, (640, 480), &fixed).unwrap();
-    assert_eq!(&cal.camera.distortion[2..], &[0.0; 6]);
+    assert_eq!(&cal.camera.distortion[2..], &[0.0; 12]);
 }

@@ -12,11 +12,14 @@ pub fn handeye() -> Command {
 
 /// `../shared/data/<name>` next to the repository (real third-party data, never copied into the
 /// repository), or `None` with a notice where it is absent; a panic where it is absent and
-/// `CI=true`, so CI cannot skip it silently.
+/// `CI=true`, so CI cannot skip it silently. `HANDEYE_SHARED_DATA` names another data folder
+/// (a worktree one level deeper than the clone).
 pub fn shared_data(name: &str) -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(name);
+    let root = std::env::var_os("HANDEYE_SHARED_DATA").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"),
+        PathBuf::from,
+    );
+    let dir = root.join(name);
     if dir.is_dir() {
         return Some(dir);
     }

@@ -18,14 +18,18 @@
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3, Matrix3, Matrix3x6, Point2, Vector2, Vector6};
 
 use crate::camera::clustered::SmallSample;
-use crate::camera::model::{CameraModel, DistortionModel, distort_model, model_jacobian};
+use crate::camera::model::{
+    CameraModel, Coefficients, DistortionModel, MAX_COEFFICIENTS, distort_model, model_jacobian,
+};
 use crate::camera::zhang::{PlanarView, zhang};
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{Se3, so3};
 use crate::solve::{Loss, Options, ResidualScale, SchurParams, SchurProblem, SchurSolution, minimize_schur};
 
 /// The names of the intrinsic parameters in their order in the parameter vector.
-pub const PARAMETER_NAMES: [&str; 12] = ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+pub const PARAMETER_NAMES: [&str; 4 + MAX_COEFFICIENTS] = [
+    "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4", "tau_x", "tau_y",
+];
 
 /// Options of [`calibrate`].
 #[derive(Debug, Clone, PartialEq)]
@@ -101,8 +105,8 @@ impl Default for CalibrationOptions {
 }
 
 /// Parse a comma-separated list of held parameters (the option `fix`): parameter names, plus
-/// `principal_point` (cx, cy), `focal` (fx, fy), `tangential` (p1, p2) and `distortion` (all
-/// coefficients).
+/// `principal_point` (cx, cy), `focal` (fx, fy), `tangential` (p1, p2), `prism` (s1–s4), `tilt`
+/// (tau_x, tau_y) and `distortion` (all coefficients).
 pub fn parse_fixed(list: &str) -> Result<Vec<String>, InputError> {
     let mut out = Vec::new();
     for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
@@ -111,13 +115,15 @@ pub fn parse_fixed(list: &str) -> Result<Vec<String>, InputError> {
             "principal_point" | "pp" => vec!["cx", "cy"],
             "focal" | "focal_length" => vec!["fx", "fy"],
             "tangential" => vec!["p1", "p2"],
+            "prism" | "thin_prism" => vec!["s1", "s2", "s3", "s4"],
+            "tilt" => vec!["tau_x", "tau_y"],
             "distortion" => PARAMETER_NAMES[4..].to_vec(),
             name if PARAMETER_NAMES.contains(&name) => {
                 vec![PARAMETER_NAMES[PARAMETER_NAMES.iter().position(|p| *p == name).unwrap_or(0)]]
             }
             _ => {
                 return Err(InputError::new(format!("unknown parameter `{item}`")).item("fix").help(
-                    "name parameters among fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6, principal_point, focal, tangential, distortion",
+                    "name parameters among fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4, tau_x, tau_y, principal_point, focal, tangential, prism, tilt, distortion",
                 ));
             }
         };
@@ -156,18 +162,32 @@ fn fixed_indices(fixed: &[String], model: DistortionModel) -> Result<Vec<usize>>
     Ok(out)
 }
 
-/// Start values of the refinement: Zhang's closed form (for the fisheye model with k = 0), and
-/// for the fisheye model also OpenCV's `cv::fisheye::calibrate` start (f = max(w, h)/π, the
-/// image centre, k = 0, each pose from the homography of the corners unprojected with it).
+/// Start values of the refinement: Zhang's closed form (for the fisheye model with k = 0); for
+/// a model that extends a simpler one ([`DistortionModel::simpler`]) also that model's refined
+/// camera and poses with the extra terms at 0, so that the richer model never fits worse; for
+/// the fisheye model also OpenCV's `cv::fisheye::calibrate` start (f = max(w, h)/π, the image
+/// centre, k = 0, each pose from the homography of the corners unprojected with it).
 fn starts(
     views: &[PlanarView],
     image_size: (u32, u32),
-    model: DistortionModel,
+    options: &CalibrationOptions,
 ) -> Result<Vec<(CameraModel, Vec<Se3>)>> {
+    let model = options.model;
     let zhang = zhang(views, image_size);
     if model != DistortionModel::Fisheye {
         let z = zhang?;
-        return Ok(vec![(z.camera, z.poses)]);
+        let mut out = vec![(z.camera, z.poses)];
+        if let Some(simpler) = model.simpler() {
+            let options = CalibrationOptions {
+                model: simpler,
+                covariance: CovarianceModel::Gaussian,
+                ..options.clone()
+            };
+            if let Ok(c) = calibrate(views, image_size, &options) {
+                out.push((c.camera, c.views.iter().map(|v| v.camera_from_board).collect()));
+            }
+        }
+        return Ok(out);
     }
     let mut out = Vec::new();
     if let Some(start) = fisheye_start(views, image_size) {
@@ -316,7 +336,7 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
         max_iterations: 300,
         ..Options::default()
     };
-    let (initial_camera, solution) = refine_best(&problem, starts(views, image_size, model)?, &solve_options)?;
+    let (initial_camera, solution) = refine_best(&problem, starts(views, image_size, options)?, &solve_options)?;
     let g = &solution.params.global;
     let camera = problem.camera(g, image_size);
     camera
@@ -526,8 +546,8 @@ pub(crate) struct Reprojection<'a> {
 }
 
 impl Reprojection<'_> {
-    fn coefficients(&self, g: &DVector<f64>) -> [f64; 8] {
-        let mut k = [0.0; 8];
+    fn coefficients(&self, g: &DVector<f64>) -> Coefficients {
+        let mut k = [0.0; MAX_COEFFICIENTS];
         for (i, kk) in k.iter_mut().enumerate().take(self.model.len()) {
             *kk = g[4 + i];
         }
@@ -547,15 +567,18 @@ impl Reprojection<'_> {
     }
 }
 
-/// Pixel residual of one corner and (optionally) its Jacobians: `∂r/∂(fx, fy, cx, cy, k[8])` and
+/// `∂(u, v)/∂(fx, fy, cx, cy, k1, …, τy)`.
+pub(crate) type IntrinsicsJacobian = nalgebra::SMatrix<f64, 2, { 4 + MAX_COEFFICIENTS }>;
+
+/// Pixel residual of one corner and (optionally) its Jacobians: `∂r/∂(fx, fy, cx, cy, k[14])` and
 /// `∂r/∂δ` for `T ← exp(δ)·T`. `None` behind the camera.
 pub(crate) fn project_with_jacobians(
     intrinsics: [f64; 4],
-    k: &[f64; 8],
+    k: &Coefficients,
     model: DistortionModel,
     pose: &Se3,
     x: &nalgebra::Point3<f64>,
-) -> Option<(Point2<f64>, nalgebra::SMatrix<f64, 2, 12>, nalgebra::SMatrix<f64, 2, 6>)> {
+) -> Option<(Point2<f64>, IntrinsicsJacobian, nalgebra::SMatrix<f64, 2, 6>)> {
     let [fx, fy, cx, cy] = intrinsics;
     let p = pose.rotation * x.coords + pose.translation;
     if p.z <= 0.0 || p.z.is_nan() {
@@ -565,13 +588,13 @@ pub(crate) fn project_with_jacobians(
     let (d, jd) = distort_model(model, k, xn, yn);
     let uv = Point2::new(fx * d.x + cx, fy * d.y + cy);
     let f = Matrix2::new(fx, 0.0, 0.0, fy);
-    let mut ji = nalgebra::SMatrix::<f64, 2, 12>::zeros();
+    let mut ji = IntrinsicsJacobian::zeros();
     ji[(0, 0)] = d.x;
     ji[(1, 1)] = d.y;
     ji[(0, 2)] = 1.0;
     ji[(1, 3)] = 1.0;
     let jk = f * model_jacobian(model, k, xn, yn);
-    ji.fixed_view_mut::<2, 8>(0, 4).copy_from(&jk);
+    ji.fixed_view_mut::<2, MAX_COEFFICIENTS>(0, 4).copy_from(&jk);
     let z2 = p.z * p.z;
     let jproj = Matrix2x3::new(1.0 / p.z, 0.0, -p.x / z2, 0.0, 1.0 / p.z, -p.y / z2);
     let mut dp = Matrix3x6::zeros();
@@ -665,11 +688,14 @@ mod tests {
         for model in [
             DistortionModel::Standard,
             DistortionModel::Rational,
+            DistortionModel::ThinPrism,
+            DistortionModel::Tilted,
             DistortionModel::Fisheye,
         ] {
             let problem = Reprojection { views: &views, model };
             let mut g = DVector::from_vec(vec![
-                536.0, 530.0, 340.0, 236.0, -0.2, -0.04, 0.001, -0.0003, 0.2, 0.01, -0.02, 0.03,
+                536.0, 530.0, 340.0, 236.0, -0.2, -0.04, 0.001, -0.0003, 0.2, 0.01, -0.02, 0.03, 0.002, -0.001, 0.0015,
+                0.0007, 0.02, -0.03,
             ]);
             g = g.rows(0, 4 + model.len()).into_owned();
             let x = SchurParams {

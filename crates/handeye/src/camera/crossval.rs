@@ -11,6 +11,11 @@
 //! The projection difference (mrcal's check of a model's consistency) maps a grid of pixels
 //! through one half's camera to a ray and back through the other's, in px; no rotation between
 //! the two camera frames is fitted, so it is an upper bound of what mrcal reports.
+//!
+//! The held-out reprojection error of a halving predicts each half's views with the other
+//! half's camera (each held-out view's board pose fitted alone, [`board_pose`]):
+//! `√(Σ‖r‖²/N)` over the corners of both halves, px. It scores models
+//! ([`crate::camera::select`]): one that fits noise in one half predicts the other worse.
 
 use std::collections::BTreeMap;
 
@@ -22,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::calibrate::{Calibration, CalibrationOptions, CovarianceModel, calibrate};
 use crate::camera::model::CameraModel;
+use crate::camera::pose::board_pose;
 use crate::camera::zhang::PlanarView;
 use crate::error::{Error, InputError, Result};
 
@@ -66,6 +72,8 @@ pub struct CrossValidationOut {
     pub parameters: Vec<ParameterZOut>,
     /// How far the two halves' cameras map the same pixel apart.
     pub projection_difference: ProjectionDifferenceOut,
+    /// Mean over the halvings of the held-out reprojection error, px.
+    pub held_out_rms_px: f64,
     /// Each halving.
     pub halves: Vec<HalvingOut>,
     /// Whether the σ explain the disagreement.
@@ -98,6 +106,8 @@ pub struct HalvingOut {
     pub z: BTreeMap<String, f64>,
     /// Median over the grid of the projection difference, px.
     pub projection_median_px: f64,
+    /// Held-out reprojection error: each half's views through the other half's camera, px.
+    pub held_out_rms_px: f64,
 }
 
 /// The projection difference over a grid of the image, px.
@@ -138,6 +148,7 @@ struct Halving {
     first: Vec<usize>,
     z: Vec<(String, f64)>,
     distances: Vec<Option<f64>>,
+    held_out_rms_px: f64,
 }
 
 /// Cross-validate the calibration of `views` (named `names`) with `options` (module
@@ -217,16 +228,33 @@ fn halving(
 ) -> Result<Halving> {
     let (a, b): (Vec<_>, Vec<_>) = views.iter().enumerate().partition(|(i, _)| first.contains(i));
     let pick = |v: Vec<(usize, &PlanarView)>| v.into_iter().map(|(_, v)| v.clone()).collect::<Vec<_>>();
-    let c1 = calibrate(&pick(a), image_size, options)?;
-    let c2 = calibrate(&pick(b), image_size, options)?;
+    let (a, b) = (pick(a), pick(b));
+    let c1 = calibrate(&a, image_size, options)?;
+    let c2 = calibrate(&b, image_size, options)?;
+    let (sq1, n1) = held_out_squares(&c1.camera, &b)?;
+    let (sq2, n2) = held_out_squares(&c2.camera, &a)?;
     Ok(Halving {
         first,
+        held_out_rms_px: ((sq1 + sq2) / (n1 + n2) as f64).sqrt(),
         z: z_scores(&c1, &c2)?,
         distances: grid
             .iter()
             .map(|q| projection_distance(&c1.camera, &c2.camera, q))
             .collect(),
     })
+}
+
+/// `Σ‖r‖²` (px²) and the number of corners of `views` through `camera`, each view's board pose
+/// fitted alone.
+fn held_out_squares(camera: &CameraModel, views: &[PlanarView]) -> Result<(f64, usize)> {
+    let mut sum = 0.0;
+    let mut n = 0;
+    for v in views {
+        let pose = board_pose(camera, &v.object, &v.image)?;
+        sum += pose.rms_px * pose.rms_px * v.image.len() as f64;
+        n += v.image.len();
+    }
+    Ok((sum, n))
 }
 
 /// `z` of every parameter with a positive σ in both halves.
@@ -302,6 +330,7 @@ fn summarize(
         covariance: covariance.name().to_string(),
         parameters,
         projection_difference: projection_summary(halvings, axes),
+        held_out_rms_px: halvings.iter().map(|h| h.held_out_rms_px).sum::<f64>() / halvings.len() as f64,
         halves: halvings.iter().map(|h| halving_out(h, names)).collect(),
         verdict: verdict(worst),
     }
@@ -367,6 +396,7 @@ fn halving_out(h: &Halving, names: &[String]) -> HalvingOut {
         } else {
             crate::stats::median(&distances)
         },
+        held_out_rms_px: h.held_out_rms_px,
     }
 }
 

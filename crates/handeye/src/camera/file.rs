@@ -196,7 +196,7 @@ fn camera_with_model(camera: CameraModel, d: &[f64], named: Option<&str>) -> Res
     let Some(model) = DistortionModel::from_name(name) else {
         return Err(InputError::new(format!("distortion model `{name}` is not supported"))
             .item("distortion_model")
-            .help("plumb_bob (k1 k2 p1 p2 k3), rational_polynomial (k1 … k6) and equidistant (fisheye k1 … k4) are"));
+            .help("plumb_bob (k1 k2 p1 p2 k3), rational_polynomial (k1 … k6), thin_prism (… s1 … s4), tilted (… tau_x tau_y) and equidistant (fisheye k1 … k4) are"));
     };
     let mismatch = || {
         InputError::new(format!(
@@ -213,11 +213,31 @@ fn camera_with_model(camera: CameraModel, d: &[f64], named: Option<&str>) -> Res
         };
     }
     let mut camera = camera.with_distortion(d)?;
-    if model != camera.model && !(model == DistortionModel::Standard && d.iter().all(|x| *x == 0.0)) {
-        return Err(mismatch());
+    let implied = camera.model;
+    if let Some(m) = named_pinhole_model(model, implied, d) {
+        camera.model = m;
+        return Ok(camera);
     }
-    camera.model = model;
-    Ok(camera)
+    Err(mismatch().help(format!(
+        "{} has {} coefficients, in OpenCV's order",
+        model.name(),
+        model.len()
+    )))
+}
+
+/// The pinhole model of coefficients `d` named `named` whose count implies `implied`: the named
+/// one where it has `d.len()` coefficients or they imply it (or they are all zero for
+/// `plumb_bob`); the implied one for `rational_polynomial` with 12 or 14 (ROS passes `D` whole
+/// to OpenCV, which uses them all). `None` where they disagree.
+fn named_pinhole_model(named: DistortionModel, implied: DistortionModel, d: &[f64]) -> Option<DistortionModel> {
+    let zero = d.iter().all(|x| *x == 0.0);
+    if named == implied || named.len() == d.len() || (named == DistortionModel::Standard && zero) {
+        Some(named)
+    } else if named == DistortionModel::Rational && matches!(d.len(), 12 | 14) {
+        Some(implied)
+    } else {
+        None
+    }
 }
 
 /// The fields a JSON camera file may have: ours (what `camera_json` writes and `handeye
@@ -520,7 +540,22 @@ fn ros_matrix(name: &str, rows: usize, cols: usize, data: &[f64]) -> String {
     )
 }
 
-/// The ROS `camera_info` YAML text of a camera (as `camera_calibration_parsers` writes it).
+/// The ROS `distortion_model` of `model`; the thin-prism and tilted models are refused (ROS
+/// names none with 12 or 14 coefficients, and its `rational_polynomial` has 8).
+fn ros_name(model: DistortionModel) -> Result<&'static str, InputError> {
+    model.ros_name().ok_or_else(|| {
+        InputError::new(format!(
+            "the {} model ({} coefficients) has no ROS camera_info name (ROS rational_polynomial has 8)",
+            model.name(),
+            model.len()
+        ))
+        .item("distortion_model")
+        .help("write an OpenCV YAML or JSON camera file (--format opencv or json): OpenCV reads all the coefficients")
+    })
+}
+
+/// The ROS `camera_info` YAML text of a camera (as `camera_calibration_parsers` writes it);
+/// refused for the thin-prism and tilted models, which ROS does not name.
 pub fn ros_yaml_text(camera: &CameraModel, camera_name: &str) -> Result<String, Error> {
     check_finite(camera, None)?;
     let (w, h) = camera.image_size.ok_or_else(|| {
@@ -545,7 +580,7 @@ pub fn ros_yaml_text(camera: &CameraModel, camera_name: &str) -> Result<String, 
     } else {
         camera.model
     };
-    s += &format!("distortion_model: {}\n", model.ros_name());
+    s += &format!("distortion_model: {}\n", ros_name(model)?);
     s += &ros_matrix("distortion_coefficients", 1, d.len(), &d);
     s += &ros_matrix(
         "rectification_matrix",
@@ -569,10 +604,7 @@ pub fn camera_json(camera: &CameraModel, rms_px: Option<f64>) -> Result<Value, E
         v["image_height"] = json!(h);
     }
     v["camera_matrix"] = json!(rows);
-    v["distortion_model"] = json!(match camera.model {
-        DistortionModel::None => "none",
-        m => m.ros_name(),
-    });
+    v["distortion_model"] = json!(camera.model.file_name());
     v["dist_coeffs"] = json!(camera.coefficients());
     if let Some(r) = rms_px {
         v["rms_px"] = json!(r);

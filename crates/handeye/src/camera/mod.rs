@@ -13,6 +13,8 @@ pub mod file;
 pub mod model;
 pub mod output;
 pub mod pose;
+pub mod select;
+pub mod tilt;
 #[cfg(feature = "images")]
 pub mod usable;
 pub mod zhang;

@@ -7,15 +7,18 @@
 //! ```text
 //! x = X/Z, y = Y/Z, r² = x² + y²
 //! radial = (1 + k1·r² + k2·r⁴ + k3·r⁶) / (1 + k4·r² + k5·r⁴ + k6·r⁶)
-//! x' = x·radial + 2·p1·x·y + p2·(r² + 2x²)
-//! y' = y·radial + p1·(r² + 2y²) + 2·p2·x·y
-//! u = fx·x' + cx,   v = fy·y' + cy
+//! x' = x·radial + 2·p1·x·y + p2·(r² + 2x²) + s1·r² + s2·r⁴
+//! y' = y·radial + p1·(r² + 2y²) + 2·p2·x·y + s3·r² + s4·r⁴
+//! (x'', y'') = tilt(τx, τy)·(x', y')      ([`crate::camera::tilt`]; identity at τ = 0)
+//! u = fx·x'' + cx,   v = fy·y'' + cy
 //! ```
 //!
-//! Coefficients are kept in OpenCV's order `(k1, k2, p1, p2, k3, k4, k5, k6)`.
-//! [`DistortionModel::Standard`] uses the first five (OpenCV's default, ROS `plumb_bob`),
-//! [`DistortionModel::Rational`] all eight (OpenCV `CALIB_RATIONAL_MODEL`, ROS
-//! `rational_polynomial`).
+//! Coefficients are kept in OpenCV's order `(k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4,
+//! τx, τy)`. [`DistortionModel::Standard`] uses the first five (OpenCV's default, ROS
+//! `plumb_bob`), [`DistortionModel::Rational`] eight (OpenCV `CALIB_RATIONAL_MODEL`, ROS
+//! `rational_polynomial`), [`DistortionModel::ThinPrism`] twelve (`| CALIB_THIN_PRISM_MODEL`)
+//! and [`DistortionModel::Tilted`] all fourteen (`| CALIB_TILTED_MODEL`); ROS has no name
+//! for the last two.
 //!
 //! [`DistortionModel::Fisheye`] is OpenCV's `cv::fisheye` (Kannala–Brandt; ROS `equidistant`),
 //! with its coefficients `(k1, k2, k3, k4)` in the first four entries and skew α = 0:
@@ -27,6 +30,7 @@
 
 use nalgebra::{Matrix2, Matrix3, Point2, Point3, SMatrix, Vector2, Vector3};
 
+use crate::camera::tilt::Tilt;
 use crate::error::InputError;
 
 /// Which distortion coefficients a camera uses.
@@ -39,12 +43,24 @@ pub enum DistortionModel {
     Standard,
     /// `k1, k2, p1, p2, k3, k4, k5, k6` (ROS `rational_polynomial`).
     Rational,
+    /// The rational model and OpenCV's thin prism `s1, s2, s3, s4` (12 coefficients).
+    ThinPrism,
+    /// The thin-prism model and OpenCV's sensor tilt `τx, τy`, rad (14 coefficients).
+    Tilted,
     /// `k1, k2, k3, k4` of OpenCV's `cv::fisheye` (ROS `equidistant`).
     Fisheye,
 }
 
+/// Number of OpenCV pinhole distortion coefficients (the tilted model's).
+pub const MAX_COEFFICIENTS: usize = 14;
+
+/// The distortion coefficients of a camera, OpenCV order; entries beyond the model's are zero.
+pub type Coefficients = [f64; MAX_COEFFICIENTS];
+
 /// Coefficient names of the pinhole models, OpenCV order.
-const PINHOLE_NAMES: [&str; 8] = ["k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"];
+pub const PINHOLE_NAMES: [&str; MAX_COEFFICIENTS] = [
+    "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6", "s1", "s2", "s3", "s4", "tau_x", "tau_y",
+];
 
 /// Coefficient names of the fisheye model, OpenCV order.
 const FISHEYE_NAMES: [&str; 4] = ["k1", "k2", "k3", "k4"];
@@ -56,7 +72,33 @@ impl DistortionModel {
             DistortionModel::None => 0,
             DistortionModel::Standard => 5,
             DistortionModel::Rational => 8,
+            DistortionModel::ThinPrism => 12,
+            DistortionModel::Tilted => 14,
             DistortionModel::Fisheye => 4,
+        }
+    }
+
+    /// The model this one extends by more coefficients (rational → pinhole, thin-prism →
+    /// rational, tilted → thin-prism); `None` for the others.
+    pub fn simpler(self) -> Option<Self> {
+        match self {
+            DistortionModel::Rational => Some(DistortionModel::Standard),
+            DistortionModel::ThinPrism => Some(DistortionModel::Rational),
+            DistortionModel::Tilted => Some(DistortionModel::ThinPrism),
+            _ => None,
+        }
+    }
+
+    /// Its name on the command line: `none`, `pinhole`, `rational`, `thin_prism`, `tilted`,
+    /// `fisheye`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DistortionModel::None => "none",
+            DistortionModel::Standard => "pinhole",
+            DistortionModel::Rational => "rational",
+            DistortionModel::ThinPrism => "thin_prism",
+            DistortionModel::Tilted => "tilted",
+            DistortionModel::Fisheye => "fisheye",
         }
     }
 
@@ -69,11 +111,13 @@ impl DistortionModel {
     }
 
     /// The model named `name`: `pinhole` (or `standard`, `plumb_bob`), `rational`
-    /// (`rational_polynomial`), `fisheye` (`equidistant`), `none`.
+    /// (`rational_polynomial`), `thin_prism`, `tilted`, `fisheye` (`equidistant`), `none`.
     pub fn from_name(name: &str) -> Option<Self> {
-        match name.to_ascii_lowercase().as_str() {
+        match name.to_ascii_lowercase().replace('-', "_").as_str() {
             "pinhole" | "standard" | "plumb_bob" | "opencv5" => Some(DistortionModel::Standard),
             "rational" | "rational_polynomial" | "opencv8" => Some(DistortionModel::Rational),
+            "thin_prism" | "opencv12" => Some(DistortionModel::ThinPrism),
+            "tilted" | "opencv14" => Some(DistortionModel::Tilted),
             "fisheye" | "equidistant" | "kannala_brandt" => Some(DistortionModel::Fisheye),
             "none" => Some(DistortionModel::None),
             _ => None,
@@ -85,27 +129,43 @@ impl DistortionModel {
         self == DistortionModel::None
     }
 
-    /// The model of a list of `n` OpenCV coefficients (4, 5, 8; more only if the extra ones are
-    /// zero: thin-prism and tilt terms are not supported).
+    /// The simplest pinhole model of a list of OpenCV coefficients: 0, 4 or 5 (`k1 k2 p1 p2
+    /// [k3]`), 8 (… `k4 k5 k6`), 12 (… `s1 s2 s3 s4`), 14 (… `τx τy`); trailing terms that
+    /// are all zero fall to the smaller model (14 with τ = 0 is thin-prism, 12 with s = 0 rational).
     pub fn for_coefficients(coefficients: &[f64]) -> Result<Self, InputError> {
+        let zero_from = |i: usize| coefficients[i..].iter().all(|c| *c == 0.0);
         match coefficients.len() {
             0 => Ok(DistortionModel::None),
             4 | 5 => Ok(DistortionModel::Standard),
             8 => Ok(DistortionModel::Rational),
-            12 | 14 if coefficients[8..].iter().all(|c| *c == 0.0) => Ok(DistortionModel::Rational),
+            12 | 14 if zero_from(8) => Ok(DistortionModel::Rational),
+            12 => Ok(DistortionModel::ThinPrism),
+            14 if zero_from(12) => Ok(DistortionModel::ThinPrism),
+            14 => Ok(DistortionModel::Tilted),
             n => Err(InputError::new(format!(
-                "{n} distortion coefficients: only OpenCV's 4, 5 (k1 k2 p1 p2 [k3]) and 8 (… k4 k5 k6) are supported"
+                "{n} distortion coefficients: OpenCV has 4, 5 (k1 k2 p1 p2 [k3]), 8 (… k4 k5 k6), 12 (… s1 s2 s3 s4) or 14 (… τx τy)"
             ))
-            .help("thin-prism (s1–s4) and tilt (τx, τy) terms must be zero")),
+            .help("write the coefficients in OpenCV's order, as many as the model has")),
         }
     }
 
-    /// The ROS `distortion_model` name.
-    pub fn ros_name(self) -> &'static str {
+    /// The ROS `distortion_model` name; `None` for the thin-prism and tilted models, which ROS
+    /// does not name (its `rational_polynomial` has 8 coefficients).
+    pub fn ros_name(self) -> Option<&'static str> {
         match self {
-            DistortionModel::Rational => "rational_polynomial",
-            DistortionModel::Fisheye => "equidistant",
-            _ => "plumb_bob",
+            DistortionModel::Rational => Some("rational_polynomial"),
+            DistortionModel::Fisheye => Some("equidistant"),
+            DistortionModel::ThinPrism | DistortionModel::Tilted => None,
+            _ => Some("plumb_bob"),
+        }
+    }
+
+    /// The `distortion_model` written in JSON camera files and outputs: the ROS name where there
+    /// is one, else [`Self::name`] (`thin_prism`, `tilted`); `none` without distortion.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            DistortionModel::None => "none",
+            m => m.ros_name().unwrap_or(m.name()),
         }
     }
 }
@@ -127,9 +187,9 @@ pub struct CameraModel {
     pub cx: f64,
     /// Principal point v, px.
     pub cy: f64,
-    /// `(k1, k2, p1, p2, k3, k4, k5, k6)`, or `(k1, k2, k3, k4)` for the fisheye model; entries
-    /// beyond the model's are zero.
-    pub distortion: [f64; 8],
+    /// `(k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4, τx, τy)`, or `(k1, k2, k3, k4)` for
+    /// the fisheye model; entries beyond the model's are zero.
+    pub distortion: Coefficients,
     /// Which coefficients are in use.
     pub model: DistortionModel,
     /// Image `(width, height)` the camera was calibrated at, px.
@@ -144,16 +204,16 @@ impl CameraModel {
             fy,
             cx,
             cy,
-            distortion: [0.0; 8],
+            distortion: [0.0; MAX_COEFFICIENTS],
             model: DistortionModel::None,
             image_size: None,
         }
     }
 
-    /// Set the distortion coefficients (OpenCV order; 0, 4, 5 or 8 of them).
+    /// Set the distortion coefficients (OpenCV order; 0, 4, 5, 8, 12 or 14 of them).
     pub fn with_distortion(mut self, coefficients: &[f64]) -> Result<Self, InputError> {
         self.model = DistortionModel::for_coefficients(coefficients)?;
-        self.distortion = [0.0; 8];
+        self.distortion = [0.0; MAX_COEFFICIENTS];
         for (d, c) in self.distortion.iter_mut().zip(coefficients) {
             *d = *c;
         }
@@ -176,7 +236,7 @@ impl CameraModel {
     /// A camera with the fisheye model's coefficients `(k1, k2, k3, k4)`.
     pub fn with_fisheye(mut self, k: [f64; 4]) -> Self {
         self.model = DistortionModel::Fisheye;
-        self.distortion = [0.0; 8];
+        self.distortion = [0.0; MAX_COEFFICIENTS];
         self.distortion[..4].copy_from_slice(&k);
         self
     }
@@ -217,7 +277,7 @@ impl CameraModel {
             .help(if self.model == DistortionModel::Fisheye {
                 "check the order of the coefficients (OpenCV fisheye: k1 k2 k3 k4)"
             } else {
-                "check the order of the coefficients (OpenCV: k1 k2 p1 p2 k3 k4 k5 k6)"
+                "check the order of the coefficients (OpenCV: k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4 τx τy)"
             }));
         }
         Ok(())
@@ -285,7 +345,7 @@ impl CameraModel {
 }
 
 /// `(x', y')` and `∂(x', y')/∂(x, y)` of the distortion `model` with coefficients `k`.
-pub fn distort_model(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+pub fn distort_model(model: DistortionModel, k: &Coefficients, x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
     match model {
         DistortionModel::Fisheye => distort_fisheye(k, x, y),
         _ => distort(k, x, y),
@@ -294,7 +354,7 @@ pub fn distort_model(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> (V
 
 /// `∂(x', y')/∂k` of the distortion `model` at normalized `(x, y)`; columns in the order of
 /// the model's coefficients (entries beyond them are zero).
-pub fn model_jacobian(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> SMatrix<f64, 2, 8> {
+pub fn model_jacobian(model: DistortionModel, k: &Coefficients, x: f64, y: f64) -> SMatrix<f64, 2, MAX_COEFFICIENTS> {
     match model {
         DistortionModel::Fisheye => fisheye_jacobian(x, y),
         _ => distortion_jacobian(k, x, y),
@@ -302,7 +362,7 @@ pub fn model_jacobian(model: DistortionModel, k: &[f64; 8], x: f64, y: f64) -> S
 }
 
 /// `θ = atan(r)` and `θd/r` (1 at `r = 0`).
-fn fisheye_scale(k: &[f64; 8], r: f64) -> (f64, f64) {
+fn fisheye_scale(k: &Coefficients, r: f64) -> (f64, f64) {
     let theta = r.atan();
     let t2 = theta * theta;
     let theta_d = theta * (1.0 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
@@ -310,7 +370,7 @@ fn fisheye_scale(k: &[f64; 8], r: f64) -> (f64, f64) {
 }
 
 /// `(x', y')` and `∂(x', y')/∂(x, y)` of OpenCV's fisheye model, coefficients `k[..4]`.
-pub fn distort_fisheye(k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+pub fn distort_fisheye(k: &Coefficients, x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
     let r = (x * x + y * y).sqrt();
     let (theta, s) = fisheye_scale(k, r);
     let t2 = theta * theta;
@@ -326,9 +386,9 @@ pub fn distort_fisheye(k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f
 }
 
 /// `∂(x', y')/∂(k1, k2, k3, k4)` of the fisheye model (columns 0–3).
-pub fn fisheye_jacobian(x: f64, y: f64) -> SMatrix<f64, 2, 8> {
+pub fn fisheye_jacobian(x: f64, y: f64) -> SMatrix<f64, 2, MAX_COEFFICIENTS> {
     let r = (x * x + y * y).sqrt();
-    let mut j = SMatrix::<f64, 2, 8>::zeros();
+    let mut j = SMatrix::<f64, 2, MAX_COEFFICIENTS>::zeros();
     if r < 1e-12 {
         return j;
     }
@@ -345,7 +405,7 @@ pub fn fisheye_jacobian(x: f64, y: f64) -> SMatrix<f64, 2, 8> {
 
 /// Normalized `(x, y)` of distorted `(x', y')` under the fisheye model: Newton on
 /// `θd(θ) = |(x', y')|` for θ in [0, π/2), then `r = tan θ`. `None` where it does not converge.
-fn undistort_fisheye(k: &[f64; 8], target: Vector2<f64>) -> Option<Vector2<f64>> {
+fn undistort_fisheye(k: &Coefficients, target: Vector2<f64>) -> Option<Vector2<f64>> {
     let theta_d = target.norm();
     if theta_d < 1e-15 {
         return Some(target);
@@ -356,7 +416,7 @@ fn undistort_fisheye(k: &[f64; 8], target: Vector2<f64>) -> Option<Vector2<f64>>
 
 /// The angle θ ∈ [0, π) off the optical axis with `θd(θ) = theta_d` under the fisheye model,
 /// by Newton's method; `None` where it does not converge to 1e-10 or θd is not increasing.
-fn fisheye_theta(k: &[f64; 8], theta_d: f64) -> Option<f64> {
+fn fisheye_theta(k: &Coefficients, theta_d: f64) -> Option<f64> {
     let mut theta = theta_d.min(1.5);
     for _ in 0..50 {
         let t2 = theta * theta;
@@ -376,9 +436,20 @@ fn fisheye_theta(k: &[f64; 8], theta_d: f64) -> Option<f64> {
     ((0.0..std::f64::consts::PI).contains(&theta) && residual.abs() <= 1e-10).then_some(theta)
 }
 
-/// `(x', y')` and `∂(x', y')/∂(x, y)` of OpenCV's distortion with coefficients `k`.
-pub fn distort(k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
-    let [k1, k2, p1, p2, k3, k4, k5, k6] = *k;
+/// `(x'', y'')` and `∂(x'', y'')/∂(x, y)` of OpenCV's pinhole distortion with coefficients `k`
+/// (the module documentation's formula; the tilt is skipped where `τx = τy = 0`).
+pub fn distort(k: &Coefficients, x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+    let (d, j) = distort_untilted(k, x, y);
+    if k[12] == 0.0 && k[13] == 0.0 {
+        return (d, j);
+    }
+    let (out, jd, _) = Tilt::new(k[12], k[13]).apply(&d);
+    (out, jd * j)
+}
+
+/// `(x', y')` and `∂(x', y')/∂(x, y)`: radial, tangential and thin-prism terms, before the tilt.
+fn distort_untilted(k: &Coefficients, x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
+    let [k1, k2, p1, p2, k3, k4, k5, k6, s1, s2, s3, s4, ..] = *k;
     let r2 = x * x + y * y;
     let r4 = r2 * r2;
     let r6 = r4 * r2;
@@ -388,25 +459,37 @@ pub fn distort(k: &[f64; 8], x: f64, y: f64) -> (Vector2<f64>, Matrix2<f64>) {
     let dnum = k1 + 2.0 * k2 * r2 + 3.0 * k3 * r4; // d num / d r2
     let dden = k4 + 2.0 * k5 * r2 + 3.0 * k6 * r4;
     let dradial = (dnum * den - num * dden) / (den * den);
-    let xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-    let yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-    // d r2/dx = 2x, d r2/dy = 2y.
-    let dxd_dx = radial + x * dradial * 2.0 * x + 2.0 * p1 * y + p2 * 6.0 * x;
-    let dxd_dy = x * dradial * 2.0 * y + 2.0 * p1 * x + p2 * 2.0 * y;
-    let dyd_dx = y * dradial * 2.0 * x + p1 * 2.0 * x + 2.0 * p2 * y;
-    let dyd_dy = radial + y * dradial * 2.0 * y + p1 * 6.0 * y + 2.0 * p2 * x;
+    let xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x) + s1 * r2 + s2 * r4;
+    let yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y + s3 * r2 + s4 * r4;
+    // d r2/dx = 2x, d r2/dy = 2y; the prism terms' d/d r2 are s1 + 2·s2·r2 and s3 + 2·s4·r2.
+    let (dpx, dpy) = (s1 + 2.0 * s2 * r2, s3 + 2.0 * s4 * r2);
+    let dxd_dx = radial + x * dradial * 2.0 * x + 2.0 * p1 * y + p2 * 6.0 * x + dpx * 2.0 * x;
+    let dxd_dy = x * dradial * 2.0 * y + 2.0 * p1 * x + p2 * 2.0 * y + dpx * 2.0 * y;
+    let dyd_dx = y * dradial * 2.0 * x + p1 * 2.0 * x + 2.0 * p2 * y + dpy * 2.0 * x;
+    let dyd_dy = radial + y * dradial * 2.0 * y + p1 * 6.0 * y + 2.0 * p2 * x + dpy * 2.0 * y;
     (Vector2::new(xd, yd), Matrix2::new(dxd_dx, dxd_dy, dyd_dx, dyd_dy))
 }
 
-/// `∂(x', y')/∂(k1, k2, p1, p2, k3, k4, k5, k6)` at normalized `(x, y)`.
-pub fn distortion_jacobian(k: &[f64; 8], x: f64, y: f64) -> SMatrix<f64, 2, 8> {
-    let [k1, k2, _p1, _p2, k3, k4, k5, k6] = *k;
+/// `∂(x'', y'')/∂k` at normalized `(x, y)`, columns in OpenCV's order `(k1, k2, p1, p2, k3, k4,
+/// k5, k6, s1, s2, s3, s4, τx, τy)`.
+pub fn distortion_jacobian(k: &Coefficients, x: f64, y: f64) -> SMatrix<f64, 2, MAX_COEFFICIENTS> {
+    let mut j = untilted_jacobian(k, x, y);
+    let (d, _) = distort_untilted(k, x, y);
+    let (_, jd, jt) = Tilt::new(k[12], k[13]).apply(&d);
+    j = jd * j;
+    j.fixed_view_mut::<2, 2>(0, 12).copy_from(&jt);
+    j
+}
+
+/// `∂(x', y')/∂k` before the tilt (columns of τx, τy zero).
+fn untilted_jacobian(k: &Coefficients, x: f64, y: f64) -> SMatrix<f64, 2, MAX_COEFFICIENTS> {
+    let [k1, k2, _p1, _p2, k3, k4, k5, k6, ..] = *k;
     let r2 = x * x + y * y;
     let r4 = r2 * r2;
     let r6 = r4 * r2;
     let num = 1.0 + k1 * r2 + k2 * r4 + k3 * r6;
     let den = 1.0 + k4 * r2 + k5 * r4 + k6 * r6;
-    let mut j = SMatrix::<f64, 2, 8>::zeros();
+    let mut j = SMatrix::<f64, 2, MAX_COEFFICIENTS>::zeros();
     // radial = num/den: d/dk1 = r2/den, …; d/dk4 = −num·r2/den², …
     let dr = [
         r2 / den,
@@ -424,6 +507,10 @@ pub fn distortion_jacobian(k: &[f64; 8], x: f64, y: f64) -> SMatrix<f64, 2, 8> {
     j[(1, 2)] = r2 + 2.0 * y * y;
     j[(0, 3)] = r2 + 2.0 * x * x;
     j[(1, 3)] = 2.0 * x * y;
+    j[(0, 8)] = r2;
+    j[(0, 9)] = r4;
+    j[(1, 10)] = r2;
+    j[(1, 11)] = r4;
     j
 }
 
@@ -439,33 +526,65 @@ mod tests {
 
     #[test]
     fn distortion_jacobians_match_finite_differences() {
-        let k = [-0.265, -0.0467, 0.00183, -0.000315, 0.2523, 0.01, -0.02, 0.03];
-        let (x, y) = (0.31, -0.22);
-        let (_, j) = distort(&k, x, y);
+        let rational = [-0.265, -0.0467, 0.00183, -0.000315, 0.2523, 0.01, -0.02, 0.03];
+        let mut k = [0.0; MAX_COEFFICIENTS];
+        // The rational model, then with thin-prism terms, then tilted (τ in rad).
+        for extra in [
+            &[][..],
+            &[0.002, -0.001, 0.0015, 0.0007],
+            &[0.002, -0.001, 0.0015, 0.0007, 0.02, -0.03],
+        ] {
+            k[..8].copy_from_slice(&rational);
+            k[8..8 + extra.len()].copy_from_slice(extra);
+            check_distortion_jacobians(&k, 0.31, -0.22);
+        }
+    }
+
+    /// `∂/∂(x, y)` and `∂/∂k` of [`distort`] against central differences.
+    fn check_distortion_jacobians(k: &Coefficients, x: f64, y: f64) {
+        let (_, j) = distort(k, x, y);
         let h = 1e-7;
         for (i, (dx, dy)) in [(h, 0.0), (0.0, h)].into_iter().enumerate() {
-            let fd = (distort(&k, x + dx, y + dy).0 - distort(&k, x - dx, y - dy).0) / (2.0 * h);
+            let fd = (distort(k, x + dx, y + dy).0 - distort(k, x - dx, y - dy).0) / (2.0 * h);
             assert!((fd - j.column(i)).norm() < 1e-8, "column {i}: {fd} vs {}", j.column(i));
         }
-        let jk = distortion_jacobian(&k, x, y);
-        for i in 0..8 {
-            let (mut a, mut b) = (k, k);
+        let jk = distortion_jacobian(k, x, y);
+        for i in 0..MAX_COEFFICIENTS {
+            let (mut a, mut b) = (*k, *k);
             a[i] += h;
             b[i] -= h;
             let fd = (distort(&a, x, y).0 - distort(&b, x, y).0) / (2.0 * h);
-            assert!((fd - jk.column(i)).norm() < 1e-8, "k[{i}]");
+            assert!(
+                (fd - jk.column(i)).norm() < 1e-8,
+                "k[{i}] of {k:?}: {fd} vs {}",
+                jk.column(i)
+            );
         }
     }
 
     #[test]
     fn undistort_inverts_projection() {
-        let cam = camera();
-        for (x, y) in [(0.0, 0.0), (0.5, -0.4), (-0.55, 0.35), (0.1, 0.02)] {
-            let uv = cam.project(&Point3::new(x, y, 1.0)).unwrap();
-            let back = cam.undistort(&uv).unwrap();
-            assert!((back - Vector2::new(x, y)).norm() < 1e-12, "{x}, {y}: {back}");
+        let mut d = camera().coefficients().to_vec();
+        d.extend([0.0, 0.0, 0.0, 0.002, -0.001, 0.0015, 0.0007]);
+        let prism = camera().with_distortion(&d).unwrap();
+        d.extend([0.02, -0.03]);
+        let tilted = camera().with_distortion(&d).unwrap();
+        assert_eq!(
+            (prism.model, tilted.model),
+            (DistortionModel::ThinPrism, DistortionModel::Tilted)
+        );
+        for cam in [camera(), prism, tilted] {
+            for (x, y) in [(0.0, 0.0), (0.5, -0.4), (-0.55, 0.35), (0.1, 0.02)] {
+                let uv = cam.project(&Point3::new(x, y, 1.0)).unwrap();
+                let back = cam.undistort(&uv).unwrap();
+                assert!(
+                    (back - Vector2::new(x, y)).norm() < 1e-12,
+                    "{:?} {x}, {y}: {back}",
+                    cam.model
+                );
+            }
+            assert!(cam.project(&Point3::new(0.0, 0.0, -1.0)).is_none());
         }
-        assert!(cam.project(&Point3::new(0.0, 0.0, -1.0)).is_none());
     }
 
     /// The fisheye rays invert the forward model to 1e-9 px over a 1280 × 960 image with
@@ -512,11 +631,17 @@ mod tests {
         assert_eq!(c.coefficients().len(), 5);
         let mut z = vec![0.0; 14];
         z[5] = 0.3;
-        assert_eq!(
-            DistortionModel::for_coefficients(&z).unwrap(),
-            DistortionModel::Rational
-        );
+        let model = |z: &[f64]| DistortionModel::for_coefficients(z).unwrap();
+        assert_eq!(model(&z), DistortionModel::Rational);
+        z[9] = 0.01;
+        assert_eq!(model(&z), DistortionModel::ThinPrism);
+        assert_eq!(model(&z[..12]), DistortionModel::ThinPrism);
         z[12] = 0.1;
-        assert!(DistortionModel::for_coefficients(&z).is_err());
+        assert_eq!(model(&z), DistortionModel::Tilted);
+        assert!(DistortionModel::for_coefficients(&z[..13]).is_err());
+        for m in [DistortionModel::ThinPrism, DistortionModel::Tilted] {
+            assert_eq!(DistortionModel::from_name(m.name()), Some(m));
+            assert_eq!((m.ros_name(), m.file_name()), (None, m.name()));
+        }
     }
 }

@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::BoardPose;
 use crate::camera::crossval::CrossValidationOut;
+use crate::camera::select::ModelSelectionOut;
 #[cfg(feature = "images")]
-use crate::camera::{CalibrationOptions, DistortionModel, ImageCalibration, ViewResult};
+use crate::camera::{CalibrationOptions, ImageCalibration, ViewResult};
 use crate::error::Result;
 use crate::io::{LengthUnit, TransformOut};
 
@@ -135,6 +136,9 @@ pub struct IntrinsicsOut {
     /// Split-half cross-validation of the σ, if asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_validation: Option<CrossValidationOut>,
+    /// The candidate models and the choice, with `--model auto`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_selection: Option<ModelSelectionOut>,
     /// Each view used, in input order.
     pub per_view: Vec<ViewCalibrationOut>,
     /// The images not used, with the reason.
@@ -188,6 +192,35 @@ impl IntrinsicsOut {
         Ok(doc)
     }
 
+    /// The model of `--model auto` for the views of `cal` ([`crate::camera::select`]; fisheye
+    /// among the candidates only for a wide-angle camera): the chosen model's calibration and
+    /// its document with the table of candidates, and the chosen model's cross-validation if
+    /// `report_cross_validation`.
+    pub fn with_model_selection(
+        cal: &ImageCalibration,
+        options: &CalibrationOptions,
+        cv: &crate::camera::crossval::CrossValidationOptions,
+        report_cross_validation: bool,
+    ) -> Result<(ImageCalibration, Self)> {
+        use crate::camera::select::{candidates, select_model_for};
+        let models = candidates(&cal.calibration.camera, false);
+        let selection = select_model_for(cal, options, cv, &models)?;
+        let chosen = ImageCalibration {
+            calibration: selection.calibration,
+            ..cal.clone()
+        };
+        let options = CalibrationOptions {
+            model: chosen.calibration.camera.model,
+            ..options.clone()
+        };
+        let mut doc = Self::new(&chosen, &options)?;
+        doc.model_selection = Some(selection.out);
+        if report_cross_validation {
+            doc.cross_validation = Some(selection.cross_validation);
+        }
+        Ok((chosen, doc))
+    }
+
     /// The document of a calibration from images; `options` are the ones it ran with (for the
     /// outlier warning). Refuses a non-finite camera or pose.
     pub fn new(cal: &ImageCalibration, options: &CalibrationOptions) -> Result<Self> {
@@ -208,16 +241,14 @@ impl IntrinsicsOut {
             image_width: cam.image_size.map(|s| s.0),
             image_height: cam.image_size.map(|s| s.1),
             camera_matrix: std::array::from_fn(|r| std::array::from_fn(|col| k[(r, col)])),
-            distortion_model: match cam.model {
-                DistortionModel::None => "none".to_string(),
-                m => m.ros_name().to_string(),
-            },
+            distortion_model: cam.model.file_name().to_string(),
             dist_coeffs: cam.coefficients().to_vec(),
             rms_px: c.rms_px,
             image_size: cam.image_size.map(|(w, h)| [w, h]),
             std_dev: c.std_dev.as_ref().map(|sd| sd.iter().cloned().collect()),
             std_dev_model: c.covariance_model.name().to_string(),
             cross_validation: None,
+            model_selection: None,
             per_view,
             not_used: cal
                 .skipped

@@ -349,7 +349,7 @@ pub(crate) mod tests {
             sum.sqrt()
         };
         let mut undistorted = est.camera;
-        undistorted.distortion = [0.0; 8];
+        undistorted.distortion = [0.0; crate::camera::model::MAX_COEFFICIENTS];
         assert!(rms(&est.camera) < rms(&undistorted), "{:?}", est.camera.distortion);
         assert!(zhang(&views[..2], (640, 480)).is_err());
     }

@@ -15,8 +15,11 @@ pub fn repo_root() -> PathBuf {
 /// `../shared/data/<name>` next to the repository (real third-party data, never copied into the
 /// repository). Returns `None` with a printed notice where it is absent, so a user's fresh clone
 /// still passes; **panics** where it is absent and `CI=true`, so CI cannot skip it silently.
+/// `HANDEYE_SHARED_DATA` names another data folder (a worktree one level deeper than the clone).
 pub fn shared_data(name: &str) -> Option<PathBuf> {
-    let dir = repo_root().join("../shared/data").join(name);
+    let root =
+        std::env::var_os("HANDEYE_SHARED_DATA").map_or_else(|| repo_root().join("../shared/data"), PathBuf::from);
+    let dir = root.join(name);
     if dir.is_dir() {
         return Some(dir);
     }

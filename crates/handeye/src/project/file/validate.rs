@@ -168,6 +168,8 @@ fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> 
         Some(d) => match d.get_ref().as_str() {
             "standard" => DistortionModel::Standard,
             "rational" => DistortionModel::Rational,
+            "thin_prism" => DistortionModel::ThinPrism,
+            "tilted" => DistortionModel::Tilted,
             "fisheye" => DistortionModel::Fisheye,
             "none" => DistortionModel::None,
             other => {
@@ -177,7 +179,7 @@ fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> 
                         Some(d.span()),
                         format!("unknown distortion model `{other}`"),
                     )
-                    .help("write standard, rational, fisheye or none"));
+                    .help("write standard, rational, thin_prism, tilted, fisheye or none"));
             }
         },
     };

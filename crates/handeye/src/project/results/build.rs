@@ -3,7 +3,7 @@
 use nalgebra::{Matrix6, Point2, Vector2};
 
 use super::*;
-use crate::camera::{CameraModel, DistortionModel};
+use crate::camera::CameraModel;
 use crate::error::Result;
 use crate::geometry::{Frame, Mean, Se3};
 use crate::io::output::check_finite;
@@ -59,10 +59,7 @@ pub fn camera_model(camera: &CameraModel, rms_px: Option<f64>) -> Result<CameraM
         image_width: camera.image_size.map(|s| s.0),
         image_height: camera.image_size.map(|s| s.1),
         camera_matrix: std::array::from_fn(|r| std::array::from_fn(|c| k[(r, c)])),
-        distortion_model: match camera.model {
-            DistortionModel::None => "none".to_string(),
-            m => m.ros_name().to_string(),
-        },
+        distortion_model: camera.model.file_name().to_string(),
         dist_coeffs: camera.coefficients().to_vec(),
         rms_px,
     };
