@@ -7,6 +7,7 @@ use handeye::InputError;
 use handeye::board::BoardSpec;
 use handeye::camera::crossval::{CrossValidationOptions, CrossValidationOut};
 use handeye::camera::output::IntrinsicsOut;
+use handeye::camera::select::ModelSelectionOut;
 use handeye::camera::{
     Calibration, CalibrationOptions, CovarianceModel, DistortionModel, ImageCalibration, calibrate_corner_file,
     calibrate_detections,
@@ -34,13 +35,19 @@ pub struct Args {
     /// Calibrate from this corner file (the `detect --json` format) instead of images.
     #[arg(long, value_name = "FILE")]
     corners: Option<PathBuf>,
-    /// Hold parameters fixed (comma-separated): fx, fy, cx, cy, k1…k6, p1, p2, principal_point,
-    /// focal, tangential, distortion. Fixed coefficients stay 0.
+    /// Hold parameters fixed (comma-separated): fx, fy, cx, cy, k1…k6, p1, p2, s1…s4, tau_x,
+    /// tau_y, principal_point, focal, tangential, prism, tilt, distortion. Fixed coefficients
+    /// stay 0.
     #[arg(long, value_name = "LIST")]
     fix: Option<String>,
     /// The camera model: pinhole (k1 k2 p1 p2 k3), rational (k1…k6, p1, p2; OpenCV
-    /// CALIB_RATIONAL_MODEL) or fisheye (k1…k4; OpenCV cv::fisheye, ROS equidistant).
-    #[arg(long, value_name = "MODEL", default_value = "pinhole", value_parser = ["pinhole", "rational", "fisheye"])]
+    /// CALIB_RATIONAL_MODEL), thin_prism (rational + s1…s4; CALIB_RATIONAL_MODEL |
+    /// CALIB_THIN_PRISM_MODEL), tilted (thin_prism + tau_x, tau_y; | CALIB_TILTED_MODEL) or
+    /// fisheye (k1…k4; OpenCV cv::fisheye, ROS equidistant), or auto: the simplest of pinhole,
+    /// rational, thin_prism and tilted (and fisheye for a wide-angle camera) whose held-out
+    /// reprojection error over the --cross-validate halvings (default 10) is not significantly
+    /// worse than the best's; the table of candidates is reported.
+    #[arg(long, value_name = "MODEL", default_value = "pinhole", value_parser = ["pinhole", "rational", "thin_prism", "tilted", "fisheye", "auto"])]
     model: String,
     /// The rational model: the same as --model rational.
     #[arg(long, conflicts_with = "model")]
@@ -93,17 +100,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             (calibrate_detections(&results, &args.board, &options)?, results.len())
         }
     };
-    let cv = args.cross_validate.map(|halvings| CrossValidationOptions {
-        halvings,
-        ..CrossValidationOptions::default()
-    });
-    let doc = IntrinsicsOut::with_cross_validation(&cal, &options, cv.as_ref()).map_err(|e| match e {
-        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
-            ie.item = Some("--cross-validate".into());
-            Error::Input(ie)
-        }
-        other => other,
-    })?;
+    let (cal, doc) = document(cal, &options, args)?;
     for w in &doc.warnings {
         eprintln!("warning: {w}");
     }
@@ -128,11 +125,40 @@ pub fn run(args: &Args) -> Result<(), Error> {
         print!("{}", output::json_text(&json));
     } else {
         print_text(&cal, images_seen);
+        if let Some(selection) = &doc.model_selection {
+            print_model_selection(selection);
+        }
         if let Some(cv) = &doc.cross_validation {
             print_cross_validation(cv);
         }
     }
     Ok(())
+}
+
+/// The document of the calibration, with the cross-validation if asked for; with `--model
+/// auto` the model chosen, its calibration and the table of candidates.
+fn document(
+    cal: ImageCalibration,
+    options: &CalibrationOptions,
+    args: &Args,
+) -> Result<(ImageCalibration, IntrinsicsOut), Error> {
+    let cv = args.cross_validate.map(|halvings| CrossValidationOptions {
+        halvings,
+        ..CrossValidationOptions::default()
+    });
+    let result = if args.model == "auto" {
+        let cv = cv.unwrap_or_default();
+        IntrinsicsOut::with_model_selection(&cal, options, &cv, args.cross_validate.is_some())
+    } else {
+        IntrinsicsOut::with_cross_validation(&cal, options, cv.as_ref()).map(|doc| (cal, doc))
+    };
+    result.map_err(|e| match e {
+        Error::Input(mut ie) if ie.item.as_deref() == Some("cross_validate") => {
+            ie.item = Some("--cross-validate".into());
+            Error::Input(ie)
+        }
+        other => other,
+    })
 }
 
 /// The calibration's options and the format of `--out`, checked.
@@ -177,11 +203,22 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
             .help("write opencv, ros or json")
             .into());
     }
+    // `auto` starts from the pinhole model; the candidates are calibrated later.
     let model = if args.rational {
         DistortionModel::Rational
     } else {
         DistortionModel::from_name(&args.model).unwrap_or_default()
     };
+    if format == Some(CameraFormat::Ros) && model.ros_name().is_none() {
+        return Err(InputError::new(format!(
+            "--model {} has {} coefficients and no ROS camera_info name (ROS rational_polynomial has 8)",
+            model.name(),
+            model.len()
+        ))
+        .item("--format")
+        .help("write --format opencv or json (OpenCV reads all the coefficients), or calibrate --model rational")
+        .into());
+    }
     let options = CalibrationOptions {
         model,
         fixed,
@@ -256,6 +293,32 @@ fn print_views(cal: &ImageCalibration) {
     for (p, why) in &cal.skipped {
         println!("  {:<width$}  not used: {why}", p.display());
     }
+}
+
+/// The table of `--model auto`: each candidate's parameters, RMS, held-out error and verdict.
+fn print_model_selection(s: &ModelSelectionOut) {
+    println!(
+        "\n  model selection over {} halvings (seed {}): {} (best held-out error: {})",
+        s.halvings, s.seed, s.chosen, s.best
+    );
+    println!(
+        "  {:<11} {:>6} {:>9} {:>13} {:>11} {:>6}  verdict",
+        "model", "params", "RMS (px)", "held-out (px)", "excess (px)", "t"
+    );
+    let num = |v: Option<f64>, d: usize| v.map_or_else(|| "–".to_string(), |x| format!("{x:.d$}"));
+    for c in &s.candidates {
+        println!(
+            "  {:<11} {:>6} {:>9} {:>13} {:>11} {:>6}  {}",
+            c.model,
+            c.parameters,
+            num(c.rms_px, 4),
+            num(c.cv_rms_px, 4),
+            num(c.cv_excess_px, 4),
+            num(c.t, 2),
+            c.verdict
+        );
+    }
+    println!("  rule: {}", s.rule);
 }
 
 /// The cross-validation's summary: each parameter's RMS z, the projection difference, the verdict.
