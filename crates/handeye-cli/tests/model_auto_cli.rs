@@ -34,6 +34,10 @@ fn intrinsics_model_auto_reports_the_candidates_and_picks_the_simplest_that_fits
     assert_eq!(names, ["pinhole", "rational", "thin_prism", "tilted"]);
     eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
     let chosen = s["chosen"].as_str().unwrap();
+    // Seen: pinhole, the only candidate whose halves (6 and 7 views of 640 × 480) can be
+    // calibrated with σ: the 8-, 12- and 14-coefficient models fail on a half (rank-deficient,
+    // or a corner that cannot be undistorted) and are listed as failed with the reason.
+    assert_eq!(chosen, "pinhole");
     let i = names.iter().position(|n| *n == chosen).unwrap();
     assert_eq!(rows[i]["verdict"], "chosen");
     // Every simpler candidate is significantly worse than the best; the chosen one is not.
@@ -43,10 +47,10 @@ fn intrinsics_model_auto_reports_the_candidates_and_picks_the_simplest_that_fits
     }
     assert!(rows[i]["t"].as_f64().is_none_or(|t| t <= 2.0));
     for r in rows {
-        assert!(
-            r["cv_rms_px"].as_f64().unwrap() > r["rms_px"].as_f64().unwrap() * 0.9,
-            "{r}"
-        );
+        match (r["cv_rms_px"].as_f64(), r["rms_px"].as_f64()) {
+            (Some(cv), Some(fit)) => assert!(cv > fit * 0.9, "{r}"),
+            _ => assert!(r["verdict"].as_str().unwrap().starts_with("failed: "), "{r}"),
+        }
     }
     // The document is the chosen model's calibration, with its cross-validation.
     let model = ::handeye::camera::DistortionModel::from_name(chosen).unwrap();
