@@ -197,13 +197,21 @@ pub fn cross_validate_calibration(
     options: &CalibrationOptions,
     cv: &CrossValidationOptions,
 ) -> Result<CrossValidationOut> {
-    let names: Vec<String> = cal.paths.iter().map(|p| p.display().to_string()).collect();
+    let (names, size) = named_views(cal, "the cross-validation")?;
+    cross_validate(&cal.views, &names, size, options, cv)
+}
+
+/// The views' names (their images' paths) and the image size of a calibration from detections;
+/// `what` names the step that needs them in the error.
+#[cfg(feature = "images")]
+pub(crate) fn named_views(cal: &crate::camera::ImageCalibration, what: &str) -> Result<(Vec<String>, (u32, u32))> {
+    let names = cal.paths.iter().map(|p| p.display().to_string()).collect();
     let size = cal
         .calibration
         .camera
         .image_size
-        .ok_or_else(|| Error::degenerate("the cross-validation", "the calibration has no image size"))?;
-    cross_validate(&cal.views, &names, size, options, cv)
+        .ok_or_else(|| Error::degenerate(what, "the calibration has no image size"))?;
+    Ok((names, size))
 }
 
 /// A random half (`⌊n/2⌋` indices, sorted) by a partial Fisher–Yates shuffle.

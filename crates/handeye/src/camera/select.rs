@@ -256,12 +256,7 @@ pub fn select_model_for(
     cv: &CrossValidationOptions,
     models: &[DistortionModel],
 ) -> Result<Selection> {
-    let names: Vec<String> = cal.paths.iter().map(|p| p.display().to_string()).collect();
-    let size = cal
-        .calibration
-        .camera
-        .image_size
-        .ok_or_else(|| Error::degenerate("the model selection", "the calibration has no image size"))?;
+    let (names, size) = crate::camera::crossval::named_views(cal, "the model selection")?;
     select_model(&cal.views, &names, size, options, cv, models)
 }
 
