@@ -6,9 +6,9 @@ mod common;
 
 use common::gauss3;
 use handeye::geometry::Se3;
-use handeye::io::{LengthUnit, ReadOptions};
+use handeye::io::LengthUnit;
 use handeye::motion::crossval::{Equation, PairsCrossValidationOptions, PairsCrossValidationOut, cross_validate_pairs};
-use handeye::motion::pairs_file::{import_aubo, import_camodocal, import_moveit};
+use handeye::motion::pairs_file::{import_aubo, import_moveit};
 use handeye::motion::{CalibrateOptions, PosePair, PoseSet, Setup};
 use nalgebra::{Vector3, Vector6};
 use rand::{RngExt, SeedableRng};
@@ -126,12 +126,7 @@ fn real_pose_sets() {
         }
     }
     if let Some(dir) = common::shared_data("camodocal-example") {
-        let file = import_camodocal(
-            &dir.join("TransformPairsInput.yml"),
-            Setup::EyeToHand,
-            &ReadOptions::default(),
-        )
-        .expect("import");
+        let file = common::camodocal(&dir);
         let e = cross_validate_pairs(
             &file.set,
             Equation::Axxb,

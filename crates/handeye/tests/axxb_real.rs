@@ -6,8 +6,8 @@
 mod common;
 
 use handeye::geometry::{Se3, so3};
-use handeye::io::{LengthUnit, ReadOptions};
-use handeye::motion::pairs_file::{import_aubo, import_camodocal, import_moveit, read_visp_pose_vector};
+use handeye::io::LengthUnit;
+use handeye::motion::pairs_file::{import_aubo, import_moveit, read_visp_pose_vector};
 use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::solve_axyb_unchecked;
 use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions, solve_axxb};
@@ -229,12 +229,7 @@ fn camodocal_solves_with_every_method_and_names_the_worst_pairs() {
     let Some(dir) = common::shared_data("camodocal-example") else {
         return;
     };
-    let file = import_camodocal(
-        &dir.join("TransformPairsInput.yml"),
-        Setup::EyeToHand,
-        &ReadOptions::default(),
-    )
-    .expect("import");
+    let file = common::camodocal(&dir);
     assert_eq!(file.set.pairs.len(), 42);
     let options = AxxbOptions::default();
     let report = check_motions(&file.set, &options.checks).expect("determined");
@@ -507,12 +502,7 @@ fn the_default_workflow_on_the_real_data() {
         );
     }
     if let Some(dir) = common::shared_data("camodocal-example") {
-        let file = import_camodocal(
-            &dir.join("TransformPairsInput.yml"),
-            Setup::EyeToHand,
-            &ReadOptions::default(),
-        )
-        .expect("import");
+        let file = common::camodocal(&dir);
         let r = calibrate_axxb(&file.set, nonlinear, &default, None);
         describe("camodocal", &r);
         // Either a consistent result or a refusal as inconsistent (exit 1), never a silent answer.

@@ -65,3 +65,13 @@ pub fn visp_set(dir: &std::path::Path) -> handeye::motion::PoseSet {
     handeye::motion::PoseSet::new(handeye::motion::Setup::EyeInHand, handeye::io::LengthUnit::Metre, pairs)
         .expect("valid")
 }
+
+/// camodocal's 42 eye-to-hand pairs (`TransformPairsInput.yml` of `camodocal-example`).
+pub fn camodocal(dir: &std::path::Path) -> handeye::motion::PoseSetFile {
+    handeye::motion::pairs_file::import_camodocal(
+        &dir.join("TransformPairsInput.yml"),
+        handeye::motion::Setup::EyeToHand,
+        &handeye::io::ReadOptions::default(),
+    )
+    .expect("import")
+}
