@@ -39,9 +39,16 @@ struct ViewSpec {
     noise: f64,
 }
 
-fn camera() -> CameraModel {
-    let mut c = CameraModel::pinhole(900.0, 900.0, 479.5, 359.5);
-    c.image_size = Some((WIDTH, HEIGHT));
+/// The camera of the views at `scale` times their resolution (the same field of view).
+fn camera(scale: u32) -> CameraModel {
+    let s = scale as f64;
+    let mut c = CameraModel::pinhole(
+        900.0 * s,
+        900.0 * s,
+        479.5 * s + 0.5 * (s - 1.0),
+        359.5 * s + 0.5 * (s - 1.0),
+    );
+    c.image_size = Some((WIDTH * scale, HEIGHT * scale));
     c
 }
 
@@ -72,9 +79,10 @@ fn image_noise(v: &ViewSpec) -> ImageNoise {
     }
 }
 
-/// The view's image and the exact image position of every corner id.
-fn render_view(board: &BoardSpec, v: &ViewSpec, seed: u64) -> (GrayImage, Vec<Option<Point2<f64>>>) {
-    let cam = camera();
+/// The view's image at `scale` times the resolution of [`WIDTH`] × [`HEIGHT`] and the exact
+/// image position of every corner id.
+fn render_view(board: &BoardSpec, v: &ViewSpec, seed: u64, scale: u32) -> (GrayImage, Vec<Option<Point2<f64>>>) {
+    let cam = camera(scale);
     let camera_from_board = pose(v);
     let map = RayMap::new(&cam).unwrap();
     let mut noise = Gaussian::stream(seed, 0);
@@ -93,14 +101,24 @@ fn render_view(board: &BoardSpec, v: &ViewSpec, seed: u64) -> (GrayImage, Vec<Op
         .iter()
         .map(|p| cam.project(&camera_from_board.transform_point(p)))
         .collect();
-    (GrayImage::from_raw(WIDTH, HEIGHT, pixels).unwrap(), truth)
+    (
+        GrayImage::from_raw(WIDTH * scale, HEIGHT * scale, pixels).unwrap(),
+        truth,
+    )
 }
 
-/// Corner `p` of the board (board frame) is clearly in view: its image at least `margin` px
-/// inside the image and the point at least half a square from the occluder.
-fn clearly_visible(q: Option<Point2<f64>>, p: &Point3<f64>, occluder: Option<[f64; 4]>, margin: f64) -> bool {
-    let inside =
-        q.is_some_and(|q| q.x > margin && q.y > margin && q.x < WIDTH as f64 - margin && q.y < HEIGHT as f64 - margin);
+/// Corner `p` of the board (board frame) is clearly in view in an image of `scale` times
+/// [`WIDTH`] × [`HEIGHT`]: its image at least `margin` px inside the image and the point at
+/// least half a square from the occluder.
+fn clearly_visible(
+    q: Option<Point2<f64>>,
+    p: &Point3<f64>,
+    occluder: Option<[f64; 4]>,
+    margin: f64,
+    scale: u32,
+) -> bool {
+    let (w, h) = ((WIDTH * scale) as f64, (HEIGHT * scale) as f64);
+    let inside = q.is_some_and(|q| q.x > margin && q.y > margin && q.x < w - margin && q.y < h - margin);
     let clear = occluder.is_none_or(|[x0, x1, y0, y1]| {
         let h = 15.0;
         p.x < x0 - h || p.x > x1 + h || p.y < y0 - h || p.y > y1 + h
@@ -199,7 +217,7 @@ fn opencv_views() -> Vec<(f64, IdCorners)> {
 fn write_views(board: &BoardSpec, dir: &Path) {
     std::fs::create_dir_all(dir).unwrap();
     for (k, v) in views().iter().enumerate() {
-        render_view(board, v, k as u64 + 1)
+        render_view(board, v, k as u64 + 1, 1)
             .0
             .save(dir.join(format!("view{k}.png")))
             .unwrap();
@@ -233,7 +251,7 @@ fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
     let (mut sum2, mut n, mut cv_sum2, mut cv_n) = ([0.0; 2], [0usize; 2], [0.0; 2], [0usize; 2]);
     let (mut ours_total, mut opencv_total) = (0, 0);
     for (k, v) in views().iter().enumerate() {
-        let (image, truth) = render_view(&board, v, k as u64 + 1);
+        let (image, truth) = render_view(&board, v, k as u64 + 1, 1);
         let d = detect_board(
             Path::new("rendered"),
             &image,
@@ -242,7 +260,7 @@ fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
             &DetectOptions::default(),
         );
         let visible = (0..object.len())
-            .filter(|&i| clearly_visible(truth[i], &object[i], v.occluder, 8.0))
+            .filter(|&i| clearly_visible(truth[i], &object[i], v.occluder, 8.0, 1))
             .count();
         let in_image = truth
             .iter()
@@ -327,4 +345,79 @@ fn rendered_charuco_corners_are_exact_and_rightly_numbered() {
         high <= cv_high,
         "corner RMS {high:.4} px at high noise, OpenCV {cv_high:.4}"
     );
+}
+
+/// The views at twice the resolution (1920 × 1440, searched for markers at half resolution
+/// first: `board::charuco::HALVE_FROM_PX`; where an occluder or the image's edge leaves corners
+/// unfound, calib-targets' detector and the markers at full resolution follow), and a far board
+/// that 960 × 720 misses: every corner found is its id's (within 0.25 px), no id twice, at
+/// least as many found as at 960 × 720 and 90 % of those clearly in view, and the corner RMS at
+/// low noise at most 0.03 px, as at 960 × 720.
+#[test]
+fn large_images_lose_nothing_to_the_half_resolution_search() {
+    let board: BoardSpec = BOARD.parse().unwrap();
+    let object = board.object_points().unwrap();
+    const {
+        assert!(HEIGHT * 2 >= handeye::board::charuco::HALVE_FROM_PX && HEIGHT < handeye::board::charuco::HALVE_FROM_PX)
+    };
+    let detect = |image: &GrayImage| {
+        detect_board(
+            Path::new("rendered"),
+            image,
+            &board,
+            &CalibTargetsDetector::default(),
+            &DetectOptions::default(),
+        )
+    };
+    let mut views = views();
+    // Markers 20 px wide at 1920 × 1440: 2.5 px a bit, 1.25 at half resolution.
+    let far = ViewSpec {
+        distance: 1620.0,
+        ..views.remove(0)
+    };
+    let (mut sum2, mut n) = (0.0, 0);
+    for (k, v) in views.iter().chain([&far]).enumerate() {
+        let small = detect(&render_view(&board, v, k as u64 + 1, 1).0).corners.len();
+        let (image, truth) = render_view(&board, v, k as u64 + 1, 2);
+        let d = detect(&image);
+        let visible = (0..object.len())
+            .filter(|&i| clearly_visible(truth[i], &object[i], v.occluder, 16.0, 2))
+            .count();
+        let mut ids: Vec<usize> = d.corners.iter().map(|c| board.corner_id(c.col, c.row)).collect();
+        let errors: Vec<f64> = d
+            .corners
+            .iter()
+            .zip(&ids)
+            .map(|(c, &id)| (c.position - truth[id].expect("a found corner projects")).norm())
+            .collect();
+        let worst = errors.iter().copied().fold(0.0_f64, f64::max);
+        eprintln!(
+            "view {k} at 1920 × 1440: {visible} clearly visible, found {} (worst {worst:.3} px); at 960 × 720 {small}",
+            d.corners.len()
+        );
+        if v.noise < 2.0 {
+            sum2 += errors.iter().map(|e| e * e).sum::<f64>();
+            n += errors.len();
+        }
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), d.corners.len(), "view {k}: an id found twice");
+        assert!(
+            worst <= MAX_ERROR_PX,
+            "view {k}: a corner {worst:.3} px from its id's exact position"
+        );
+        assert!(
+            d.corners.len() >= small,
+            "view {k}: found {} at 1920 × 1440, {small} at 960 × 720",
+            d.corners.len()
+        );
+        assert!(
+            d.corners.len() * 10 >= visible * 9,
+            "view {k}: found {} of {visible} clearly visible corners",
+            d.corners.len()
+        );
+    }
+    let rms = (sum2 / n as f64).sqrt();
+    eprintln!("corner RMS at low noise {rms:.4} px over {n} corners");
+    assert!(rms <= 0.03, "corner RMS {rms:.4} px at low noise");
 }

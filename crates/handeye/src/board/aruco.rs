@@ -1,5 +1,5 @@
-//! ArUco markers found in a whole image (feature `images`), for ChArUco views that calib-targets'
-//! chessboard stage misses (a board partly covered or out of view).
+//! ArUco markers found in a whole image (feature `images`): the first stage of ChArUco detection
+//! ([`crate::board::charuco`]).
 //!
 //! Candidates are the outer contours of the dark regions of an adaptive threshold (mean of a
 //! square window minus 7 grey levels, as OpenCV's `adaptiveThreshConstant`; three window sizes),
@@ -12,7 +12,6 @@
 use calib_targets::aruco::Dictionary;
 use image::GrayImage;
 use imageproc::contours::{BorderType, find_contours};
-use imageproc::contrast::adaptive_threshold;
 use nalgebra::{Matrix2, Point2, Vector2};
 
 use crate::board::image::bilinear;
@@ -47,9 +46,26 @@ const THRESHOLD_DELTA: i32 = 7;
 /// The markers of `dictionary` in `image` with at most `max_hamming` wrong bits, one per id
 /// (the one with the fewest wrong bits, then the largest), sorted by id.
 pub fn detect_markers(image: &GrayImage, dictionary: Dictionary, max_hamming: u8) -> Vec<Marker> {
+    detect_markers_until(image, dictionary, max_hamming, |_| false)
+}
+
+/// [`detect_markers`], threshold window by window: after each, `enough` is given the markers
+/// found so far (as [`detect_markers`] returns them), and the search stops when it says so.
+pub fn detect_markers_until(
+    image: &GrayImage,
+    dictionary: Dictionary,
+    max_hamming: u8,
+    mut enough: impl FnMut(&[Marker]) -> bool,
+) -> Vec<Marker> {
     let mut found: Vec<(Marker, f64)> = Vec::new();
+    let sorted = |found: &[(Marker, f64)]| {
+        let mut out: Vec<Marker> = found.iter().map(|(m, _)| m.clone()).collect();
+        out.sort_by_key(|m| m.id);
+        out
+    };
+    let sums = BoxSums::new(image);
     for radius in THRESHOLD_RADII {
-        for quad in candidate_quads(image, radius) {
+        for quad in candidate_quads(image, &sums, radius) {
             let Some(marker) = decode(image, &quad, &dictionary, max_hamming) else {
                 continue;
             };
@@ -60,19 +76,17 @@ pub fn detect_markers(image: &GrayImage, dictionary: Dictionary, max_hamming: u8
                 None => found.push((marker, size)),
             }
         }
+        if enough(&sorted(&found)) {
+            break;
+        }
     }
-    let mut out: Vec<Marker> = found.into_iter().map(|(m, _)| m).collect();
-    out.sort_by_key(|m| m.id);
-    out
+    sorted(&found)
 }
 
 /// The quads of the dark regions of `image` thresholded with windows of half-size `radius`,
 /// clockwise in the image (y down).
-fn candidate_quads(image: &GrayImage, radius: u32) -> Vec<[Point2<f64>; 4]> {
-    let mut dark = adaptive_threshold(image, radius, THRESHOLD_DELTA);
-    for p in dark.pixels_mut() {
-        p.0[0] = 255 - p.0[0];
-    }
+fn candidate_quads(image: &GrayImage, sums: &BoxSums, radius: u32) -> Vec<[Point2<f64>; 4]> {
+    let dark = sums.dark(image, radius, THRESHOLD_DELTA);
     let (w, h) = (image.width() as f64, image.height() as f64);
     find_contours::<i32>(&dark)
         .into_iter()
@@ -86,6 +100,65 @@ fn candidate_quads(image: &GrayImage, radius: u32) -> Vec<[Point2<f64>; 4]> {
                 .all(|p| p.x >= 1.0 && p.y >= 1.0 && p.x <= w - 2.0 && p.y <= h - 2.0)
         })
         .collect()
+}
+
+/// Sums of an image's grey levels over axis-aligned boxes, from its integral image (one more row
+/// and column than the image, zeros first). Kept modulo 2³² (wrapping): a box's sum, at most
+/// 255 × its pixel count, is exact as long as it is below 2³², whatever the image's size.
+struct BoxSums {
+    width: usize,
+    height: usize,
+    integral: Vec<u32>,
+}
+
+impl BoxSums {
+    fn new(image: &GrayImage) -> Self {
+        let (width, height) = (image.width() as usize, image.height() as usize);
+        let stride = width + 1;
+        let mut integral = vec![0u32; stride * (height + 1)];
+        for (y, row) in image.as_raw().chunks_exact(width).enumerate() {
+            let mut run = 0u32;
+            for (x, &p) in row.iter().enumerate() {
+                run = run.wrapping_add(p as u32);
+                integral[(y + 1) * stride + x + 1] = integral[y * stride + x + 1].wrapping_add(run);
+            }
+        }
+        Self {
+            width,
+            height,
+            integral,
+        }
+    }
+
+    /// The dark pixels of `image` (255, others 0): grey level below the mean of the
+    /// (2·radius + 1)² window around it (cut at the image's edges), rounded down, minus `delta`
+    /// (imageproc's `adaptive_threshold`, inverted). For a grey level `p` and a window of `n`
+    /// pixels summing to `s`: `p < ⌊s/n⌋ − delta` ⟺ `s ≥ (p + delta + 1)·n`, with no division.
+    fn dark(&self, image: &GrayImage, radius: u32, delta: i32) -> GrayImage {
+        let (r, stride) = (radius as usize, self.width + 1);
+        let mut out = vec![0u8; self.width * self.height];
+        for y in 0..self.height {
+            let (y0, y1) = (y.saturating_sub(r), (y + r + 1).min(self.height));
+            let top = &self.integral[y0 * stride..(y0 + 1) * stride];
+            let bottom = &self.integral[y1 * stride..(y1 + 1) * stride];
+            let row = &image.as_raw()[y * self.width..(y + 1) * self.width];
+            let dst = &mut out[y * self.width..(y + 1) * self.width];
+            let rows = (y1 - y0) as i64;
+            let mut mark = |x: usize, x0: usize, x1: usize| {
+                let sum = bottom[x1]
+                    .wrapping_sub(bottom[x0])
+                    .wrapping_sub(top[x1])
+                    .wrapping_add(top[x0]);
+                if sum as i64 >= (row[x] as i64 + delta as i64 + 1) * rows * (x1 - x0) as i64 {
+                    dst[x] = 255;
+                }
+            };
+            for x in 0..self.width {
+                mark(x, x.saturating_sub(r), (x + r + 1).min(self.width));
+            }
+        }
+        GrayImage::from_raw(self.width as u32, self.height as u32, out).expect("the buffer has the image's size")
+    }
 }
 
 /// The quadrilateral a closed contour outlines, clockwise (y down), its corners where the
@@ -113,7 +186,10 @@ fn fit_clockwise(points: &[Point2<f64>]) -> Option<[Point2<f64>; 4]> {
     }
     // Blur rounds the corners: a contour point may be off the coarse quad by a tenth of a side.
     let tolerance = (0.1 * sides.iter().sum::<f64>() / 4.0).max(2.0);
-    if points.iter().any(|p| distance_to_quad(&coarse, p) > tolerance) {
+    if points
+        .iter()
+        .any(|p| squared_distance_to_quad(&coarse, p) > tolerance * tolerance)
+    {
         return None;
     }
     let lines: Option<Vec<(Point2<f64>, Vector2<f64>)>> = (0..4)
@@ -148,8 +224,8 @@ fn quad_corner_indices(points: &[Point2<f64>]) -> Option<[usize; 4]> {
             .max_by(|a, b| f(a.1).total_cmp(&f(b.1)))
             .map(|(i, _)| i)
     };
-    let a = argmax(&|p| (p.coords - centroid).norm())?;
-    let b = argmax(&|p| (p - points[a]).norm())?;
+    let a = argmax(&|p| (p.coords - centroid).norm_squared())?;
+    let b = argmax(&|p| (p - points[a]).norm_squared())?;
     let d = points[b] - points[a];
     let cross = |p: &Point2<f64>| d.x * (p.y - points[a].y) - d.y * (p.x - points[a].x);
     let c = argmax(&|p| cross(p))?;
@@ -178,14 +254,14 @@ fn convex(q: &[Point2<f64>; 4]) -> bool {
     })
 }
 
-/// Distance from `p` to the nearest side of the quad.
-fn distance_to_quad(q: &[Point2<f64>; 4], p: &Point2<f64>) -> f64 {
+/// Squared distance from `p` to the nearest side of the quad.
+fn squared_distance_to_quad(q: &[Point2<f64>; 4], p: &Point2<f64>) -> f64 {
     (0..4)
         .map(|k| {
             let (a, b) = (q[k], q[(k + 1) % 4]);
             let ab = b - a;
             let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
-            (p - (a + ab * t)).norm()
+            (p - (a + ab * t)).norm_squared()
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -335,6 +411,28 @@ fn otsu(values: &[f64]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_dark_pixels_are_imageprocs_adaptive_threshold_inverted() {
+        // A seeded texture with flat and busy parts; windows cut at every edge.
+        let mut state = 12345u32;
+        let image = GrayImage::from_fn(37, 23, |x, y| {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            let noise = (state >> 16) % 40;
+            image::Luma([if (x / 6 + y / 5) % 2 == 0 {
+                30 + noise
+            } else {
+                200 + noise / 2
+            } as u8])
+        });
+        let sums = BoxSums::new(&image);
+        for radius in [1, 3, 7, 13, 40] {
+            let ours = sums.dark(&image, radius, THRESHOLD_DELTA);
+            let theirs = imageproc::contrast::adaptive_threshold(&image, radius, THRESHOLD_DELTA);
+            let inverted: Vec<u8> = theirs.as_raw().iter().map(|p| 255 - p).collect();
+            assert_eq!(ours.as_raw(), &inverted, "radius {radius}");
+        }
+    }
 
     /// A filled axis-aligned square's contour, clockwise from its top-left, is fitted exactly.
     #[test]

@@ -1,19 +1,21 @@
-//! ChArUco detection (feature `images`): calib-targets 0.16.1's ChArUco detector (its chessboard
-//! stage, per-square marker decoding and alignment to the board), run with its sweep of grid
-//! settings; where it misses corners (a board partly covered or out of view, which its
-//! chessboard stage does not find), corners seeded from the markers themselves
-//! ([`crate::board::aruco`]); then our checks: corners keyed by OpenCV's ChArUco id, a
-//! homography consistency check that drops corners a wrongly decoded marker put in the wrong
-//! place, and the minimum number of non-collinear corners a view needs.
+//! ChArUco detection (feature `images`), in up to three stages, each run only while a corner of
+//! the board in view is still unfound: the corners seeded by the board's ArUco markers
+//! ([`crate::board::aruco`], on the image halved where it is large) and grown from them into
+//! their neighbourhood; calib-targets 0.16.1's ChArUco detector (its chessboard stage, per-square
+//! marker decoding and alignment to the board, with its sweep of grid settings), for markers
+//! that cannot be read; the markers at full resolution. Then our checks: corners keyed by
+//! OpenCV's ChArUco id, a homography consistency check that drops corners a wrongly decoded
+//! marker put in the wrong place, and the minimum number of non-collinear corners a view needs.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use calib_targets::charuco::{CharucoBoard, CharucoBoardSpec, CharucoParams, MarkerLayout, resolve_dictionary};
 use calib_targets::detect as ct;
 use image::GrayImage;
-use nalgebra::Point2;
+use nalgebra::{Matrix3, Point2};
 
-use crate::board::aruco::{Marker, detect_markers};
+use crate::board::aruco::{Marker, detect_markers_until};
+use crate::board::image::halve;
 use crate::board::label::BoardCorner;
 use crate::board::spec::{BoardSpec, CharucoMarkers};
 use crate::board::subpixel::{is_saddle, refine_corner};
@@ -34,29 +36,162 @@ fn target_spec(board: &BoardSpec, markers: &CharucoMarkers) -> Result<CharucoBoa
     .with_marker_layout(MarkerLayout::OpenCvCharuco))
 }
 
-/// The ChArUco corners in `image`, labelled `(id % cols, id / cols)`, sorted by id: those of
-/// calib-targets' detector and, for the ids it misses, those seeded from the markers found in
-/// the image ([`marker_corners`]); or why there are none.
+/// Images whose shorter side is at least this many px are first searched for markers at half
+/// resolution ([`halve`]: a quarter of the pixels); the corners they seed are refined at full
+/// resolution all the same.
+pub const HALVE_FROM_PX: u32 = 1000;
+
+/// The ChArUco corners in `image`, labelled `(id % cols, id / cols)`, sorted by id; or why
+/// there are none. In up to three stages, each run only while a corner of the board in view
+/// is still unfound ([`all_in_view_found`]):
+/// 1. the corners seeded by the board's markers ([`marker_corners`]), on the image halved
+///    where it is large ([`HALVE_FROM_PX`]);
+/// 2. calib-targets' ChArUco detector, whose corners replace those of stage 1 (stage 1 fills
+///    the ids it misses: a board partly covered, which its chessboard stage does not find);
+/// 3. where stage 1 ran on the halved image, the markers at full resolution, for the ids
+///    still missing (markers too small to be read at half resolution).
 pub(crate) fn detect_charuco_corners(
     image: &GrayImage,
     board: &BoardSpec,
     markers: &CharucoMarkers,
 ) -> Result<Vec<BoardCorner>, String> {
-    let (mut corners, reason) = match grid_corners(image, board, markers) {
+    let halved = image.width().min(image.height()) >= HALVE_FROM_PX;
+    let seeded = marker_corners(image, board, markers, halved)?;
+    if all_in_view_found(&seeded, board, image) {
+        return Ok(seeded);
+    }
+    let (grid, reason) = match grid_corners(image, board, markers) {
         Ok(c) => (c, None),
         Err(e) => (Vec::new(), Some(e)),
     };
-    if corners.len() < board.corner_count() {
-        let seeded = marker_corners(image, board, markers)?;
-        let known = |c: &BoardCorner| corners.iter().any(|k| (k.col, k.row) == (c.col, c.row));
-        let new: Vec<BoardCorner> = seeded.into_iter().filter(|c| !known(c)).collect();
-        corners.extend(new);
-        corners.sort_by_key(|c| board.corner_id(c.col, c.row));
+    let mut corners = merged(grid, seeded, board);
+    if halved && !all_in_view_found(&corners, board, image) {
+        corners = merged(corners, marker_corners(image, board, markers, false)?, board);
     }
     match reason {
         Some(e) if corners.is_empty() => Err(format!("{e}; no ArUco marker of the board decoded either")),
         _ => Ok(corners),
     }
+}
+
+/// `first` and the corners of `more` whose ids `first` lacks, sorted by id.
+fn merged(mut first: Vec<BoardCorner>, more: Vec<BoardCorner>, board: &BoardSpec) -> Vec<BoardCorner> {
+    let known: BTreeSet<(usize, usize)> = first.iter().map(|c| (c.col, c.row)).collect();
+    first.extend(more.into_iter().filter(|c| !known.contains(&(c.col, c.row))));
+    first.sort_by_key(|c| board.corner_id(c.col, c.row));
+    first
+}
+
+/// Every inner corner of the board that the homography of `corners` (board plane → image)
+/// puts in view ([`in_view`]) is among `corners`. `false` when `corners` determine no
+/// homography (fewer than 4, or all on one line): then nothing is known of the rest of the
+/// board.
+fn all_in_view_found(corners: &[BoardCorner], board: &BoardSpec, image: &GrayImage) -> bool {
+    let Some(h) = board_homography(corners) else {
+        return false;
+    };
+    let found: BTreeSet<(usize, usize)> = corners.iter().map(|c| (c.col, c.row)).collect();
+    (0..board.rows)
+        .flat_map(|row| (0..board.cols).map(move |col| (col, row)))
+        .all(|k| found.contains(&k) || in_view(&h, k, image).is_none())
+}
+
+/// The homography from the board plane (a corner's `(col, row)`) to the image fitted to
+/// `corners`; `None` for fewer than 4 corners or all on one line.
+fn board_homography(corners: &[BoardCorner]) -> Option<Matrix3<f64>> {
+    if corners.len() < 4 || !non_collinear(corners) {
+        return None;
+    }
+    let (from, to): (Vec<Point2<f64>>, Vec<Point2<f64>>) = corners
+        .iter()
+        .map(|c| (Point2::new(c.col as f64, c.row as f64), c.position))
+        .unzip();
+    homography::fit_homography(&from, &to)
+}
+
+/// Where `h` puts corner `(col, row)` and the image size of a square there (px), if that is
+/// inside the image far enough from its edges for the smallest refinement window
+/// ([`confirmed_corner`]).
+fn in_view(h: &Matrix3<f64>, (col, row): (usize, usize), image: &GrayImage) -> Option<(Point2<f64>, f64)> {
+    let at = |dx: f64, dy: f64| homography::apply(h, &Point2::new(col as f64 + dx, row as f64 + dy));
+    let (q, qx, qy) = (at(0.0, 0.0)?, at(1.0, 0.0)?, at(0.0, 1.0)?);
+    let square = (qx - q).norm().min((qy - q).norm());
+    (edge_distance(image, q) >= MIN_SEED_WINDOW_PX + REFINE_REACH_PX).then_some((q, square))
+}
+
+/// Distance of `p` from the nearest edge of `image` (pixel centres at integers), px; negative
+/// outside.
+fn edge_distance(image: &GrayImage, p: Point2<f64>) -> f64 {
+    let (w, h) = (image.width() as f64 - 1.0, image.height() as f64 - 1.0);
+    p.x.min(p.y).min(w - p.x).min(h - p.y)
+}
+
+/// Smallest and largest half-window of a seeded corner's refinement, px.
+const MIN_SEED_WINDOW_PX: f64 = 2.5;
+const MAX_SEED_WINDOW_PX: f64 = 8.0;
+
+/// How far beyond its half-window [`refine_corner`] reads the image around its start, px (one
+/// pixel for rounding the window up, one for the bilinear samples, one for the central
+/// differences, two for the estimate's moves).
+const REFINE_REACH_PX: f64 = 6.0;
+
+/// `corners` grown into their neighbourhood: an id not found next to one found (of its 8
+/// neighbours), predicted by the homography of the found corners within two squares of it (at
+/// least 4, not all on one line) and in view ([`in_view`]), is refined and kept as a seeded
+/// corner is ([`confirmed_corner`]); repeated until nothing is added. It finds the corners
+/// whose markers the image's edge cuts.
+fn grown(image: &GrayImage, board: &BoardSpec, rel: f64, mut corners: Vec<BoardCorner>) -> Vec<BoardCorner> {
+    loop {
+        let found: BTreeSet<(usize, usize)> = corners.iter().map(|c| (c.col, c.row)).collect();
+        let near = |(a, b): (usize, usize), d: usize| {
+            found
+                .iter()
+                .filter(move |(c, r)| a.abs_diff(*c) <= d && b.abs_diff(*r) <= d)
+        };
+        let added: Vec<BoardCorner> = (0..board.rows)
+            .flat_map(|row| (0..board.cols).map(move |col| (col, row)))
+            .filter(|k| !found.contains(k) && near(*k, 1).next().is_some())
+            .filter_map(|k| {
+                let local: Vec<BoardCorner> = corners
+                    .iter()
+                    .filter(|c| c.col.abs_diff(k.0) <= 2 && c.row.abs_diff(k.1) <= 2)
+                    .cloned()
+                    .collect();
+                let (start, square) = in_view(&board_homography(&local)?, k, image)?;
+                let position = confirmed_corner(image, start, square, rel)?;
+                Some(BoardCorner {
+                    col: k.0,
+                    row: k.1,
+                    position,
+                    covariance: None,
+                })
+            })
+            .collect();
+        if added.is_empty() {
+            corners.sort_by_key(|c| board.corner_id(c.col, c.row));
+            return corners;
+        }
+        corners.extend(added);
+    }
+}
+
+/// A corner predicted at `start` where a square is `square` px wide, refined
+/// ([`refine_corner`], window inside the white margin around the markers, whose size relative
+/// to the square is `rel`, and inside the image), if it converged near its prediction on a saddle ([`is_saddle`]):
+/// a corner covered or out of view is not.
+fn confirmed_corner(image: &GrayImage, start: Point2<f64>, square: f64, rel: f64) -> Option<Point2<f64>> {
+    // Half the white margin between a corner and the nearest marker corner, as a fraction of
+    // the square: the refinement window and the saddle test stay off the markers' bits.
+    let margin = 0.5 * (1.0 - rel);
+    let half = (DEFAULT_SEED_WINDOW.min(0.9 * margin * std::f64::consts::SQRT_2) * square)
+        .clamp(MIN_SEED_WINDOW_PX, MAX_SEED_WINDOW_PX)
+        .min(edge_distance(image, start) - REFINE_REACH_PX);
+    if half < MIN_SEED_WINDOW_PX {
+        return None;
+    }
+    let p = refine_corner(image, start, half)?;
+    let confirmed = (p - start).norm() < 0.25 * square && is_saddle(image, p, (0.6 * margin * square).max(2.0));
+    confirmed.then_some(p)
 }
 
 /// The ChArUco corners calib-targets finds in `image`, labelled `(id % cols, id / cols)`,
@@ -96,45 +231,76 @@ fn max_hamming(dictionary: &calib_targets::aruco::Dictionary) -> u8 {
     (dictionary.max_correction_bits() / 2).min(3)
 }
 
-/// The ChArUco corners seeded from the board's markers found in `image`: each marker's four
-/// corners give a homography from its square to the image, which predicts the square's corners
-/// that are inner corners of the board (their ids follow from the marker's id); a corner
-/// predicted by several markers starts from the mean prediction. Each is refined
-/// ([`refine_corner`], window inside the white margin around the markers) and kept only if it
-/// converged near its prediction on a saddle ([`is_saddle`]): a corner covered or out of view
-/// is not. Labelled and sorted as [`detect_charuco_corners`].
-fn marker_corners(image: &GrayImage, board: &BoardSpec, markers: &CharucoMarkers) -> Result<Vec<BoardCorner>, String> {
+/// The ChArUco corners seeded from the board's markers found in `image` ([`seeded_corners`]).
+/// The markers are searched threshold window by threshold window
+/// ([`detect_markers_until`]) until their corners leave none of the board in view unfound
+/// ([`all_in_view_found`]). With `halved`, the markers are found in the image at half
+/// resolution ([`halve`]) and their corners scaled back; the corners are refined in `image`
+/// itself. Labelled and sorted as [`detect_charuco_corners`].
+fn marker_corners(
+    image: &GrayImage,
+    board: &BoardSpec,
+    markers: &CharucoMarkers,
+    halved: bool,
+) -> Result<Vec<BoardCorner>, String> {
     let spec = target_spec(board, markers)?;
     let layout = CharucoBoard::new(spec).map_err(|e| format!("not a ChArUco board calib-targets can lay out: {e}"))?;
     let rel = spec.marker_size_rel as f64;
+    let hamming = max_hamming(&spec.dictionary);
+    let mut corners = Vec::new();
+    let mut enough = |found: &[Marker]| {
+        corners = grown(image, board, rel, seeded_corners(image, board, &layout, rel, found));
+        all_in_view_found(&corners, board, image)
+    };
+    match halved.then(|| halve(image)).flatten() {
+        Some(half) => detect_markers_until(&half, spec.dictionary, hamming, |found| {
+            // Pixel (i, j) of the halved image is centred at (2i + ½, 2j + ½).
+            let full = |m: &Marker| Marker {
+                corners: m.corners.map(|p| Point2::new(2.0 * p.x + 0.5, 2.0 * p.y + 0.5)),
+                ..m.clone()
+            };
+            enough(&found.iter().map(full).collect::<Vec<_>>())
+        }),
+        None => detect_markers_until(image, spec.dictionary, hamming, &mut enough),
+    };
+    Ok(corners)
+}
+
+/// The ChArUco corners that `found` markers seed: each marker's four corners give a
+/// homography from its square to the image, which predicts the square's corners that are
+/// inner corners of the board (their ids follow from the marker's id); a corner predicted by
+/// several markers starts from the mean prediction. Each is refined ([`refine_corner`], window
+/// inside the white margin around the markers) and kept only if it converged near its
+/// prediction on a saddle ([`is_saddle`]): a corner covered or out of view is not. Labelled
+/// and sorted as [`detect_charuco_corners`].
+fn seeded_corners(
+    image: &GrayImage,
+    board: &BoardSpec,
+    layout: &CharucoBoard,
+    rel: f64,
+    found: &[Marker],
+) -> Vec<BoardCorner> {
     let mut predictions: BTreeMap<u32, Vec<(Point2<f64>, f64)>> = BTreeMap::new();
-    for marker in detect_markers(image, spec.dictionary, max_hamming(&spec.dictionary)) {
-        for (id, p, square) in square_corners(&layout, &marker, rel) {
+    for marker in found {
+        for (id, p, square) in square_corners(layout, marker, rel) {
             predictions.entry(id).or_default().push((p, square));
         }
     }
-    // Half the white margin between a corner and the nearest marker corner, as a fraction of
-    // the square: the refinement window and the saddle test stay off the markers' bits.
-    let margin = 0.5 * (1.0 - rel);
-    let corners = predictions
+    predictions
         .into_iter()
         .filter_map(|(id, seeds)| {
             let n = seeds.len() as f64;
             let start = Point2::from(seeds.iter().fold(nalgebra::Vector2::zeros(), |s, (p, _)| s + p.coords) / n);
             let square = seeds.iter().map(|(_, s)| s).sum::<f64>() / n;
-            let half = (DEFAULT_SEED_WINDOW.min(0.9 * margin * std::f64::consts::SQRT_2) * square).clamp(2.5, 8.0);
-            let p = refine_corner(image, start, half)?;
-            let confirmed = (p - start).norm() < 0.25 * square && is_saddle(image, p, (0.6 * margin * square).max(2.0));
-            confirmed.then(|| BoardCorner {
+            confirmed_corner(image, start, square, rel).map(|position| BoardCorner {
                 col: id as usize % board.cols,
                 row: id as usize / board.cols,
-                position: p,
+                position,
                 covariance: None,
             })
         })
         .filter(|c| c.row < board.rows)
-        .collect();
-    Ok(corners)
+        .collect()
 }
 
 /// Half-window of the refinement of a seeded corner, as a fraction of the square's image size

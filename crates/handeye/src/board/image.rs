@@ -82,6 +82,26 @@ fn to_gray8(img: DynamicImage) -> GrayImage {
     }
 }
 
+/// `image` at half its resolution: each pixel the mean of a 2 × 2 block, rounded (an odd last
+/// row or column dropped). Pixel `(i, j)` of the result is centred at `(2i + ½, 2j + ½)` of
+/// `image` (pixel centres at integers). `None` for an image narrower or lower than 2 px.
+pub fn halve(image: &GrayImage) -> Option<GrayImage> {
+    let (w, h) = (image.width() as usize / 2, image.height() as usize / 2);
+    if w == 0 || h == 0 {
+        return None;
+    }
+    let (raw, stride) = (image.as_raw(), image.width() as usize);
+    let mut out = Vec::with_capacity(w * h);
+    for j in 0..h {
+        let (top, bottom) = (&raw[2 * j * stride..], &raw[(2 * j + 1) * stride..]);
+        out.extend((0..w).map(|i| {
+            let s = top[2 * i] as u32 + top[2 * i + 1] as u32 + bottom[2 * i] as u32 + bottom[2 * i + 1] as u32;
+            ((s + 2) / 4) as u8
+        }));
+    }
+    GrayImage::from_raw(w as u32, h as u32, out)
+}
+
 /// Bilinear grey level at `(u, v)` (pixel centres at integers), `None` outside the image.
 pub fn bilinear(img: &GrayImage, u: f64, v: f64) -> Option<f64> {
     let (w, h) = img.dimensions();
@@ -105,6 +125,16 @@ mod tests {
         let mut out = std::io::Cursor::new(Vec::new());
         img.write_to(&mut out, format).unwrap();
         out.into_inner()
+    }
+
+    #[test]
+    fn halving_averages_2_by_2_blocks_and_drops_an_odd_edge() {
+        let g = GrayImage::from_fn(5, 3, |x, y| Luma([(10 * x + 100 * y) as u8]));
+        let h = halve(&g).unwrap();
+        assert_eq!(h.dimensions(), (2, 1));
+        // (0 + 10 + 100 + 110) / 4 = 55; (20 + 30 + 120 + 130) / 4 = 75.
+        assert_eq!(h.as_raw(), &[55, 75]);
+        assert!(halve(&GrayImage::new(1, 9)).is_none());
     }
 
     #[test]
