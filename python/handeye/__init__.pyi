@@ -403,6 +403,7 @@ def solve_axxb(
     format: str = "pairs",
     reject_outliers: bool = True,
     accept_inconsistent: bool = False,
+    cross_validate: Optional[int] = None,
 ) -> HandEyeResult:
     """AX=XB: the library's workflow (checks, outlier rejection, the method, the consistency test).
 
@@ -411,7 +412,9 @@ def solve_axxb(
     matrices with ``camera_from_target`` beside them, ``setup`` (``"eye_in_hand"`` or
     ``"eye_to_hand"``) and ``units`` given, and optional ``ids`` (default the list index).
     ``method``: ``nonlinear`` (default, with a covariance), ``tsai``, ``park``, ``horaud``,
-    ``andreff``, ``daniilidis`` or ``all``.
+    ``andreff``, ``daniilidis`` or ``all``. ``cross_validate=K``: K seeded halvings of the
+    stations, each half through the default workflow, to check the covariance of X (as
+    ``--cross-validate=K``; at least 8 stations); the result's ``to_dict()["cross_validation"]``.
     """
 
 def solve_axyb(
@@ -425,6 +428,7 @@ def solve_axyb(
     format: str = "pairs",
     reject_outliers: bool = True,
     accept_inconsistent: bool = False,
+    cross_validate: Optional[int] = None,
 ) -> HandEyeResult:
     """AX=YB: as :func:`solve_axxb` with the methods ``nonlinear``, ``shah``, ``li`` or ``all``."""
 

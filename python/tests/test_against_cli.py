@@ -26,6 +26,17 @@ def test_solve_axxb_on_moveits_file_equals_the_command():
     assert "base_from_camera" in repr(r)
 
 
+def test_cross_validation_equals_the_commands():
+    f = shared_data("moveit-pose-samples") / "pose_samples.json"
+    for solve, command in [(handeye.solve_axxb, "axxb"), (handeye.solve_axyb, "axyb")]:
+        r = solve(f, format="moveit", setup="eye_to_hand", cross_validate=4)
+        doc = cli_json(command, "--pairs", str(f), "--import", "moveit", "--setup", "eye_to_hand", "--cross-validate=4", "--json")
+        mine = r.to_dict()["cross_validation"]
+        assert mine == doc["cross_validation"], command
+        assert len(mine["halves"]) == 4
+    assert "cross_validation" not in handeye.solve_axxb(f, format="moveit", setup="eye_to_hand").to_dict()
+
+
 def test_solve_axyb_from_arrays_equals_the_file_route():
     f = shared_data("moveit-pose-samples") / "pose_samples.json"
     pairs = json.loads(f.read_text())

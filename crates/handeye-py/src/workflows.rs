@@ -9,6 +9,7 @@ use handeye::camera::output::IntrinsicsOut;
 use handeye::camera::{CalibrationOptions, DistortionModel, calibrate_detections, parse_fixed};
 use handeye::io::OutputSet;
 use handeye::io::{LengthUnit, ReadOptions};
+use handeye::motion::crossval::{Equation, PairsCrossValidationOptions, PairsCrossValidationOut, cross_validate_pairs};
 use handeye::motion::output::MotionCalibrationOut;
 use handeye::motion::{
     AxxbMethod, AxybMethod, CalibrateOptions, ImportFormat, MotionCalibration, PosePair, PoseSet, Selection,
@@ -137,17 +138,44 @@ fn options(reject_outliers: bool, accept_inconsistent: bool) -> CalibrateOptions
     }
 }
 
-fn document(set: &PoseSet, cal: &MotionCalibration, kind: SelectionKind) -> PyResult<HandEyeResult> {
-    let doc = MotionCalibrationOut::new(set, cal, kind == SelectionKind::All, &[], set.unit).map_err(to_py)?;
+fn document(
+    set: &PoseSet,
+    cal: &MotionCalibration,
+    kind: SelectionKind,
+    cross_validation: Option<PairsCrossValidationOut>,
+) -> PyResult<HandEyeResult> {
+    let mut doc = MotionCalibrationOut::new(set, cal, kind == SelectionKind::All, &[], set.unit).map_err(to_py)?;
+    doc.cross_validation = cross_validation;
     json_of(&doc)?;
     Ok(HandEyeResult { doc })
+}
+
+/// With `halvings`, the split-half cross-validation of the default workflow's covariance of X
+/// on `set` (as `--cross-validate=K`).
+fn cross_validation(
+    py: Python<'_>,
+    set: &PoseSet,
+    equation: Equation,
+    options: &CalibrateOptions,
+    halvings: Option<usize>,
+) -> PyResult<Option<PairsCrossValidationOut>> {
+    let Some(halvings) = halvings else {
+        return Ok(None);
+    };
+    let cv = PairsCrossValidationOptions {
+        halvings,
+        ..PairsCrossValidationOptions::default()
+    };
+    py.detach(|| cross_validate_pairs(set, equation, options, &cv, set.unit))
+        .map(Some)
+        .map_err(to_py)
 }
 
 /// AX=XB over pose pairs: the library's whole workflow (checks, outlier rejection, the method,
 /// the consistency test), as `handeye axxb`.
 #[pyfunction]
 #[pyo3(signature = (pairs, camera_from_target = None, *, ids = None, setup = None, method = "nonlinear",
-    units = "mm", format = "pairs", reject_outliers = true, accept_inconsistent = false))]
+    units = "mm", format = "pairs", reject_outliers = true, accept_inconsistent = false, cross_validate = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_axxb(
     py: Python<'_>,
@@ -160,6 +188,7 @@ pub fn solve_axxb(
     format: &str,
     reject_outliers: bool,
     accept_inconsistent: bool,
+    cross_validate: Option<usize>,
 ) -> PyResult<HandEyeResult> {
     let input = PairsInput {
         pairs,
@@ -174,13 +203,14 @@ pub fn solve_axxb(
         Selection::<AxxbMethod>::parse(method, "nonlinear, tsai, park, horaud, andreff, daniilidis").map_err(to_py)?;
     let o = options(reject_outliers, accept_inconsistent);
     let cal = py.detach(|| calibrate_axxb(&set, selection, &o, None)).map_err(to_py)?;
-    document(&set, &cal, selection.kind())
+    let cv = cross_validation(py, &set, Equation::Axxb, &o, cross_validate)?;
+    document(&set, &cal, selection.kind(), cv)
 }
 
 /// AX=YB over pose pairs: the library's whole workflow, as `handeye axyb`.
 #[pyfunction]
 #[pyo3(signature = (pairs, camera_from_target = None, *, ids = None, setup = None, method = "nonlinear",
-    units = "mm", format = "pairs", reject_outliers = true, accept_inconsistent = false))]
+    units = "mm", format = "pairs", reject_outliers = true, accept_inconsistent = false, cross_validate = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve_axyb(
     py: Python<'_>,
@@ -193,6 +223,7 @@ pub fn solve_axyb(
     format: &str,
     reject_outliers: bool,
     accept_inconsistent: bool,
+    cross_validate: Option<usize>,
 ) -> PyResult<HandEyeResult> {
     let input = PairsInput {
         pairs,
@@ -206,7 +237,8 @@ pub fn solve_axyb(
     let selection = Selection::<AxybMethod>::parse(method, "nonlinear, shah, li").map_err(to_py)?;
     let o = options(reject_outliers, accept_inconsistent);
     let cal = py.detach(|| calibrate_axyb(&set, selection, &o, None)).map_err(to_py)?;
-    document(&set, &cal, selection.kind())
+    let cv = cross_validation(py, &set, Equation::Axyb, &o, cross_validate)?;
+    document(&set, &cal, selection.kind(), cv)
 }
 
 /// A calibration project from its raw files (`handeye run`): its results.json as a `RunResult`.
