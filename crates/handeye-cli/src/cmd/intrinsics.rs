@@ -204,15 +204,13 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
     } else {
         DistortionModel::from_name(&args.model).unwrap_or_default()
     };
-    if format == Some(CameraFormat::Ros) && model.ros_name().is_none() {
-        return Err(InputError::new(format!(
-            "--model {} has {} coefficients and no ROS camera_info name (ROS rational_polynomial has 8)",
-            model.name(),
-            model.len()
-        ))
-        .item("--format")
-        .help("write --format opencv or json (OpenCV reads all the coefficients), or calibrate --model rational")
-        .into());
+    if format == Some(CameraFormat::Ros) {
+        // Refused before anything is calibrated; `auto` is checked when its model is written.
+        handeye::camera::file::ros_name(model).map_err(|e| {
+            e.item("--format").help(
+                "write --format opencv or json (OpenCV reads all the coefficients), or calibrate --model rational",
+            )
+        })?;
     }
     let options = CalibrationOptions {
         model,

@@ -542,14 +542,13 @@ fn ros_matrix(name: &str, rows: usize, cols: usize, data: &[f64]) -> String {
 
 /// The ROS `distortion_model` of `model`; the thin-prism and tilted models are refused (ROS
 /// names none with 12 or 14 coefficients, and its `rational_polynomial` has 8).
-fn ros_name(model: DistortionModel) -> Result<&'static str, InputError> {
+pub fn ros_name(model: DistortionModel) -> Result<&'static str, InputError> {
     model.ros_name().ok_or_else(|| {
         InputError::new(format!(
             "the {} model ({} coefficients) has no ROS camera_info name (ROS rational_polynomial has 8)",
             model.name(),
             model.len()
         ))
-        .item("distortion_model")
         .help("write an OpenCV YAML or JSON camera file (--format opencv or json): OpenCV reads all the coefficients")
     })
 }
@@ -580,7 +579,10 @@ pub fn ros_yaml_text(camera: &CameraModel, camera_name: &str) -> Result<String, 
     } else {
         camera.model
     };
-    s += &format!("distortion_model: {}\n", ros_name(model)?);
+    s += &format!(
+        "distortion_model: {}\n",
+        ros_name(model).map_err(|e| e.item("distortion_model"))?
+    );
     s += &ros_matrix("distortion_coefficients", 1, d.len(), &d);
     s += &ros_matrix(
         "rectification_matrix",

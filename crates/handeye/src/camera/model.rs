@@ -353,10 +353,13 @@ pub fn distort_model(model: DistortionModel, k: &Coefficients, x: f64, y: f64) -
 }
 
 /// `∂(x', y')/∂k` of the distortion `model` at normalized `(x, y)`; columns in the order of
-/// the model's coefficients (entries beyond them are zero).
+/// the model's coefficients (entries beyond them are zero). The tilt is left out where it is
+/// the identity and the model has no τ columns (every model but the tilted one, with τ = 0).
 pub fn model_jacobian(model: DistortionModel, k: &Coefficients, x: f64, y: f64) -> SMatrix<f64, 2, MAX_COEFFICIENTS> {
     match model {
         DistortionModel::Fisheye => fisheye_jacobian(x, y),
+        DistortionModel::Tilted => distortion_jacobian(k, x, y),
+        _ if k[12] == 0.0 && k[13] == 0.0 => untilted_jacobian(k, x, y),
         _ => distortion_jacobian(k, x, y),
     }
 }
@@ -549,6 +552,10 @@ mod tests {
             assert!((fd - j.column(i)).norm() < 1e-8, "column {i}: {fd} vs {}", j.column(i));
         }
         let jk = distortion_jacobian(k, x, y);
+        // The model's own Jacobian (the tilt left out below the tilted model) on its columns.
+        let model = DistortionModel::for_coefficients(k).unwrap();
+        let jm = model_jacobian(model, k, x, y);
+        assert_eq!(jm.columns(0, model.len()), jk.columns(0, model.len()), "{model:?}");
         for i in 0..MAX_COEFFICIENTS {
             let (mut a, mut b) = (*k, *k);
             a[i] += h;

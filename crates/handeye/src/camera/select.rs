@@ -179,8 +179,8 @@ fn choose(scored: Vec<Scored>, cv: &CrossValidationOptions) -> Result<Selection>
         return Err(first_error(scored));
     };
     let best_errors = scored[best].result.as_ref().map(|(_, c)| errors(c)).unwrap_or_default();
+    // The best paired with itself has no t (its differences do not vary).
     let mut rows: Vec<CandidateOut> = scored.iter().map(|s| candidate_row(s, &best_errors)).collect();
-    rows[best].t = None;
     let chosen = (0..rows.len())
         .find(|&i| i == best || rows[i].verdict == NOT_WORSE)
         .unwrap_or(best);

@@ -165,23 +165,14 @@ fn images(cx: &Ctx, list: &[Text]) -> Result<Vec<FileRef>> {
 fn calibration_options(cx: &Ctx, raw: &RawCamera) -> Result<CalibrationOptions> {
     let model = match &raw.distortion {
         None => DistortionModel::Standard,
-        Some(d) => match d.get_ref().as_str() {
-            "standard" => DistortionModel::Standard,
-            "rational" => DistortionModel::Rational,
-            "thin_prism" => DistortionModel::ThinPrism,
-            "tilted" => DistortionModel::Tilted,
-            "fisheye" => DistortionModel::Fisheye,
-            "none" => DistortionModel::None,
-            other => {
-                return Err(cx
-                    .err(
-                        "camera.distortion",
-                        Some(d.span()),
-                        format!("unknown distortion model `{other}`"),
-                    )
-                    .help("write standard, rational, thin_prism, tilted, fisheye or none"));
-            }
-        },
+        Some(d) => DistortionModel::from_name(d.get_ref()).ok_or_else(|| {
+            cx.err(
+                "camera.distortion",
+                Some(d.span()),
+                format!("unknown distortion model `{}`", d.get_ref()),
+            )
+            .help("write standard, rational, thin_prism, tilted, fisheye or none")
+        })?,
     };
     let mut fixed = match &raw.fix {
         None => Vec::new(),
