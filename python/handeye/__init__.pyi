@@ -583,6 +583,16 @@ def detect(image: Union[PathLike, np.ndarray], board: str, *, allow_partial: boo
     """Find the board (``chessboard:COLSxROWS[:SQUARE]``) in an image file or a grey uint8 array."""
 
 def calibrate_camera(
-    images: Sequence[PathLike], board: str, *, rational: bool = False, fix: Optional[str] = None
+    images: Sequence[PathLike],
+    board: str,
+    *,
+    rational: bool = False,
+    fix: Optional[str] = None,
+    board_warp: bool = False,
 ) -> CameraCalibration:
-    """Calibrate a camera from images of a board (``chessboard:COLSxROWS:SQUARE``), as ``handeye intrinsics``."""
+    """Calibrate a camera from images of a board (``chessboard:COLSxROWS:SQUARE``), as ``handeye intrinsics``.
+
+    ``board_warp=True`` estimates the board's deflection with the intrinsics (``--board-warp``):
+    ``to_dict()["board_warp"]`` holds ``deflection_mm`` (the board's middle relative to its edges
+    along x and y, along the board's +z), ``std_dev_mm`` and ``extent_mm``.
+    """

@@ -107,3 +107,7 @@ def test_calibrate_camera_equals_the_command():
     assert c.camera_matrix.shape == (3, 3) and c.rms_px == doc["rms_px"]
     # OpenCV 5.1 on the same images (shared/data/README.md): fx 536.073, RMS 0.409 px.
     print(repr(c))
+    warped = handeye.calibrate_camera(images, board="chessboard:9x6:30mm", board_warp=True)
+    doc = cli_json("intrinsics", "--board", "chessboard:9x6:30mm", *images, "--board-warp", "--json")
+    assert warped.to_dict() == doc and doc["board_warp"]["extent_mm"] == [0.0, 240.0, 0.0, 150.0]
+    assert "board_warp" not in c.to_dict()

@@ -84,3 +84,51 @@ fn thin_prism_cannot_be_written_as_ros_camera_info() {
     assert!(err.contains("--format") && err.contains("ROS"), "{err}");
     assert!(!out.exists());
 }
+
+/// `--board-warp`: the deflection with its σ and the extent of the board points in the JSON
+/// (a 9 × 6 board of 30 mm squares spans 240 × 150 mm; on OpenCV's corners, 0.4 px RMS, seen
+/// 0.57 ± 0.53 and −0.16 ± 0.11 mm), none without it; with `--model auto`
+/// each candidate also with the deflection.
+#[test]
+fn intrinsics_board_warp_reports_the_deflection() {
+    let Some(left) = common::shared_data("opencv-left") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let corners = opencv_corners::opencv_left_corner_file(&left, dir.path())
+        .to_string_lossy()
+        .into_owned();
+    let args = [
+        "intrinsics",
+        "--board",
+        "chessboard:9x6:30mm",
+        "--corners",
+        &corners,
+        "--json",
+    ];
+    assert!(json_stdout(&args).get("board_warp").is_none());
+    let doc = json_stdout(&[&args[..], &["--board-warp"]].concat());
+    let w = &doc["board_warp"];
+    assert_eq!(w["extent_mm"], serde_json::json!([0.0, 240.0, 0.0, 150.0]));
+    for i in 0..2 {
+        let (d, s) = (
+            w["deflection_mm"][i].as_f64().unwrap(),
+            w["std_dev_mm"][i].as_f64().unwrap(),
+        );
+        assert!(d.abs() < 2.0 && s > 0.0 && s < 1.0, "{w}");
+    }
+    let doc = json_stdout(&[&args[..], &["--board-warp", "--model", "auto", "--cross-validate=4"]].concat());
+    let names: Vec<&str> = doc["model_selection"]["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["model"].as_str().unwrap())
+        .collect();
+    assert_eq!(&names[..2], ["pinhole", "pinhole + board_warp"]);
+    let out = handeye()
+        .args([&args[..5], &["--board-warp"]].concat())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("board deflection  w_x"));
+}

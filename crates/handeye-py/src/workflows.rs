@@ -415,15 +415,17 @@ pub fn detect(py: Python<'_>, image: &Bound<'_, PyAny>, board: &str, allow_parti
     })
 }
 
-/// Calibrate a camera from images of a board (`handeye intrinsics`).
+/// Calibrate a camera from images of a board (`handeye intrinsics`); `board_warp` estimates the
+/// board's deflection with it (`--board-warp`).
 #[pyfunction]
-#[pyo3(signature = (images, board, *, rational = false, fix = None))]
+#[pyo3(signature = (images, board, *, rational = false, fix = None, board_warp = false))]
 pub fn calibrate_camera(
     py: Python<'_>,
     images: Vec<PathBuf>,
     board: &str,
     rational: bool,
     fix: Option<&str>,
+    board_warp: bool,
 ) -> PyResult<CameraCalibration> {
     let spec: BoardSpec = parsed(board, "board")?;
     spec.square().map_err(input)?;
@@ -434,6 +436,7 @@ pub fn calibrate_camera(
             DistortionModel::Standard
         },
         fixed: fix.map(parse_fixed).transpose().map_err(input)?.unwrap_or_default(),
+        board_warp,
         ..CalibrationOptions::default()
     };
     let detector = CalibTargetsDetector::default();

@@ -60,6 +60,11 @@ pub struct Args {
     /// see docs/uncertainty.md) or gaussian (noise only, as OpenCV's calibrateCameraExtended).
     #[arg(long, value_name = "MODEL", default_value = "view-clustered", value_parser = ["view-clustered", "gaussian"])]
     covariance: String,
+    /// Estimate a deflection of the board with the intrinsics (mrcal's calobject_warp: a
+    /// parabola along each of the board's axes, zero on its edges; docs/uncertainty.md). The
+    /// views' poses are those of the deflected board; the camera file holds the camera only.
+    #[arg(long)]
+    board_warp: bool,
     /// Check the σ by split-half cross-validation: K random halvings of the views
     /// (`--cross-validate` alone: 10), each half calibrated; the z of each parameter, the
     /// projection difference of the halves and a verdict are reported.
@@ -217,6 +222,7 @@ fn options(args: &Args) -> Result<(CalibrationOptions, Option<CameraFormat>), Er
         fixed,
         loss,
         covariance: CovarianceModel::from_name(&args.covariance).unwrap_or_default(),
+        board_warp: args.board_warp,
         ..CalibrationOptions::default()
     };
     Ok((options, format))
@@ -257,6 +263,20 @@ fn print_text(cal: &ImageCalibration, images: usize) {
     for (n, v) in cam.model.coefficient_names().iter().zip(cam.coefficients()) {
         println!("  {n} {v:>12.8}{}", sd(n));
     }
+    if let Some(w) = &c.board_warp {
+        let sd = |i: usize| {
+            c.board_warp_std_dev
+                .map(|s| format!(" ± {:.4}", s[i]))
+                .unwrap_or_default()
+        };
+        println!(
+            "  board deflection  w_x {:.4}{} mm   w_y {:.4}{} mm (middle relative to the edges, along the board's +z)",
+            w.deflection_mm[0],
+            sd(0),
+            w.deflection_mm[1],
+            sd(1)
+        );
+    }
     println!(
         "  (± one standard deviation, {})",
         match c.covariance_model {
@@ -294,14 +314,21 @@ fn print_model_selection(s: &ModelSelectionOut) {
         "\n  model selection over {} halvings (seed {}): {} (best held-out error: {})",
         s.halvings, s.seed, s.chosen, s.best
     );
+    let width = s
+        .candidates
+        .iter()
+        .map(|c| c.model.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(5);
     println!(
-        "  {:<11} {:>6} {:>9} {:>13} {:>11} {:>6}  verdict",
+        "  {:<width$} {:>6} {:>9} {:>13} {:>11} {:>6}  verdict",
         "model", "params", "RMS (px)", "held-out (px)", "excess (px)", "t"
     );
     let num = |v: Option<f64>, d: usize| v.map_or_else(|| "–".to_string(), |x| format!("{x:.d$}"));
     for c in &s.candidates {
         println!(
-            "  {:<11} {:>6} {:>9} {:>13} {:>11} {:>6}  {}",
+            "  {:<width$} {:>6} {:>9} {:>13} {:>11} {:>6}  {}",
             c.model,
             c.parameters,
             num(c.rms_px, 4),

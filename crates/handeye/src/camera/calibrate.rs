@@ -21,6 +21,7 @@ use crate::camera::clustered::SmallSample;
 use crate::camera::model::{
     CameraModel, Coefficients, DistortionModel, MAX_COEFFICIENTS, distort_model, model_jacobian,
 };
+use crate::camera::warp::{BoardWarp, Extent};
 use crate::camera::zhang::{PlanarView, zhang};
 use crate::error::{Error, InputError, Result};
 use crate::geometry::{Se3, so3};
@@ -46,6 +47,8 @@ pub struct CalibrationOptions {
     pub outlier_factor: f64,
     /// The covariance stated for the intrinsics.
     pub covariance: CovarianceModel,
+    /// Estimate a deflection of the board with the intrinsics ([`crate::camera::warp`]).
+    pub board_warp: bool,
 }
 
 /// How the covariance of the intrinsics is estimated (docs/uncertainty.md).
@@ -100,6 +103,7 @@ impl Default for CalibrationOptions {
             loss: Loss::Squared,
             outlier_factor: 3.0,
             covariance: CovarianceModel::default(),
+            board_warp: false,
         }
     }
 }
@@ -214,7 +218,7 @@ fn refine_best(
         let mut g0 = DVector::zeros(n_global);
         g0.rows_mut(0, 4)
             .copy_from_slice(&[start.fx, start.fy, start.cx, start.cy]);
-        for i in 4..n_global {
+        for i in 4..4 + problem.model.len() {
             g0[i] = if options.fixed.contains(&i) {
                 0.0
             } else {
@@ -298,6 +302,11 @@ pub struct Calibration {
     pub covariance_model: CovarianceModel,
     /// Why the view-clustered covariance asked for was replaced by the Gaussian one.
     pub covariance_note: Option<String>,
+    /// The board's deflection, if [`CalibrationOptions::board_warp`]; the views' poses and
+    /// residuals are those of the deflected board.
+    pub board_warp: Option<BoardWarp>,
+    /// 1σ of `w_x, w_y` (mm), with [`Self::covariance`].
+    pub board_warp_std_dev: Option<[f64; 2]>,
     /// The closed form's camera, before refinement.
     pub initial_camera: CameraModel,
     /// Levenberg–Marquardt trial steps.
@@ -329,7 +338,11 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
     let model = options.model;
     let n_global = 4 + model.len();
     let fixed = fixed_indices(&options.fixed, model)?;
-    let problem = Reprojection { views, model };
+    let warp = options
+        .board_warp
+        .then(|| crate::camera::warp::extent(views))
+        .transpose()?;
+    let problem = Reprojection { views, model, warp };
     let solve_options = Options {
         loss: options.loss,
         fixed,
@@ -389,15 +402,28 @@ pub fn calibrate(views: &[PlanarView], image_size: (u32, u32), options: &Calibra
             .map(|i| (parameter_name(model, i).to_string(), s[i]))
             .collect()
     });
+    let board_warp = warp.map(|extent| BoardWarp {
+        extent,
+        deflection_mm: [g[n_global], g[n_global + 1]],
+    });
+    let board_warp_std_dev = cov
+        .as_ref()
+        .filter(|_| warp.is_some())
+        .map(|c| c.global_std_devs())
+        .map(|s| [s[n_global], s[n_global + 1]]);
     Ok(Calibration {
         camera,
         rms_px: (sum_sq / total as f64).sqrt(),
         views: view_results,
         std_dev,
-        covariance: cov.as_ref().map(|c| c.global.clone()),
+        covariance: cov
+            .as_ref()
+            .map(|c| c.global.view((0, 0), (n_global, n_global)).into_owned()),
         std_dev_error: cov_err,
         covariance_model,
         covariance_note,
+        board_warp,
+        board_warp_std_dev,
         initial_camera,
         iterations: solution.iterations,
         converged: solution.termination.is_converged(),
@@ -539,10 +565,12 @@ pub fn calibrate_corner_file(
     calibrate_detections(&detections, board, options)
 }
 
-/// The reprojection problem: globals `(fx, fy, cx, cy, coefficients…)`, one `Se3` per view.
+/// The reprojection problem: globals `(fx, fy, cx, cy, coefficients…[, w_x, w_y])`, one `Se3`
+/// per view; the deflection `w` over `warp`'s extent if given ([`crate::camera::warp`]).
 pub(crate) struct Reprojection<'a> {
     pub views: &'a [PlanarView],
     pub model: DistortionModel,
+    pub warp: Option<Extent>,
 }
 
 impl Reprojection<'_> {
@@ -552,6 +580,16 @@ impl Reprojection<'_> {
             *kk = g[4 + i];
         }
         k
+    }
+
+    /// Board point `x` on the surface of the deflection in `g`, and `∂z/∂(w_x, w_y)`.
+    fn board_point(&self, g: &DVector<f64>, x: &nalgebra::Point3<f64>) -> (nalgebra::Point3<f64>, [f64; 2]) {
+        let Some(extent) = &self.warp else {
+            return (*x, [0.0; 2]);
+        };
+        let n = 4 + self.model.len();
+        let b = BoardWarp::basis(extent, x);
+        (nalgebra::Point3::new(x.x, x.y, x.z + g[n] * b[0] + g[n + 1] * b[1]), b)
     }
 
     fn camera(&self, g: &DVector<f64>, image_size: (u32, u32)) -> CameraModel {
@@ -609,7 +647,7 @@ impl SchurProblem for Reprojection<'_> {
     type Local = Se3;
 
     fn num_global_params(&self) -> usize {
-        4 + self.model.len()
+        4 + self.model.len() + if self.warp.is_some() { 2 } else { 0 }
     }
     fn num_locals(&self) -> usize {
         self.views.len()
@@ -627,7 +665,8 @@ impl SchurProblem for Reprojection<'_> {
         let kk = self.coefficients(g);
         let view = &self.views[k];
         for (i, (x, obs)) in view.object.iter().zip(&view.image).enumerate() {
-            match project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, x) {
+            let (x, _) = self.board_point(g, x);
+            match project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, &x) {
                 Some((uv, _, _)) => {
                     r[2 * i] = uv.x - obs.x;
                     r[2 * i + 1] = uv.y - obs.y;
@@ -641,14 +680,23 @@ impl SchurProblem for Reprojection<'_> {
     }
     fn jacobians(&self, g: &DVector<f64>, pose: &Se3, k: usize, jg: &mut DMatrix<f64>, jl: &mut DMatrix<f64>) {
         let kk = self.coefficients(g);
-        let n = self.num_global_params();
+        let n = 4 + self.model.len();
         for (i, x) in self.views[k].object.iter().enumerate() {
-            if let Some((_, ji, jp)) = project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, x) {
+            let (x, b) = self.board_point(g, x);
+            if let Some((_, ji, jp)) = project_with_jacobians([g[0], g[1], g[2], g[3]], &kk, self.model, pose, &x) {
                 for c in 0..n {
                     jg[(2 * i, c)] = ji[(0, c)];
                     jg[(2 * i + 1, c)] = ji[(1, c)];
                 }
                 jl.fixed_view_mut::<2, 6>(2 * i, 0).copy_from(&jp);
+                if self.warp.is_some() {
+                    // ∂uv/∂p_camera is the translation block of ∂uv/∂δ; ∂p_camera/∂z = R·e_z.
+                    let dz = jp.fixed_view::<2, 3>(0, 3) * pose.rotation.matrix().column(2);
+                    for (c, bc) in b.iter().enumerate() {
+                        jg[(2 * i, n + c)] = dz.x * bc;
+                        jg[(2 * i + 1, n + c)] = dz.y * bc;
+                    }
+                }
             }
         }
     }
@@ -659,8 +707,11 @@ impl SchurProblem for Reprojection<'_> {
         Se3::exp(&Vector6::from_column_slice(delta.as_slice())) * *pose
     }
     fn global_name(&self, i: usize) -> String {
-        if i < 4 + self.model.len() {
+        let n = 4 + self.model.len();
+        if i < n {
             parameter_name(self.model, i).to_string()
+        } else if self.warp.is_some() && i < n + 2 {
+            ["w_x", "w_y"][i - n].to_string()
         } else {
             format!("global[{i}]")
         }
@@ -692,7 +743,11 @@ mod tests {
             DistortionModel::Tilted,
             DistortionModel::Fisheye,
         ] {
-            let problem = Reprojection { views: &views, model };
+            let problem = Reprojection {
+                views: &views,
+                model,
+                warp: None,
+            };
             let mut g = DVector::from_vec(vec![
                 536.0, 530.0, 340.0, 236.0, -0.2, -0.04, 0.001, -0.0003, 0.2, 0.01, -0.02, 0.03, 0.002, -0.001, 0.0015,
                 0.0007, 0.02, -0.03,
@@ -713,6 +768,101 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn jacobians_of_the_deflection_match_finite_differences() {
+        let (views, poses) = synthetic_views(&truth(), 4);
+        let problem = Reprojection {
+            views: &views,
+            model: DistortionModel::Standard,
+            warp: Some(crate::camera::warp::extent(&views).unwrap()),
+        };
+        let g = DVector::from_vec(vec![
+            536.0, 530.0, 340.0, 236.0, -0.2, -0.04, 0.001, -0.0003, 0.2, 1.3, -0.7,
+        ]);
+        let check = check_jacobian(
+            &AsDense(&problem),
+            &SchurParams {
+                global: g,
+                locals: poses,
+            },
+        );
+        let floor = f64::EPSILON * 1000.0 / crate::solve::DEFAULT_FD_STEP;
+        for (a, n) in check.analytic.iter().zip(check.numeric.iter()) {
+            assert!(
+                (a - n).abs() <= 1e-6 * a.abs().max(n.abs()) + 10.0 * floor,
+                "{a} vs {n}"
+            );
+        }
+    }
+
+    /// Views of a board deflected by (1.5, −0.8) mm (exact synthetic truth, 0.1 px Gaussian
+    /// noise): `board_warp` recovers the deflection and the intrinsics within 3σ of the truth;
+    /// the flat model fits them worse (a higher RMS) and puts fx or fy more than 3σ off.
+    #[test]
+    fn recovers_the_deflection_of_a_board_that_is_not_flat() {
+        let truth = truth();
+        let (flat, poses) = synthetic_views(&truth, 20);
+        let warp = BoardWarp {
+            extent: crate::camera::warp::extent(&flat).unwrap(),
+            deflection_mm: [1.5, -0.8],
+        };
+        let mut rng: rand_chacha::ChaCha8Rng = rand::SeedableRng::seed_from_u64(9);
+        let noise = rand_distr::Normal::new(0.0, 0.1).unwrap();
+        let mut sample = || rand_distr::Distribution::sample(&noise, &mut rng);
+        let views: Vec<PlanarView> = flat
+            .iter()
+            .zip(&poses)
+            .map(|(v, pose)| PlanarView {
+                image: warp
+                    .warped(&v.object)
+                    .iter()
+                    .map(|p| {
+                        let uv = truth.project(&pose.transform_point(p)).unwrap();
+                        Point2::new(uv.x + sample(), uv.y + sample())
+                    })
+                    .collect(),
+                object: v.object.clone(),
+            })
+            .collect();
+        let run = |board_warp| {
+            let options = CalibrationOptions {
+                board_warp,
+                covariance: CovarianceModel::Gaussian,
+                ..CalibrationOptions::default()
+            };
+            calibrate(&views, (640, 480), &options).unwrap()
+        };
+        let warped = run(true);
+        let w = warped.board_warp.unwrap();
+        let sw = warped.board_warp_std_dev.unwrap();
+        for ((est, sd), t) in w.deflection_mm.iter().zip(&sw).zip(&warp.deflection_mm) {
+            assert!(((est - t) / sd).abs() < 3.0, "deflection {est} ± {sd} vs {t}");
+            assert!(*sd < 0.2, "σ of the deflection {sd}");
+        }
+        let z_of = |cal: &Calibration| {
+            let c = &cal.camera;
+            let sd = std_devs_of(cal);
+            [c.fx - truth.fx, c.fy - truth.fy, c.cx - truth.cx, c.cy - truth.cy]
+                .iter()
+                .zip(&sd)
+                .map(|(d, s)| d / s)
+                .collect::<Vec<_>>()
+        };
+        for (i, z) in z_of(&warped).iter().enumerate() {
+            assert!(z.abs() < 3.0, "intrinsic {i}: z {z}");
+        }
+        let flat_fit = run(false);
+        assert!(flat_fit.board_warp.is_none());
+        assert!(
+            flat_fit.rms_px > 1.05 * warped.rms_px,
+            "{} vs {}",
+            flat_fit.rms_px,
+            warped.rms_px
+        );
+        let z = z_of(&flat_fit);
+        assert!(z[0].abs().max(z[1].abs()) > 3.0, "flat fit's z {z:?}");
     }
 
     #[test]

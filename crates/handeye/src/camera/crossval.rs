@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::calibrate::{Calibration, CalibrationOptions, CovarianceModel, calibrate};
 use crate::camera::model::CameraModel;
-use crate::camera::pose::board_pose;
+use crate::camera::pose::{board_pose, nearly_planar_pose};
 use crate::camera::zhang::PlanarView;
 use crate::error::{Error, InputError, Result};
 
@@ -239,8 +239,8 @@ fn halving(
     let (a, b) = (pick(a), pick(b));
     let c1 = calibrate(&a, image_size, options)?;
     let c2 = calibrate(&b, image_size, options)?;
-    let (sq1, n1) = held_out_squares(&c1.camera, &b)?;
-    let (sq2, n2) = held_out_squares(&c2.camera, &a)?;
+    let (sq1, n1) = held_out_squares(&c1, &b)?;
+    let (sq2, n2) = held_out_squares(&c2, &a)?;
     Ok(Halving {
         first,
         held_out_rms_px: ((sq1 + sq2) / (n1 + n2) as f64).sqrt(),
@@ -252,13 +252,16 @@ fn halving(
     })
 }
 
-/// `Σ‖r‖²` (px²) and the number of corners of `views` through `camera`, each view's board pose
-/// fitted alone.
-fn held_out_squares(camera: &CameraModel, views: &[PlanarView]) -> Result<(f64, usize)> {
+/// `Σ‖r‖²` (px²) and the number of corners of `views` through the camera of `cal` (and its
+/// board deflection, if any), each view's board pose fitted alone.
+fn held_out_squares(cal: &Calibration, views: &[PlanarView]) -> Result<(f64, usize)> {
     let mut sum = 0.0;
     let mut n = 0;
     for v in views {
-        let pose = board_pose(camera, &v.object, &v.image)?;
+        let pose = match cal.board_warp {
+            Some(w) => nearly_planar_pose(&cal.camera, &w.warped(&v.object), &v.image)?,
+            None => board_pose(&cal.camera, &v.object, &v.image)?,
+        };
         sum += pose.rms_px * pose.rms_px * v.image.len() as f64;
         n += v.image.len();
     }

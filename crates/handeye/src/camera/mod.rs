@@ -17,6 +17,7 @@ pub mod select;
 pub mod tilt;
 #[cfg(feature = "images")]
 pub mod usable;
+pub mod warp;
 pub mod zhang;
 
 pub use calibrate::{Calibration, CalibrationOptions, CovarianceModel, ViewResult, calibrate, parse_fixed};

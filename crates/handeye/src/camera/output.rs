@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::camera::BoardPose;
 use crate::camera::crossval::CrossValidationOut;
 use crate::camera::select::ModelSelectionOut;
+use crate::camera::warp::BoardWarpOut;
 #[cfg(feature = "images")]
 use crate::camera::{CalibrationOptions, ImageCalibration, ViewResult};
 use crate::error::Result;
@@ -133,6 +134,9 @@ pub struct IntrinsicsOut {
     /// The covariance model of `std_dev`: `view_clustered` (noise and what differs between
     /// views, docs/uncertainty.md) or `gaussian` (noise only, as OpenCV).
     pub std_dev_model: String,
+    /// The board's deflection estimated with the intrinsics (`--board-warp`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub board_warp: Option<BoardWarpOut>,
     /// Split-half cross-validation of the σ, if asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_validation: Option<CrossValidationOut>,
@@ -247,6 +251,7 @@ impl IntrinsicsOut {
             image_size: cam.image_size.map(|(w, h)| [w, h]),
             std_dev: c.std_dev.as_ref().map(|sd| sd.iter().cloned().collect()),
             std_dev_model: c.covariance_model.name().to_string(),
+            board_warp: board_warp_out(c)?,
             cross_validation: None,
             model_selection: None,
             per_view,
@@ -263,6 +268,23 @@ impl IntrinsicsOut {
             warnings: intrinsics_warnings(cal, options),
         })
     }
+}
+
+/// The document of a calibration's deflection, if it has one; refused if not finite.
+pub fn board_warp_out(c: &crate::camera::Calibration) -> Result<Option<BoardWarpOut>> {
+    let Some(w) = &c.board_warp else {
+        return Ok(None);
+    };
+    crate::io::output::check_finite(
+        "the board's deflection",
+        w.deflection_mm.iter().chain(c.board_warp_std_dev.iter().flatten()),
+    )?;
+    Ok(Some(BoardWarpOut {
+        deflection_mm: w.deflection_mm,
+        std_dev_mm: c.board_warp_std_dev,
+        extent_mm: w.extent,
+        model: crate::camera::warp::MODEL.to_string(),
+    }))
 }
 
 #[cfg(feature = "images")]

@@ -221,6 +221,17 @@ pub fn board_pose(camera: &CameraModel, object: &[Point3<f64>], image: &[Point2<
     if object.iter().any(|p| p.z.abs() > 1e-9) {
         return Err(InputError::new("the board points must lie in the plane z = 0").into());
     }
+    nearly_planar_pose(camera, object, image)
+}
+
+/// [`board_pose`] of board points that lie nearly in the plane z = 0 (a deflected board,
+/// [`crate::camera::warp`]): started from the homography of their `(x, y)`, refined on the
+/// points themselves.
+pub(crate) fn nearly_planar_pose(
+    camera: &CameraModel,
+    object: &[Point3<f64>],
+    image: &[Point2<f64>],
+) -> Result<BoardPose> {
     let mut normalized = Vec::with_capacity(image.len());
     for uv in image {
         normalized.push(camera.undistort(uv).map(|x| Point2::new(x.x, x.y)).ok_or_else(|| {

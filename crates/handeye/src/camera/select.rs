@@ -7,7 +7,8 @@
 //! `best` the candidate of the lowest mean `e`, candidate `m` is *not significantly worse* if
 //! the paired differences `d_h = e_h(m) − e_h(best)` have `mean(d) ≤ 2·sd(d)/√k` (a one-sided
 //! paired test at about 2σ over the `k` halvings). The chosen model is the first such in the
-//! order of [`CANDIDATES`] (fewest parameters first). The halvings share views, so their `d_h`
+//! order of [`CANDIDATES`] (fewest parameters first; with `--board-warp` each model flat, then
+//! with the board's deflection). The halvings share views, so their `d_h`
 //! are positively correlated and `sd/√k` understates the spread of the mean: the test tends to
 //! call a simpler model worse when it is not, never the other way.
 //!
@@ -41,7 +42,7 @@ pub const SIGNIFICANCE_T: f64 = 2.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSelectionOut {
-    /// The model chosen ([`DistortionModel::name`]).
+    /// The model chosen ([`candidate_label`]).
     pub chosen: String,
     /// The candidate of the lowest mean held-out error.
     pub best: String,
@@ -59,9 +60,10 @@ pub struct ModelSelectionOut {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CandidateOut {
-    /// [`DistortionModel::name`].
+    /// [`DistortionModel::name`], followed by ` + board_warp` for the candidate with the board's
+    /// deflection ([`crate::camera::warp`]).
     pub model: String,
-    /// Intrinsic parameters: fx, fy, cx, cy and the free coefficients.
+    /// Parameters: fx, fy, cx, cy, the free coefficients (and the deflection's 2).
     pub parameters: usize,
     /// RMS reprojection error on all views, px (`null` if the calibration failed).
     pub rms_px: Option<f64>,
@@ -80,7 +82,7 @@ pub struct CandidateOut {
 
 /// A candidate's calibration and cross-validation, or why it has none.
 struct Scored {
-    model: DistortionModel,
+    label: String,
     parameters: usize,
     result: Result<(Calibration, CrossValidationOut)>,
 }
@@ -119,8 +121,10 @@ fn is_wide_angle(camera: &CameraModel) -> bool {
 }
 
 /// Calibrate and cross-validate each of `models` on `views` (named `names`) with `options`
-/// (its model replaced) and choose one (module documentation). Fails only if every candidate
-/// fails.
+/// (its model replaced) and choose one (module documentation). With
+/// [`CalibrationOptions::board_warp`] each model is a candidate twice, on a flat board and with
+/// the board's deflection (2 parameters more, named `MODEL + board_warp`), so that the deflection
+/// is kept only where the held-out views support it. Fails only if every candidate fails.
 pub fn select_model(
     views: &[PlanarView],
     names: &[String],
@@ -129,24 +133,37 @@ pub fn select_model(
     cv: &CrossValidationOptions,
     models: &[DistortionModel],
 ) -> Result<Selection> {
+    let warps: &[bool] = if options.board_warp { &[false, true] } else { &[false] };
     let scored: Vec<Scored> = models
         .iter()
-        .map(|&model| {
+        .flat_map(|&model| warps.iter().map(move |&board_warp| (model, board_warp)))
+        .map(|(model, board_warp)| {
             let options = CalibrationOptions {
                 model,
+                board_warp,
                 ..options.clone()
             };
             let result = calibrate(views, image_size, &options)
                 .and_then(|c| Ok((c, cross_validate(views, names, image_size, &options, cv)?)));
             let fixed = options.fixed.iter().filter(|f| model_has(model, f)).count();
             Scored {
-                model,
-                parameters: 4 + model.len() - fixed,
+                label: candidate_label(model, board_warp),
+                parameters: 4 + model.len() - fixed + if board_warp { 2 } else { 0 },
                 result,
             }
         })
         .collect();
     choose(scored, cv)
+}
+
+/// A candidate's name: the model's ([`DistortionModel::name`]), `+ board_warp` with the
+/// board's deflection.
+pub fn candidate_label(model: DistortionModel, board_warp: bool) -> String {
+    if board_warp {
+        format!("{} + board_warp", model.name())
+    } else {
+        model.name().to_string()
+    }
 }
 
 /// Whether `model`'s parameter vector has the parameter `name`.
@@ -215,7 +232,7 @@ const NOT_WORSE: &str = "not significantly worse";
 /// A candidate's row, its held-out errors paired with the best's.
 fn candidate_row(s: &Scored, best_errors: &[f64]) -> CandidateOut {
     let mut row = CandidateOut {
-        model: s.model.name().to_string(),
+        model: s.label.clone(),
         parameters: s.parameters,
         rms_px: None,
         cv_rms_px: None,
