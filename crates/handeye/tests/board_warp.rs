@@ -7,16 +7,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
-use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
 use handeye::camera::crossval::CrossValidationOptions;
 use handeye::camera::select::{Selection, select_model, select_model_for};
-use handeye::camera::{
-    CalibrationOptions, DistortionModel, ImageCalibration, PlanarView, calibrate, calibrate_detections,
-};
-use handeye::sim::cell::{CellSpec, Preset, build};
-use handeye::sim::noise::Gaussian;
+use handeye::camera::{CalibrationOptions, DistortionModel, ImageCalibration, calibrate};
 
 const PINHOLE: [DistortionModel; 1] = [DistortionModel::Standard];
 
@@ -35,26 +28,6 @@ fn halvings() -> CrossValidationOptions {
     }
 }
 
-/// The paper's simulated cell `seed`: its 16 intrinsics views of a flat board, 0.2 px noise.
-fn simulated(seed: u64) -> (Vec<PlanarView>, Vec<String>) {
-    let cell = build(&CellSpec::preset(Preset::Paper).unwrap(), seed).unwrap();
-    let object = cell.spec.board.object_points().unwrap();
-    let mut g = Gaussian::stream(seed, 99);
-    let views = cell
-        .intrinsics
-        .iter()
-        .map(|v| PlanarView {
-            object: object.clone(),
-            image: v
-                .corners
-                .iter()
-                .map(|p| nalgebra::Point2::new(p.x + 0.2 * g.normal(), p.y + 0.2 * g.normal()))
-                .collect(),
-        })
-        .collect();
-    (views, cell.intrinsics.iter().map(|v| v.name.clone()).collect())
-}
-
 fn row<'a>(s: &'a Selection, label: &str) -> &'a handeye::camera::select::CandidateOut {
     s.out.candidates.iter().find(|c| c.model == label).unwrap()
 }
@@ -62,7 +35,7 @@ fn row<'a>(s: &'a Selection, label: &str) -> &'a handeye::camera::select::Candid
 #[test]
 fn a_flat_board_keeps_the_flat_model() {
     for seed in [21, 22, 23] {
-        let (views, names) = simulated(seed);
+        let (views, names) = common::simulated_intrinsics_views(seed, 0.2);
         let cal = calibrate(&views, (640, 480), &warp_options()).unwrap();
         let w = cal.board_warp.unwrap().deflection_mm;
         let s = cal.board_warp_std_dev.unwrap();
@@ -79,31 +52,6 @@ fn a_flat_board_keeps_the_flat_model() {
         assert_eq!(selection.out.chosen, "pinhole", "seed {seed}");
         assert!(selection.calibration.board_warp.is_none());
     }
-}
-
-fn images(dir: &Path) -> Vec<PathBuf> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
-        .expect("data folder")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("jpg"))
-        .collect();
-    paths.sort();
-    paths
-}
-
-fn detected(dir: &Path, size: (u32, u32)) -> ImageCalibration {
-    let board: BoardSpec = "chessboard:9x6:30mm".parse().unwrap();
-    let detections: Vec<_> = detect_files(
-        &images(dir),
-        &board,
-        &CalibTargetsDetector::default(),
-        &DetectOptions::default(),
-        &|_| {},
-    )
-    .into_iter()
-    .filter(|d| (d.width, d.height) == size)
-    .collect();
-    calibrate_detections(&detections, &board, &warp_options()).unwrap()
 }
 
 /// The real boards: the flat pinhole model predicts held-out views significantly worse than
@@ -130,7 +78,7 @@ fn the_opencv_left_board_is_not_flat() {
     let Some(dir) = common::shared_data("opencv-left") else {
         return;
     };
-    let cal = detected(&dir, (640, 480));
+    let cal = common::detected_calibration(&dir, "chessboard:9x6:30mm", (640, 480), &warp_options());
     assert_eq!(cal.paths.len(), 13);
     check_real("opencv-left", &cal);
 }
@@ -140,7 +88,7 @@ fn the_udacity_board_is_not_flat() {
     let Some(dir) = common::shared_data("udacity-camera-cal") else {
         return;
     };
-    let cal = detected(&dir, (1280, 720));
+    let cal = common::detected_calibration(&dir, "chessboard:9x6:30mm", (1280, 720), &warp_options());
     assert_eq!(cal.paths.len(), 15);
     check_real("udacity", &cal);
 }

@@ -5,26 +5,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
 use handeye::camera::clustered::SmallSample;
 use handeye::camera::crossval::{
     CrossValidationOptions, CrossValidationOut, cross_validate, cross_validate_calibration,
 };
-use handeye::camera::{CalibrationOptions, CovarianceModel, ImageCalibration, PlanarView, calibrate_detections};
-use handeye::sim::cell::{CellSpec, Preset, build};
-use handeye::sim::noise::Gaussian;
-
-fn images(dir: &Path) -> Vec<PathBuf> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
-        .expect("data folder")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("jpg"))
-        .collect();
-    paths.sort();
-    paths
-}
+use handeye::camera::{CalibrationOptions, CovarianceModel, ImageCalibration, PlanarView};
 
 fn options(covariance: CovarianceModel) -> CalibrationOptions {
     CalibrationOptions {
@@ -35,18 +22,7 @@ fn options(covariance: CovarianceModel) -> CalibrationOptions {
 
 /// Our detection and calibration of the images of `dir` of size `size`.
 fn detected(dir: &Path, board: &str, size: (u32, u32)) -> ImageCalibration {
-    let board: BoardSpec = board.parse().unwrap();
-    let detections: Vec<_> = detect_files(
-        &images(dir),
-        &board,
-        &CalibTargetsDetector::default(),
-        &DetectOptions::default(),
-        &|_| {},
-    )
-    .into_iter()
-    .filter(|d| (d.width, d.height) == size)
-    .collect();
-    calibrate_detections(&detections, &board, &CalibrationOptions::default()).unwrap()
+    common::detected_calibration(dir, board, size, &CalibrationOptions::default())
 }
 
 fn halvings(n: usize, seed: u64) -> CrossValidationOptions {
@@ -77,25 +53,8 @@ fn print(label: &str, cv: &CrossValidationOut) {
     );
 }
 
-/// The 16 intrinsics views of the paper's simulated cell `seed`, exact corners plus Gaussian
-/// noise of `sigma_px`.
 fn simulated(seed: u64, sigma_px: f64) -> (Vec<PlanarView>, Vec<String>) {
-    let cell = build(&CellSpec::preset(Preset::Paper).unwrap(), seed).unwrap();
-    let object = cell.spec.board.object_points().unwrap();
-    let mut g = Gaussian::stream(seed, 99);
-    let views = cell
-        .intrinsics
-        .iter()
-        .map(|v| PlanarView {
-            object: object.clone(),
-            image: v
-                .corners
-                .iter()
-                .map(|p| nalgebra::Point2::new(p.x + sigma_px * g.normal(), p.y + sigma_px * g.normal()))
-                .collect(),
-        })
-        .collect();
-    (views, cell.intrinsics.iter().map(|v| v.name.clone()).collect())
+    common::simulated_intrinsics_views(seed, sigma_px)
 }
 
 const PARAMETERS: [&str; 4] = ["fx", "fy", "cx", "cy"];

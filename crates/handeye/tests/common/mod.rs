@@ -75,3 +75,59 @@ pub fn camodocal(dir: &std::path::Path) -> handeye::motion::PoseSetFile {
     )
     .expect("import")
 }
+
+/// The `.jpg` files of `dir`, sorted by name.
+pub fn jpg_images(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("data folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("jpg"))
+        .collect();
+    paths.sort();
+    paths
+}
+
+/// Our detection of `board` in the `.jpg` images of `dir` of size `size`, calibrated with
+/// `options`.
+pub fn detected_calibration(
+    dir: &std::path::Path,
+    board: &str,
+    size: (u32, u32),
+    options: &handeye::camera::CalibrationOptions,
+) -> handeye::camera::ImageCalibration {
+    use handeye::board::{BoardSpec, CalibTargetsDetector, DetectOptions, detect_files};
+    let board: BoardSpec = board.parse().unwrap();
+    let detections: Vec<_> = detect_files(
+        &jpg_images(dir),
+        &board,
+        &CalibTargetsDetector::default(),
+        &DetectOptions::default(),
+        &|_| {},
+    )
+    .into_iter()
+    .filter(|d| (d.width, d.height) == size)
+    .collect();
+    handeye::camera::calibrate_detections(&detections, &board, options).unwrap()
+}
+
+/// The 16 intrinsics views of the paper's simulated cell `seed` (a flat board), exact corners
+/// plus Gaussian noise of `sigma_px`, and their names.
+pub fn simulated_intrinsics_views(seed: u64, sigma_px: f64) -> (Vec<handeye::camera::PlanarView>, Vec<String>) {
+    use handeye::sim::cell::{CellSpec, Preset, build};
+    let cell = build(&CellSpec::preset(Preset::Paper).unwrap(), seed).unwrap();
+    let object = cell.spec.board.object_points().unwrap();
+    let mut g = handeye::sim::noise::Gaussian::stream(seed, 99);
+    let views = cell
+        .intrinsics
+        .iter()
+        .map(|v| handeye::camera::PlanarView {
+            object: object.clone(),
+            image: v
+                .corners
+                .iter()
+                .map(|p| nalgebra::Point2::new(p.x + sigma_px * g.normal(), p.y + sigma_px * g.normal()))
+                .collect(),
+        })
+        .collect();
+    (views, cell.intrinsics.iter().map(|v| v.name.clone()).collect())
+}
