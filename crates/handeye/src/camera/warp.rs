@@ -5,7 +5,8 @@
 //! `v = (2y − y₀ − y₁)/(y₁ − y₀)` over the extent `[x₀, x₁] × [y₀, y₁]` of the board points:
 //! `w_x` and `w_y` (mm) are the deflection at the middle of the board relative to its edges,
 //! along x and along y, positive along the board's +z. The edges stay at z = 0, so the board's
-//! frame keeps its meaning.
+//! frame keeps its meaning. The split-half cross-validation's `z` covers the intrinsics, not
+//! `w`; the held-out views are posed on the predicting half's deflected board.
 
 use nalgebra::Point3;
 use schemars::JsonSchema;
