@@ -5,19 +5,23 @@
 //!
 //! `cargo run --release -p handeye --example axxb_regimes [DRAWS]` (default 50 draws per regime).
 
-use handeye::sim::regimes::{compare, geometric_mean_ratio_to_park, grid};
+use handeye::sim::regimes::{compare, geometric_mean_ratio_to_park, grid, oracle_geometric_mean_ratio_to_park};
 
 fn main() -> Result<(), handeye::Error> {
     let draws = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(50usize);
-    println!("| regime | draws (skipped) | default °/mm | best closed form °/mm | ÷ best | ÷ Park | inconsistent |");
-    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| regime | draws (skipped) | default °/mm | best closed form °/mm | ÷ best | ÷ Park | known noise ÷ Park | inconsistent |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     let mut summaries = Vec::new();
     let mut worst = (0.0f64, 0.0f64);
+    // Regimes where the default refuses most draws as degenerate: a mean over a few draws.
+    let mut few = Vec::new();
     for (k, regime) in grid().iter().enumerate() {
         let s = match compare(regime, draws, 1000 * k as u64) {
             Ok(s) => s,
             Err(e) => {
-                println!("| {} | 0 | refused: {e} | | | | |", regime.label());
+                println!("| {} | 0 | refused: {e} | | | | | |", regime.label());
                 continue;
             }
         };
@@ -33,8 +37,11 @@ fn main() -> Result<(), handeye::Error> {
             .iter()
             .map(|m| m.translation_mm)
             .fold(f64::INFINITY, f64::min);
+        let oracle = s
+            .oracle_ratio_to_park()
+            .map_or(String::new(), |(r, t)| format!("{r:.2} / {t:.2}"));
         println!(
-            "| {} | {} ({}) | {:.4} / {:.3} | {:.4} / {:.3} | {br:.2} / {bt:.2} | {pr:.2} / {pt:.2} | {} |",
+            "| {} | {} ({}) | {:.4} / {:.3} | {:.4} / {:.3} | {br:.2} / {bt:.2} | {pr:.2} / {pt:.2} | {oracle} | {} |",
             regime.label(),
             s.draws,
             s.skipped,
@@ -44,18 +51,34 @@ fn main() -> Result<(), handeye::Error> {
             best_t,
             s.inconsistent
         );
-        worst = (worst.0.max(br), worst.1.max(bt));
+        if 5 * s.draws >= draws {
+            worst = (worst.0.max(br), worst.1.max(bt));
+        } else {
+            few.push(format!(
+                "{} ({} of {draws} draws: {br:.2} / {bt:.2})",
+                regime.label(),
+                s.draws
+            ));
+        }
         summaries.push(s);
     }
     let (gr, gt) = geometric_mean_ratio_to_park(&summaries);
+    let exact: Vec<_> = summaries.iter().filter(|s| s.oracle.is_some()).cloned().collect();
+    let (dr, dt) = geometric_mean_ratio_to_park(&exact);
+    let (or, ot) = oracle_geometric_mean_ratio_to_park(&exact);
     println!();
     println!("{} regimes, {draws} draws each.", summaries.len());
     println!(
-        "Largest ratio of the default's mean error to the best closed form's: rotation {:.2}, translation {:.2} (target ≤ 1.25).",
+        "Largest ratio of the default's mean error to the best closed form's, over the regimes with at least a fifth of the draws answered: rotation {:.2}, translation {:.2} (target ≤ 1.25).",
         worst.0, worst.1
     );
+    println!("Left out of it, fewer draws answered: {}.", few.join("; "));
     println!(
         "Geometric mean of the default's error over Park's: rotation {gr:.3} (target ≤ 0.95), translation {gt:.3} (target ≤ 0.8)."
+    );
+    println!(
+        "On the {} regimes whose noise has the model's shapes (flange pose errors): the default over Park {dr:.3} / {dt:.3}, the known noise over Park {or:.3} / {ot:.3} (rotation / translation).",
+        exact.len()
     );
     Ok(())
 }

@@ -388,6 +388,24 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     })
 }
 
+/// The weighted solve from `(x0, y0)` with the station covariance known instead of estimated:
+/// `Σ_i = θ₀·G_target + θ₁·G_flange + θ₂·diag(0, I) + θ₃·diag(0, e_z·e_zᵀ)` (the shapes of the
+/// module documentation and the camera's depth). An oracle for the simulator, whose noise has
+/// exactly these shapes when the robot's error is a flange pose error.
+pub fn solve_known_noise(set: &PoseSet, x0: Se3, y0: Se3, theta: [f64; 4]) -> Result<Se3, Error> {
+    let what = set.setup.x_name();
+    let whitening = shapes(set, &x0, false)
+        .iter()
+        .map(|gi| {
+            let mut sigma = combine(gi, &theta[..3]);
+            sigma[(5, 5)] += theta[3];
+            whitening_of(&sigma).ok_or_else(|| Error::degenerate(&what, "the stated noise is not positive definite"))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    let s = solve::minimize(&Stations::new(set, whitening), (x0, y0), &Options::default())?;
+    Ok(s.params.0)
+}
+
 /// `∂e_i/∂ε` of the station residual for a left perturbation `exp(ε)·Ĉ_i` of its prediction:
 /// `−diag(J_r⁻¹(log R_Δ), R_Δ)` (see [`Stations::jacobian`]).
 fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Matrix6<f64> {

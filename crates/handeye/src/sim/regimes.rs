@@ -21,6 +21,7 @@ use nalgebra::{Rotation3, Vector3, Vector6};
 use crate::error::Error;
 use crate::geometry::{Se3, so3};
 use crate::io::LengthUnit;
+use crate::motion::nonlinear::solve_known_noise;
 use crate::motion::{
     AxxbMethod, AxxbOptions, CalibrateOptions, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
     solve_axxb_unchecked,
@@ -112,6 +113,26 @@ impl Regime {
             Setup::EyeToHand => "to-hand",
         };
         format!("{robot}, {camera}, n={}, ±{}°, {setup}", self.pairs, self.spread_deg)
+    }
+
+    /// The variances of the station noise components of [`crate::motion::nonlinear::solve_known_noise`]
+    /// (target rotation, flange rotation, translation, depth; rad², mm²) that this regime's noise
+    /// has exactly; `None` for joint-angle and DH errors, which have other shapes.
+    pub fn true_noise(&self) -> Option<[f64; 4]> {
+        let RobotNoise::Pose {
+            rotation_deg,
+            translation_mm,
+        } = self.robot
+        else {
+            return None;
+        };
+        let c = &self.camera;
+        Some([
+            c.rotation_deg.to_radians().powi(2),
+            rotation_deg.to_radians().powi(2),
+            translation_mm.powi(2) + c.lateral_mm.powi(2),
+            (c.depth_factor.powi(2) - 1.0) * c.lateral_mm.powi(2),
+        ])
     }
 
     /// The sequence of `seed`.
@@ -240,6 +261,10 @@ pub struct RegimeSummary {
     pub default: MethodErrors,
     /// Each closed form's errors.
     pub closed_forms: Vec<MethodErrors>,
+    /// The weighted solve with the true station covariance ([`Regime::true_noise`]) on the same
+    /// draws, where the simulator's noise has the model's shapes: a bound no estimator of the
+    /// noise can beat by much.
+    pub oracle: Option<MethodErrors>,
 }
 
 impl RegimeSummary {
@@ -267,6 +292,16 @@ impl RegimeSummary {
             self.default.translation_mm / park.translation_mm,
         ))
     }
+
+    /// The known-noise solve's mean error over Park's, where there is one.
+    pub fn oracle_ratio_to_park(&self) -> Option<(f64, f64)> {
+        let park = self.closed_forms.iter().find(|m| m.method == AxxbMethod::Park.name())?;
+        let o = self.oracle.as_ref()?;
+        Some((
+            o.rotation_deg / park.rotation_deg,
+            o.translation_mm / park.translation_mm,
+        ))
+    }
 }
 
 /// The closed forms compared.
@@ -282,6 +317,8 @@ pub const CLOSED_FORMS: [AxxbMethod; 5] = [
 /// `first_seed…`).
 pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeSummary, Error> {
     let mut sums = vec![(0.0, 0.0); CLOSED_FORMS.len() + 1];
+    let mut oracle = (0.0, 0.0);
+    let truth_noise = regime.true_noise();
     let (mut used, mut skipped, mut inconsistent) = (0, 0, 0);
     let options = CalibrateOptions {
         accept_inconsistent: true,
@@ -301,6 +338,23 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             skipped += 1;
             continue;
         };
+        let known = match truth_noise {
+            Some(theta) => {
+                let y = d.set.consistency(&d.x)?.y;
+                match solve_known_noise(&d.set, d.x, y, theta) {
+                    Ok(x) => Some(x),
+                    Err(_) => {
+                        skipped += 1;
+                        continue;
+                    }
+                }
+            }
+            None => None,
+        };
+        if let Some(x) = known {
+            oracle.0 += so3::angle_between(&x.rotation, &d.x.rotation).to_degrees();
+            oracle.1 += (x.translation - d.x.translation).norm();
+        }
         inconsistent += usize::from(!cal.consistent());
         used += 1;
         for (sum, x) in sums.iter_mut().zip(std::iter::once(&cal.solution.x).chain(&forms)) {
@@ -334,6 +388,7 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             .zip(&sums[1..])
             .map(|(m, s)| errors(m.name(), *s))
             .collect(),
+        oracle: truth_noise.map(|_| errors("known noise", oracle)),
     })
 }
 
@@ -406,7 +461,21 @@ pub fn grid() -> Vec<Regime> {
 /// The geometric mean of the default's error over Park's across `summaries`, rotation and
 /// translation.
 pub fn geometric_mean_ratio_to_park(summaries: &[RegimeSummary]) -> (f64, f64) {
-    let ratios: Vec<(f64, f64)> = summaries.iter().filter_map(RegimeSummary::ratio_to_park).collect();
+    geometric_mean(summaries.iter().filter_map(RegimeSummary::ratio_to_park).collect())
+}
+
+/// The geometric mean of the known-noise solve's error over Park's across the `summaries` that
+/// have one.
+pub fn oracle_geometric_mean_ratio_to_park(summaries: &[RegimeSummary]) -> (f64, f64) {
+    geometric_mean(
+        summaries
+            .iter()
+            .filter_map(RegimeSummary::oracle_ratio_to_park)
+            .collect(),
+    )
+}
+
+fn geometric_mean(ratios: Vec<(f64, f64)>) -> (f64, f64) {
     let n = ratios.len().max(1) as f64;
     let (lr, lt) = ratios
         .iter()
