@@ -1,9 +1,11 @@
 //! The default AX=XB workflow against the closed forms on the same seeded draws, over a subset of
 //! the noise regimes of `handeye::sim::regimes` (issue 13, item 3; the whole grid is printed by
-//! `cargo run --release -p handeye --example axxb_regimes`, docs/benchmarks.md). Asserted: on
+//! `cargo run --release -p handeye --example axxb_regimes`, docs/accuracy.md). Asserted: on
 //! every regime of the subset, the default's mean error is at most 1.25× the best closed form's,
-//! in rotation and in translation. Not asserted, because it does not hold: the issue's target of
-//! a geometric-mean error ratio to Park's of ≤ 0.8 in translation (the grid gives 0.96).
+//! in rotation and in translation; and that the weighted solve with the true noise gains over
+//! Park with PnP-like camera noise and not with isotropic noise. Not asserted, because it does
+//! not hold: the issue's target of a geometric-mean error ratio to Park's of ≤ 0.8 in
+//! translation (the grid gives 0.96).
 
 use handeye::motion::Setup;
 use handeye::sim::regimes::{CameraNoise, Regime, RobotNoise, compare};
@@ -96,5 +98,35 @@ fn the_default_is_never_more_than_a_quarter_worse_than_the_best_closed_form() {
         );
         assert!(s.draws >= 18, "{}: only {} draws answered", regime.label(), s.draws);
         assert!(r <= 1.25 && t <= 1.25, "{}: {r:.2} / {t:.2}", regime.label());
+    }
+}
+
+/// The weighted solve with the true noise (flange pose errors: the simulator's noise has the
+/// model's shapes) on the same draws: with PnP-like camera noise it is far below Park's
+/// translation error, so a weighting can gain there; with isotropic camera noise it is not, so
+/// none can (docs/accuracy.md).
+#[test]
+fn the_known_noise_solve_gains_over_park_with_pnp_like_noise_only() {
+    let regime = |camera| Regime {
+        robot: RobotNoise::Pose {
+            rotation_deg: 0.01,
+            translation_mm: 0.1,
+        },
+        camera,
+        pairs: 20,
+        spread_deg: 10.0,
+        setup: Setup::EyeInHand,
+    };
+    for (camera, range) in [(PNP, 0.3..0.6), (iso(0.01, 0.3), 0.85..1.15)] {
+        let r = regime(camera);
+        let s = compare(&r, 50, 9100).unwrap();
+        let (or, ot) = s.oracle_ratio_to_park().unwrap();
+        let (pr, pt) = s.ratio_to_park().unwrap();
+        println!(
+            "{}: known noise over Park {or:.2} / {ot:.2}, the default over Park {pr:.2} / {pt:.2}",
+            r.label()
+        );
+        assert_eq!(s.draws, 50);
+        assert!(range.contains(&ot), "{}: {ot:.2}", r.label());
     }
 }
