@@ -253,7 +253,8 @@ pub struct RegimeSummary {
     pub regime: Regime,
     /// Draws every method answered (the means are over these).
     pub draws: usize,
-    /// Draws the default workflow refused (degenerate motion) or that a closed form could not solve.
+    /// Draws the default workflow refused (degenerate motion), or that a closed form or the
+    /// known-noise solve could not solve.
     pub skipped: usize,
     /// Draws whose default result failed its own consistency test (returned flagged here).
     pub inconsistent: usize,
