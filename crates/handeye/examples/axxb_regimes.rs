@@ -1,7 +1,8 @@
 //! The default AX=XB workflow against the closed forms over the robot and camera noise regimes
 //! of `handeye::sim::regimes` (issue 13, item 3): one row per regime, the mean errors over the
-//! same seeded draws, the default's ratio to the best closed form and to Park's, and the
-//! geometric means at the end.
+//! same seeded draws, the default's ratio to the best closed form and to Park's, the solve with
+//! the true noise over Park's where the regime has one, and the largest ratio and the geometric
+//! means at the end.
 //!
 //! `cargo run --release -p handeye --example axxb_regimes [DRAWS]` (default 50 draws per regime).
 

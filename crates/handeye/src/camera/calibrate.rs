@@ -9,8 +9,8 @@
 //! (`k1, k2, p1, p2, k3[, k4, k5, k6]`, or the fisheye `k1, k2, k3, k4`); any of them can be held
 //! fixed; with [`CalibrationOptions::board_warp`] the board's deflection `w_x, w_y` (mm,
 //! [`crate::camera::warp`]) follows, started at 0. The fisheye model is refined from two starts
-//! (Zhang's camera with k = 0, and OpenCV's `cv::fisheye::calibrate` start) and the lower cost is kept. Pose increments are
-//! applied on the left, `T ← exp(δ)·T`, `δ = (ω, v)` (rad, mm).
+//! (Zhang's camera with k = 0, and OpenCV's `cv::fisheye::calibrate` start) and the lower cost
+//! is kept. Pose increments are applied on the left, `T ← exp(δ)·T`, `δ = (ω, v)` (rad, mm).
 //!
 //! Reported as OpenCV's `calibrateCameraExtended` does: RMS `√(Σ‖r‖²/N)` over all `N` corners,
 //! the same per view, and standard deviations `√diag(σ̂²·(JᵀJ)⁻¹)` with

@@ -1,6 +1,7 @@
 //! AX=XB sequences with known truth over the noise regimes of the robot and the camera, and the
 //! comparison of the default workflow ([`calibrate_axxb`] with the nonlinear method) against the
-//! closed forms on the same draws (`examples/axxb_regimes.rs` prints the table;
+//! closed forms and, where the noise has the model's shapes, the solve with the true noise
+//! ([`solve_known_noise`]), on the same draws (`examples/axxb_regimes.rs` prints the table;
 //! `tests/axxb_weights.rs` asserts the ratios on a subset).
 //!
 //! **Cell.** A UR5e ([`crate::robot::models::ur5e`]) around `q₀ = (0, −90°, 90°, −90°, −90°, 0)`,
@@ -19,7 +20,7 @@
 use nalgebra::{Rotation3, Vector3, Vector6};
 
 use crate::error::Error;
-use crate::geometry::{Se3, so3};
+use crate::geometry::{Se3, compare as compare_transforms, so3};
 use crate::io::LengthUnit;
 use crate::motion::nonlinear::solve_known_noise;
 use crate::motion::{
@@ -287,20 +288,20 @@ impl RegimeSummary {
 
     /// The default's mean error over Park's, in rotation and in translation.
     pub fn ratio_to_park(&self) -> Option<(f64, f64)> {
-        let park = self.closed_forms.iter().find(|m| m.method == AxxbMethod::Park.name())?;
-        Some((
-            self.default.rotation_deg / park.rotation_deg,
-            self.default.translation_mm / park.translation_mm,
-        ))
+        self.over_park(&self.default)
     }
 
     /// The known-noise solve's mean error over Park's, where there is one.
     pub fn oracle_ratio_to_park(&self) -> Option<(f64, f64)> {
+        self.over_park(self.oracle.as_ref()?)
+    }
+
+    /// `errors` over Park's, in rotation and in translation.
+    fn over_park(&self, errors: &MethodErrors) -> Option<(f64, f64)> {
         let park = self.closed_forms.iter().find(|m| m.method == AxxbMethod::Park.name())?;
-        let o = self.oracle.as_ref()?;
         Some((
-            o.rotation_deg / park.rotation_deg,
-            o.translation_mm / park.translation_mm,
+            errors.rotation_deg / park.rotation_deg,
+            errors.translation_mm / park.translation_mm,
         ))
     }
 }
@@ -339,28 +340,22 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             skipped += 1;
             continue;
         };
-        let known = match truth_noise {
-            Some(theta) => {
-                let y = d.set.consistency(&d.x)?.y;
-                match solve_known_noise(&d.set, d.x, y, theta) {
-                    Ok(x) => Some(x),
-                    Err(_) => {
-                        skipped += 1;
-                        continue;
-                    }
-                }
-            }
-            None => None,
+        // Started at the truth, with Y implied by it.
+        let known = truth_noise.map(|theta| {
+            let y = d.set.consistency(&d.x)?.y;
+            solve_known_noise(&d.set, d.x, y, theta)
+        });
+        let Ok(known) = known.transpose() else {
+            skipped += 1;
+            continue;
         };
         if let Some(x) = known {
-            oracle.0 += so3::angle_between(&x.rotation, &d.x.rotation).to_degrees();
-            oracle.1 += (x.translation - d.x.translation).norm();
+            add_error(&mut oracle, &x, &d.x);
         }
         inconsistent += usize::from(!cal.consistent());
         used += 1;
         for (sum, x) in sums.iter_mut().zip(std::iter::once(&cal.solution.x).chain(&forms)) {
-            sum.0 += so3::angle_between(&x.rotation, &d.x.rotation).to_degrees();
-            sum.1 += (x.translation - d.x.translation).norm();
+            add_error(sum, x, &d.x);
         }
     }
     if used == 0 {
@@ -391,6 +386,13 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             .collect(),
         oracle: truth_noise.map(|_| errors("known noise", oracle)),
     })
+}
+
+/// Add the rotation (°) and translation (mm) error of `x` against `truth` to `sum`.
+fn add_error(sum: &mut (f64, f64), x: &Se3, truth: &Se3) {
+    let c = compare_transforms(truth, x);
+    sum.0 += c.rotation_deg;
+    sum.1 += c.translation_norm;
 }
 
 /// The benchmark's grid: every robot noise at the low and high end of its range × isotropic
