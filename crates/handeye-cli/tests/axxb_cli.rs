@@ -32,6 +32,20 @@ fn vec3(v: &Value) -> [f64; 3] {
     [a[0], a[1], a[2]]
 }
 
+/// `δᵀC⁻¹δ` of `truth` in `x`'s covariance (the document's left perturbation, metres),
+/// `δ = log(truth·x⁻¹)`.
+fn mahalanobis2(x: &Value, truth: &Value) -> f64 {
+    use handeye::geometry::Se3;
+    use nalgebra::{Matrix6, Vector3};
+    let se3 = |v: &Value| {
+        let a = |k: &str| Vector3::from_iterator(vec3(&v[k]));
+        Se3::from_rotvec_translation(&a("rotvec"), &a("translation"))
+    };
+    let c = Matrix6::from_fn(|i, j| x["covariance"]["values"][i][j].as_f64().expect("covariance"));
+    let e = (se3(truth) * se3(x).inverse()).log();
+    (e.transpose() * c.try_inverse().expect("invertible") * e)[(0, 0)]
+}
+
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
@@ -410,8 +424,13 @@ fn estimate_scale_recovers_the_scale_of_the_camera_translations() {
     );
     let truth: Value =
         serde_json::from_str(&std::fs::read_to_string(ex("flange_from_camera_true.json")).unwrap()).unwrap();
+    // The truth inside the 95 % region of (X, s)'s covariance of X: 10 stations determine X's
+    // translation to σ ≈ 0.4–0.6 mm per axis (seen: 1.0 mm from the truth, the same data without
+    // the scale 0.95 mm), so a fixed 1 mm would be a coin toss, not a property of the estimator.
     let x = &doc["flange_from_camera"];
-    assert!(dist(vec3(&x["translation"]), vec3(&truth["translation"])) < 1e-3, "{x}");
+    let m2 = mahalanobis2(x, &truth);
+    eprintln!("--estimate-scale: s {s} ± {std}, Mahalanobis² of the truth {m2:.2}");
+    assert!(m2 < 12.59, "Mahalanobis² {m2} (χ²₆ 95 %: 12.59): {x}");
     // Without the option the same data are refused: the translations disagree by 1/0.37.
     let out = handeye()
         .args(["axxb", "--pairs", p.to_str().unwrap()])

@@ -10,7 +10,9 @@ use handeye::io::LengthUnit;
 use handeye::motion::pairs_file::{import_aubo, import_moveit, read_visp_pose_vector};
 use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::solve_axyb_unchecked;
-use handeye::motion::{AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, check_motions, solve_axxb};
+use handeye::motion::{
+    AxxbMethod, AxxbOptions, AxybMethod, PosePair, PoseSet, Setup, StationNoise, check_motions, solve_axxb,
+};
 use nalgebra::Vector3;
 
 fn deviation(estimate: &Se3, reference: &Se3) -> (f64, f64) {
@@ -47,9 +49,11 @@ fn visp_franka_eye_in_hand_matches_the_published_flange_from_camera() {
             }
             // Tsai and Andreff are not in the acceptance list; they must still be close.
             AxxbMethod::Tsai | AxxbMethod::Andreff => assert!(r < 0.3 && t < 2.0, "{method}: {r:.4}°, {t:.3} mm"),
-            // Seen: 0.074° / 0.37 mm. The 0.05° of the issue is not reached, and the reason is
-            // the cost, not an error: see `visp_published_result_is_the_minimum_of_visps_own_cost`.
-            AxxbMethod::Nonlinear => assert!(r < 0.1 && t < 0.5, "{method}: {r:.4}°, {t:.3} mm"),
+            // Seen: 0.072° / 1.15 mm. The published eMc is the minimum of ViSP's cost, not the
+            // truth, and the two costs weigh the depth noise of these data differently: see
+            // `visp_published_result_is_the_minimum_of_visps_own_cost`. 1.9 mm is the replica's
+            // 95th percentile of the distance between the two estimators.
+            AxxbMethod::Nonlinear => assert!(r < 0.1 && t < 1.9, "{method}: {r:.4}°, {t:.3} mm"),
         }
     }
     // ViSP's own cost on the same board poses reproduces ViSP's number (seen: 0.0012° / 0.008 mm),
@@ -163,20 +167,22 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     assert!(r < 0.02 && t < 0.15, "ViSP's cost: {r:.4}°, {t:.3} mm");
     // 2. `nonlinear` minimizes a different cost: station residuals weighted by the noise estimated
     //    from the data (ViSP's weighs 1 rad against 1 m, and counts each station in 7 motions).
-    //    Seen: 0.072° / 0.35 mm from the published value (0.074° / 0.37 mm from ViSP's cost on
-    //    the same poses). The stations disagree by about 0.3° / 3 mm (estimated noise: flange
-    //    rotation 0.31°, translation 3.1 mm, target rotation at its floor), so X is determined
-    //    only to σ ≈ 0.13–0.23° / 1.3–2.5 mm (the covariance below), and the published value lies
-    //    well inside it (Mahalanobis² 0.28). `visp_cell_replica_nonlinear_and_visps_cost_are_
-    //    equally_accurate` replicates this cell with that noise and known truth (200 draws): RMS
-    //    error nonlinear 0.290° / 3.02 mm, ViSP's cost 0.291° / 3.04 mm (3000 draws: 0.293° /
-    //    3.19 mm against 0.297° / 3.18 mm), the RMS the covariance predicts; the two estimates lie
-    //    a median 0.043° / 0.37 mm apart (p95 0.14° / 1.26 mm), farther than 0.05° in 44 % of the
-    //    draws, and the real data's 0.074° is an ordinary draw (24 % farther). So 0.05° from
-    //    ViSP's estimate is about the median distance between two equally accurate estimators,
-    //    six times smaller than their error: a target met by chance about half the time, not one
-    //    an estimator can be built for. The translation meets the 0.5 mm; the rotation bound is
-    //    0.1° for that reason.
+    //    Seen: 0.069° / 1.12 mm from the published value (0.071° / 1.15 mm from ViSP's cost on
+    //    the same poses). The stations disagree by about 0.3° / 3 mm: the estimated noise is
+    //    target rotation 0.17°, flange rotation 0.25°, isotropic translation 1.5 mm and 4.9 mm
+    //    more along the camera's optical axis (`visp_real_data_show_a_depth_noise_component`: a
+    //    depth component that large arises from isotropic noise in about 2 % of replicas). So X
+    //    is determined only to σ ≈ 0.13–0.23° / 0.8–2.3 mm (the covariance below; the 2.3 mm
+    //    along the axis the stations see least), and the published value lies well inside it
+    //    (Mahalanobis² 1.71). `visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost`
+    //    replicates this cell with that noise and known truth: over 3000 draws RMS error
+    //    nonlinear 0.286° / 2.54 mm, ViSP's cost 0.301° / 2.69 mm; the two estimates lie a median
+    //    0.080° / 0.85 mm apart (p95 0.29° / 1.89 mm), and the real data's distance is an
+    //    ordinary draw (55 % and 28 % of the draws farther apart). So the distance from ViSP's
+    //    estimate is the distance between two estimators that weigh the depth noise differently,
+    //    the better of them nonlinear; 0.05° is below its median, not a target an estimator can
+    //    be built for. Bounds: 0.1° and the replica's p95 of 1.9 mm, and the published value
+    //    inside the 95 % region of the covariance.
     for p in &mut set.pairs {
         p.camera_covariance = None;
     }
@@ -192,7 +198,7 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
         sigma[..3].iter().map(|v| v.to_degrees()).collect::<Vec<_>>(),
         &sigma[3..]
     );
-    assert!(r < 0.1 && t < 0.5, "nonlinear: {r:.4}°, {t:.3} mm");
+    assert!(r < 0.1 && t < 1.9, "nonlinear: {r:.4}°, {t:.3} mm");
     // χ²₆ at 95 %: 12.59.
     assert!(m2 < 12.59, "{m2}");
 }
@@ -310,79 +316,105 @@ fn quantile(v: &[f64], q: f64) -> f64 {
     s[((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1]
 }
 
-/// A Monte Carlo replica of the ViSP cell with known truth: the 8 real robot poses, X = ViSP's
-/// published eMc, Y = base_from_target of `nonlinear` on our own detection, exact
-/// `camera_from_target = X⁻¹·A⁻¹·Y`, and each station perturbed with the noise `nonlinear`
-/// estimates on the real data, component by component as `refine.rs` models it: the target's pose
-/// turned about the target origin, the flange's pose turned about the flange, and an isotropic
-/// translation. Each draw is solved by `nonlinear` and by ViSP's VVS cost (from Park's start);
-/// their errors against the truth and their distance from each other are compared.
-#[test]
-fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
-    let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
-        return;
-    };
-    let mut real = visp_set_own_detection(&dir);
+/// The fraction of `v` above `limit`.
+fn share(v: &[f64], limit: f64) -> f64 {
+    v.iter().filter(|&&d| d > limit).count() as f64 / v.len() as f64
+}
+
+/// The real ViSP stations (our own detection, without the board-pose covariances), the
+/// `nonlinear` fit to them and Park's X.
+fn visp_real_fit(dir: &std::path::Path) -> (PoseSet, handeye::motion::HandEyeSolution, Se3) {
+    let mut real = visp_set_own_detection(dir);
     for p in &mut real.pairs {
         p.camera_covariance = None;
     }
     let options = AxxbOptions::default();
     let fit = solve_axxb_unchecked(&real, AxxbMethod::Nonlinear, &options).expect("nonlinear");
+    let park = solve_axxb_unchecked(&real, AxxbMethod::Park, &options).expect("park").x;
+    (real, fit, park)
+}
+
+/// One draw of the replica, solved: `nonlinear`'s and ViSP's cost's X, and the depth
+/// component `nonlinear` estimated.
+struct ReplicaDraw {
+    nonlinear: Se3,
+    visp: Se3,
+    depth: f64,
+}
+
+/// A Monte Carlo replica of the ViSP cell with known truth: the 8 real robot poses, X = ViSP's
+/// published eMc, Y = `y`, exact `camera_from_target = X⁻¹·A⁻¹·Y`, and each station perturbed
+/// component by component as `nonlinear` models the noise: the target's pose turned about the
+/// target origin, the flange's pose turned about the flange, an isotropic translation and a
+/// translation along the camera's optical axis (`noise`'s σ). Each draw is solved by
+/// `nonlinear` and by ViSP's VVS cost (from Park's start).
+fn visp_replica(real: &PoseSet, y: Se3, noise: &StationNoise, draws: usize, seed: u64) -> Vec<ReplicaDraw> {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    let x = visp_published();
+    let options = AxxbOptions::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let turn = |w: Vector3<f64>| Se3::new(so3::exp(&w), Vector3::zeros());
+    (0..draws)
+        .map(|_| {
+            let pairs = real
+                .pairs
+                .iter()
+                .map(|p| {
+                    let a = p.base_from_flange;
+                    let c = x.inverse() * a.inverse() * y;
+                    let base_from_flange = a * turn(common::gauss3(&mut rng, noise.flange_rotation));
+                    let mut camera_from_target = c * turn(common::gauss3(&mut rng, noise.target_rotation));
+                    camera_from_target.translation += common::gauss3(&mut rng, noise.translation);
+                    camera_from_target.translation.z += noise.depth * common::gauss(&mut rng);
+                    PosePair {
+                        base_from_flange,
+                        camera_from_target,
+                        ..p.clone()
+                    }
+                })
+                .collect();
+            let set = PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid");
+            let nl = solve_axxb_unchecked(&set, AxxbMethod::Nonlinear, &options).expect("nonlinear");
+            let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park").x;
+            ReplicaDraw {
+                nonlinear: nl.x,
+                visp: visp_vvs(&set, park),
+                depth: nl.noise.expect("station noise").depth,
+            }
+        })
+        .collect()
+}
+
+/// The replica with the noise `nonlinear` estimates on the real data: its error against the
+/// truth and ViSP's cost's, and the distance between the two.
+#[test]
+fn visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost() {
+    let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
+        return;
+    };
+    let (real, fit, park) = visp_real_fit(&dir);
     let noise = fit.noise.expect("station noise");
     eprintln!(
-        "visp replica: noise target rotation {:.4}°, flange rotation {:.4}°, translation {:.3} mm",
+        "visp replica: noise target rotation {:.4}°, flange rotation {:.4}°, translation {:.3} mm, depth {:.3} mm",
         noise.target_rotation.to_degrees(),
         noise.flange_rotation.to_degrees(),
-        noise.translation
+        noise.translation,
+        noise.depth
     );
     // On the real data: the distance between the two estimators (nonlinear against ViSP's cost on
     // the same board poses), to place among the replica's.
-    let park = solve_axxb_unchecked(&real, AxxbMethod::Park, &options).expect("park");
-    let (real_r, real_t) = deviation(&fit.x, &visp_vvs(&real, park.x));
+    let (real_r, real_t) = deviation(&fit.x, &visp_vvs(&real, park));
     let x = visp_published();
-    let y = fit.consistency.y;
-    let draws = 200;
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
-    let (mut nl_r, mut nl_t, mut vv_r, mut vv_t, mut d_r, mut d_t) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..draws {
-        let pairs = real
-            .pairs
-            .iter()
-            .map(|p| {
-                let a = p.base_from_flange;
-                let c = x.inverse() * a.inverse() * y;
-                let turn = |w: Vector3<f64>| Se3::new(so3::exp(&w), Vector3::zeros());
-                let base_from_flange = a * turn(common::gauss3(&mut rng, noise.flange_rotation));
-                let mut camera_from_target = c * turn(common::gauss3(&mut rng, noise.target_rotation));
-                camera_from_target.translation += common::gauss3(&mut rng, noise.translation);
-                PosePair {
-                    base_from_flange,
-                    camera_from_target,
-                    ..p.clone()
-                }
-            })
-            .collect();
-        let set = PoseSet::new(Setup::EyeInHand, LengthUnit::Metre, pairs).expect("valid");
-        let nl = solve_axxb_unchecked(&set, AxxbMethod::Nonlinear, &options)
-            .expect("nonlinear")
-            .x;
-        let park = solve_axxb_unchecked(&set, AxxbMethod::Park, &options).expect("park").x;
-        let vv = visp_vvs(&set, park);
-        let (r, t) = deviation(&nl, &x);
-        nl_r.push(r);
-        nl_t.push(t);
-        let (r, t) = deviation(&vv, &x);
-        vv_r.push(r);
-        vv_t.push(t);
-        let (r, t) = deviation(&nl, &vv);
-        d_r.push(r);
-        d_t.push(t);
-    }
+    let draws = visp_replica(&real, fit.consistency.y, &noise, 200, 5);
+    let errors =
+        |f: fn(&ReplicaDraw) -> &Se3| -> (Vec<f64>, Vec<f64>) { draws.iter().map(|d| deviation(f(d), &x)).unzip() };
+    let (nl_r, nl_t) = errors(|d| &d.nonlinear);
+    let (vv_r, vv_t) = errors(|d| &d.visp);
+    let (d_r, d_t): (Vec<f64>, Vec<f64>) = draws.iter().map(|d| deviation(&d.nonlinear, &d.visp)).unzip();
     eprintln!(
-        "visp replica ({draws} draws): RMS error nonlinear {:.4}° {:.3} mm, ViSP's cost {:.4}° {:.3} mm",
+        "visp replica ({} draws): RMS error nonlinear {:.4}° {:.3} mm, ViSP's cost {:.4}° {:.3} mm",
+        draws.len(),
         rms(&nl_r),
         rms(&nl_t),
         rms(&vv_r),
@@ -395,20 +427,20 @@ fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
         quantile(&d_r, 0.95),
         quantile(&d_t, 0.95)
     );
-    let share = |v: &[f64], limit: f64| v.iter().filter(|&&d| d > limit).count() as f64 / v.len() as f64;
     eprintln!(
         "visp replica: real data nonlinear to ViSP's cost {real_r:.4}° {real_t:.3} mm; replica draws farther apart: \
-         {:.0} % in rotation; farther than 0.05°: {:.0} %",
+         {:.0} % in rotation, {:.0} % in translation; farther than 0.05°: {:.0} %",
         100.0 * share(&d_r, real_r),
+        100.0 * share(&d_t, real_t),
         100.0 * share(&d_r, 0.05)
     );
-    // 1. Equally accurate. Measured with 3000 draws (a development run of this test with `draws`
-    //    raised): RMS error nonlinear 0.293° / 3.19 mm, ViSP's cost 0.297° / 3.18 mm, so nonlinear
-    //    is 1.3 % better in rotation (3 s.e.) and the same in translation. Asserted: (a) nonlinear
-    //    no worse, its mean squared error at most 2 standard errors of the paired difference
-    //    above ViSP's cost's (one-sided, ~98 %); (b) the two RMS errors the same to 10 %: over
-    //    seeds the 200-draw relative difference scatters by about 2 % (1 s.e. of the paired
-    //    difference), so 10 % is more than 4 s.e. from the measured 1.3 %.
+    // 1. At least as accurate. Measured with 3000 draws (a development run with more draws): RMS
+    //    error nonlinear 0.286° / 2.54 mm, ViSP's cost 0.301° / 2.69 mm: nonlinear 5 % better in
+    //    both (ΔMSE −0.0085 ± 0.0012 deg², −0.79 ± 0.07 mm²), because it weighs the depth noise
+    //    the data show and ViSP's cost does not. Asserted: (a) nonlinear no worse, its mean
+    //    squared error at most 2 standard errors of the paired difference above ViSP's cost's
+    //    (one-sided, ~98 %); (b) the ratio of the RMS errors within 0.97–1.15: over seeds the
+    //    200-draw ratio scatters by about 2 % (1 s.e.), so the bounds are 4 s.e. from the measured 1.05–1.06.
     for (what, a, b) in [("rotation", &nl_r, &vv_r), ("translation", &nl_t, &vv_t)] {
         let d: Vec<f64> = a.iter().zip(b.iter()).map(|(p, q)| p * p - q * q).collect();
         let mean = d.iter().sum::<f64>() / d.len() as f64;
@@ -421,11 +453,11 @@ fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
         );
         let ratio = rms(b) / rms(a);
         assert!(
-            (0.9..1.1).contains(&ratio),
-            "{what}: RMS error ViSP's cost / nonlinear {ratio:.3}: not the same error, update the comments"
+            (0.97..1.15).contains(&ratio),
+            "{what}: RMS error ViSP's cost / nonlinear {ratio:.3}: not the measured 5 % gain, update the comments"
         );
     }
-    // 2. The error of either estimator is several times the issue's 0.05°: measured 5.8 times;
+    // 2. The error of either estimator is several times the issue's 0.05°: measured 5.7 times;
     //    the RMS of 200 draws is uncertain by about 5 % (1σ), so 5 times is more than 2σ below.
     assert!(
         rms(&nl_r) > 5.0 * 0.05 && rms(&vv_r) > 5.0 * 0.05,
@@ -441,14 +473,52 @@ fn visp_cell_replica_nonlinear_and_visps_cost_are_equally_accurate() {
         quantile(&d_t, 0.05) < real_t && real_t < quantile(&d_t, 0.95),
         "real {real_t} mm outside the replica's 5–95 %"
     );
-    // 4. The issue's 0.05° is about the median distance between the two estimators (measured: 44 %
-    //    of the draws farther apart, 52 % with 3000 draws), a target a correct estimator meets by
-    //    chance about half the time. Bounds 30–70 %: the binomial s.e. at 200 draws is 3.5 %.
+    // 4. The issue's 0.05° is below the median distance between the two estimators (measured:
+    //    68 % of the draws farther apart with 3000 draws, 70 % with these 200): a target a correct estimator misses
+    //    by chance most of the time. Bounds 55–85 %: the binomial s.e. at 200 draws is 3.2 %.
     let farther = share(&d_r, 0.05);
     assert!(
-        (0.3..0.7).contains(&farther),
+        (0.55..0.85).contains(&farther),
         "{:.0} % farther than 0.05°",
         100.0 * farther
+    );
+}
+
+/// The depth component `nonlinear` finds on the real data (σ 4.9 mm on top of an isotropic
+/// 1.5 mm) is not an artefact of estimating it from 8 stations: in the replica with the same total
+/// position variance spread isotropically (no depth component), an estimate that large is rare.
+#[test]
+fn visp_real_data_show_a_depth_noise_component() {
+    let Some(dir) = common::shared_data("visp-franka-eye-in-hand") else {
+        return;
+    };
+    let (real, fit, _) = visp_real_fit(&dir);
+    let noise = fit.noise.expect("station noise");
+    let isotropic = StationNoise {
+        translation: (noise.translation.powi(2) + noise.depth.powi(2) / 3.0).sqrt(),
+        depth: 0.0,
+        ..noise
+    };
+    let draws = visp_replica(&real, fit.consistency.y, &isotropic, 200, 6);
+    let depths: Vec<f64> = draws.iter().map(|d| d.depth).collect();
+    let larger = share(&depths, noise.depth);
+    eprintln!(
+        "visp: depth {:.3} mm on the real data; without a depth component ({:.3} mm isotropic) the \
+         replica's estimates have median {:.3} mm, p95 {:.3} mm, {:.1} % above the real one",
+        noise.depth,
+        isotropic.translation,
+        quantile(&depths, 0.5),
+        quantile(&depths, 0.95),
+        100.0 * larger
+    );
+    // Measured with 3000 draws: 1.8 % of the estimates larger than the real one (a one-sided
+    // p-value of about 0.02; 2.0 % with these 200). Asserted: at most 5 % at 200 draws (binomial
+    // s.e. 1 %).
+    assert!(noise.depth > 3.0, "depth {:.3} mm", noise.depth);
+    assert!(
+        larger <= 0.05,
+        "{:.1} % of the isotropic replica's depths above the real one",
+        100.0 * larger
     );
 }
 
@@ -479,7 +549,8 @@ fn the_default_workflow_on_the_real_data() {
         describe("visp", &r);
         let c = r.expect("ViSP's data are consistent");
         let (r, t) = deviation(&c.solution.x, &visp_published());
-        assert!(c.consistent() && r < 0.1 && t < 1.0, "visp default: {r:.4}°, {t:.3} mm");
+        // The bound of `visp_franka_eye_in_hand_matches_the_published_flange_from_camera`.
+        assert!(c.consistent() && r < 0.1 && t < 1.9, "visp default: {r:.4}°, {t:.3} mm");
     }
     if let Some(dir) = common::shared_data("moveit-pose-samples") {
         let file = import_moveit(&dir.join("pose_samples.json"), Setup::EyeToHand).expect("import");

@@ -2,10 +2,11 @@
 //! the noise regimes of `handeye::sim::regimes` (issue 13, item 3; the whole grid is printed by
 //! `cargo run --release -p handeye --example axxb_regimes`, docs/accuracy.md). Asserted: on
 //! every regime of the subset, the default's mean error is at most 1.25× the best closed form's,
-//! in rotation and in translation; and that the weighted solve with the true noise gains over
-//! Park with PnP-like camera noise and not with isotropic noise. Not asserted, because it does
-//! not hold: the issue's target of a geometric-mean error ratio to Park's of ≤ 0.8 in
-//! translation (the grid gives 0.96).
+//! in rotation and in translation; that the weighted solve with the true noise gains over
+//! Park with PnP-like camera noise and not with isotropic noise; and that the default, which
+//! estimates the noise, is near that solve in both. Not asserted, because it does not hold: the
+//! issue's target of a geometric-mean error ratio to Park's of ≤ 0.8 in translation over the
+//! whole grid (docs/accuracy.md).
 
 use handeye::motion::Setup;
 use handeye::sim::regimes::{CameraNoise, Regime, RobotNoise, compare};
@@ -104,7 +105,8 @@ fn the_default_is_never_more_than_a_quarter_worse_than_the_best_closed_form() {
 /// The weighted solve with the true noise (flange pose errors: the simulator's noise has the
 /// model's shapes) on the same draws: with PnP-like camera noise it is far below Park's
 /// translation error, so a weighting can gain there; with isotropic camera noise it is not, so
-/// none can (docs/accuracy.md).
+/// none can (docs/accuracy.md). In both the default's translation error is within 10 % of that
+/// solve's (measured 2 % above it in both).
 #[test]
 fn the_known_noise_solve_gains_over_park_with_pnp_like_noise_only() {
     let regime = |camera| Regime {
@@ -128,5 +130,12 @@ fn the_known_noise_solve_gains_over_park_with_pnp_like_noise_only() {
         );
         assert_eq!(s.draws, 50);
         assert!(range.contains(&ot), "{}: {ot:.2}", r.label());
+        let oracle = s.oracle.expect("flange pose errors have the model's shapes");
+        let near = s.default.translation_mm / oracle.translation_mm;
+        assert!(
+            near <= 1.1,
+            "{}: the default's translation error {near:.2}× the known-noise solve's",
+            r.label()
+        );
     }
 }

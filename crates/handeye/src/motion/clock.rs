@@ -302,11 +302,8 @@ fn refine_offset(streams: Streams<'_>, cal: &MotionCalibration, d0: f64) -> Resu
         .solution
         .noise
         .ok_or_else(|| Error::degenerate("clock_offset_s", "no noise estimate"))?;
-    let theta = [
-        noise.target_rotation.powi(2),
-        noise.flange_rotation.powi(2),
-        noise.translation.powi(2),
-    ];
+    // The streams' set has no board-pose covariances: the first four components.
+    let theta = &noise.variances()[..4];
     let index: HashMap<&str, usize> = cal
         .inliers
         .pairs
@@ -324,7 +321,7 @@ fn refine_offset(streams: Streams<'_>, cal: &MotionCalibration, d0: f64) -> Resu
     let set = cal.inliers.subset(&subset);
     let whitening = shapes(&set, &cal.solution.x, false)
         .iter()
-        .map(|g| whitening_of(&combine(g, &theta)))
+        .map(|g| whitening_of(&combine(g, theta)))
         .collect::<Option<Vec<_>>>()
         .ok_or_else(|| Error::degenerate("clock_offset_s", "the station noise model is not positive definite"))?;
     let problem = StreamStations {

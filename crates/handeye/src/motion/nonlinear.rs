@@ -19,6 +19,7 @@
 //! | target rotation | `Ad_{C_i}·diag(I, 0)·Ad_{C_i}ᵀ` | the camera's view of the target turning about the target origin (pose estimation) |
 //! | flange rotation | `Ad_{F_i}·diag(I, 0)·Ad_{F_i}ᵀ`, `F_i = camera_from_flange_i` | the robot's flange pose turning about the flange (kinematic error) |
 //! | translation | `diag(0, I)` | isotropic position noise (the same in every frame; camera and robot parts cannot be told apart) |
+//! | depth | `diag(0, e_z·e_zᵀ)` | position noise along the camera's optical axis, on top of the isotropic one (a PnP pose's weak direction: the line of sight to a board in view is near the axis) |
 //! | pose covariance | `Σ_board,i` ([`crate::motion::PosePair::camera_covariance`]) | the board pose's own covariance from its corners, scaled; used when every pair has one |
 //!
 //! Rotation noise about the target origin and about the flange differ in the translation they
@@ -35,13 +36,14 @@
 //! by 0.46° / 5.4 mm RMS where the board poses are good to 0.02–0.1° / 0.1–0.6 mm. A fixed
 //! weighting (per-part RMS in the target frame, or the board covariance alone) is then biased
 //! towards whichever error it ignores; estimating the components lets the data say which errors
-//! they contain. The covariance of the estimate is `(JᵀΣ⁻¹J)⁻¹` with the estimated `Σ`
-//! ([`HandEyeSolution::covariance`]).
+//! they contain. The covariance of the estimate is `(JᵀΣ⁻¹J)⁻¹` with the estimated `Σ`, enlarged
+//! for the variances' own estimation error (Kenward–Roger, [`estimated_weights_covariance`];
+//! [`HandEyeSolution::covariance`]).
 //!
 //! For AX=XB the start is the closed form with the smallest normalized residual and Y is a
 //! nuisance parameter; for AX=YB the start is the better of Shah and Li.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, SMatrix, Vector3, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, so3};
@@ -173,6 +175,7 @@ pub(crate) fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<
                 adc * rot * adc.transpose(),
                 adf * rot * adf.transpose(),
                 block(0.0, 1.0),
+                depth(),
             ];
             if with_pose_covariance && let Some(c) = set.pairs[i].camera_covariance {
                 g.push(c);
@@ -180,6 +183,13 @@ pub(crate) fn shapes(set: &PoseSet, x: &Se3, with_pose_covariance: bool) -> Vec<
             g
         })
         .collect()
+}
+
+/// `diag(0, e_z·e_zᵀ)`: position along the camera's optical axis.
+fn depth() -> Matrix6<f64> {
+    let mut g = Matrix6::zeros();
+    g[(5, 5)] = 1.0;
+    g
 }
 
 pub(crate) fn combine(g: &[Matrix6<f64>], theta: &[f64]) -> Matrix6<f64> {
@@ -285,15 +295,21 @@ fn solve_with_floors(f: &DMatrix<f64>, q: &DVector<f64>, floors: &[f64]) -> Opti
 }
 
 /// The largest change between two sets of variances, each relative to the total variance of its
-/// kind (the two rotation components together; the translation; the pose-covariance factor), so
-/// that a component near zero does not count more than its share of the noise.
+/// kind (the two rotation components together; the two position components together; the
+/// pose-covariance factor), so that a component near zero does not count more than its share of
+/// the noise.
 fn variance_change(a: &[f64], b: &[f64]) -> f64 {
     let rotation = (a[0] + a[1]).max(b[0] + b[1]).max(1e-300);
+    let position = (a[2] + a[3]).max(b[2] + b[3]).max(1e-300);
     a.iter()
         .zip(b)
         .enumerate()
         .map(|(k, (x, y))| {
-            let scale = if k < 2 { rotation } else { x.max(*y).max(1e-300) };
+            let scale = match k {
+                0 | 1 => rotation,
+                2 | 3 => position,
+                _ => x.max(*y).max(1e-300),
+            };
             (x - y).abs() / scale
         })
         .fold(0.0, f64::max)
@@ -322,11 +338,11 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     // Floors: a component the data do not support stays at 1e-6 of the starting variance of its
     // kind (σ at 1e-3 of the starting RMS), which keeps every Σ_i well conditioned (two rotation
     // shapes alone have rank 5).
-    let mut floors = vec![1e-6 * rot2, 1e-6 * rot2, 1e-6 * tr2];
-    let mut theta = vec![0.5 * rot2, 0.5 * rot2, tr2];
+    let mut floors = vec![1e-6 * rot2, 1e-6 * rot2, 1e-6 * tr2, 1e-6 * tr2];
+    let mut theta = vec![0.5 * rot2, 0.5 * rot2, 0.5 * tr2, 1.5 * tr2];
     if with_cov {
         floors.push(1e-6);
-        theta = vec![0.25 * rot2, 0.25 * rot2, 0.5 * tr2, 1.0];
+        theta = vec![0.25 * rot2, 0.25 * rot2, 0.25 * tr2, 0.75 * tr2, 1.0];
     }
 
     let options = Options::default();
@@ -361,10 +377,7 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     if !(x.to_matrix().iter().chain(y.to_matrix().iter()).all(|v| v.is_finite())) {
         return Err(Error::degenerate(what, "the nonlinear refinement diverged"));
     }
-    let mut covariance_x = s
-        .covariance(ResidualScale::Known(1.0))
-        .ok()
-        .map(|c| Matrix6::from_fn(|i, j| c.matrix[(i, j)]));
+    let mut covariance_x = estimated_weights_covariance(set, &x, &y, with_cov, &theta, &floors);
     let mut stated = None;
     if let Some(errors) = &set.robot_errors
         && let Some((xc, yc, c, check)) = correlated_solve(set, errors, x, y, with_cov, &floors)
@@ -375,7 +388,8 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         target_rotation: theta[0].sqrt(),
         flange_rotation: theta[1].sqrt(),
         translation: theta[2].sqrt(),
-        pose_covariance_scale: with_cov.then(|| theta[3].sqrt()),
+        depth: theta[3].sqrt(),
+        pose_covariance_scale: with_cov.then(|| theta[4].sqrt()),
         dof,
         chi2: 2.0 * s.cost,
         stated,
@@ -388,6 +402,75 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     })
 }
 
+/// The covariance of X (Y marginalized) when the weights come from estimated variances: the
+/// Kenward–Roger form `Φ + 2·Φ·[Σ_ab W_ab·(Q_ab − P_a·Φ·P_b)]·Φ` with `Φ = (JᵀΣ⁻¹J)⁻¹`,
+/// `P_a = JᵀΣ⁻¹G_aΣ⁻¹J`, `Q_ab = JᵀΣ⁻¹G_aΣ⁻¹G_bΣ⁻¹J` (`J` the raw station Jacobian in (X, Y))
+/// and `W = Cov(θ̂) = 2·F⁻¹` over the components above their floors, `F` the REML information
+/// `F_ab = tr(ΠG_aΠG_b)`, `Π = Σ⁻¹ − Σ⁻¹JΦJᵀΣ⁻¹`. `Φ` alone understates the error: the
+/// variances, and so the weights, are fitted to the same residuals (Kenward & Roger 1997,
+/// Biometrics 53:983; the `R_ab` term vanishes for a covariance linear in θ). `None` where a
+/// matrix is singular or a value not finite.
+fn estimated_weights_covariance(
+    set: &PoseSet,
+    x: &Se3,
+    y: &Se3,
+    with_cov: bool,
+    theta: &[f64],
+    floors: &[f64],
+) -> Option<Matrix6<f64>> {
+    type M12 = SMatrix<f64, 12, 12>;
+    let n = set.pairs.len();
+    let raw = Stations::new(set, vec![Matrix6::identity(); n]);
+    let mut j = DMatrix::<f64>::zeros(6 * n, 12);
+    raw.jacobian(&(*x, *y), &mut j);
+    let g = shapes(set, x, with_cov);
+    let active: Vec<usize> = (0..theta.len())
+        .filter(|&a| theta[a] > floors[a] * (1.0 + 1e-9))
+        .collect();
+    let k = active.len();
+    let mut info = M12::zeros();
+    let mut p = vec![M12::zeros(); k];
+    let mut q = vec![M12::zeros(); k * k];
+    let mut f = DMatrix::<f64>::zeros(k, k);
+    for (i, gi) in g.iter().enumerate() {
+        let pi = combine(gi, theta).try_inverse()?;
+        let ji: SMatrix<f64, 6, 12> = j.fixed_view::<6, 12>(6 * i, 0).into_owned();
+        let pj = pi * ji;
+        info += ji.transpose() * pj;
+        // `Σ⁻¹G_a` of this station for every active component.
+        let pga: Vec<Matrix6<f64>> = active.iter().map(|&c| pi * gi[c]).collect();
+        // `G_bΣ⁻¹J` for every active component.
+        let gpj: Vec<SMatrix<f64, 6, 12>> = active.iter().map(|&c| gi[c] * pj).collect();
+        for a in 0..k {
+            // `JᵀΣ⁻¹G_aΣ⁻¹`
+            let left = ji.transpose() * (pga[a] * pi);
+            p[a] += left * ji;
+            for b in 0..k {
+                q[a * k + b] += left * gpj[b];
+                f[(a, b)] += pga[a].component_mul(&pga[b].transpose()).sum();
+            }
+        }
+    }
+    let phi = info.cholesky()?.inverse();
+    let mut sum = M12::zeros();
+    if k > 0 {
+        // The REML information `tr(ΠG_aΠG_b) = F_ab − 2·tr(Φ·Q_ab) + tr(Φ·P_a·Φ·P_b)`.
+        let php: Vec<M12> = p.iter().map(|pa| phi * pa).collect();
+        let reml = DMatrix::from_fn(k, k, |a, b| {
+            f[(a, b)] - 2.0 * (phi * q[a * k + b]).trace() + (php[a] * php[b]).trace()
+        });
+        let w = reml.try_inverse()? * 2.0;
+        for a in 0..k {
+            for b in 0..k {
+                sum += (q[a * k + b] - p[a] * php[b]) * w[(a, b)];
+            }
+        }
+    }
+    let adjusted = phi + phi * sum * phi * 2.0;
+    let c = Matrix6::from_fn(|r, s| 0.5 * (adjusted[(r, s)] + adjusted[(s, r)]));
+    c.iter().all(|v| v.is_finite()).then_some(c)
+}
+
 /// The weighted solve from `(x0, y0)` with the station covariance known instead of estimated:
 /// `Σ_i = θ₀·G_target + θ₁·G_flange + θ₂·diag(0, I) + θ₃·diag(0, e_z·e_zᵀ)` (the shapes of the
 /// module documentation and the camera's depth). An oracle for the simulator, whose noise has
@@ -397,9 +480,8 @@ pub fn solve_known_noise(set: &PoseSet, x0: Se3, y0: Se3, theta: [f64; 4]) -> Re
     let whitening = shapes(set, &x0, false)
         .iter()
         .map(|gi| {
-            let mut sigma = combine(gi, &theta[..3]);
-            sigma[(5, 5)] += theta[3];
-            whitening_of(&sigma).ok_or_else(|| Error::degenerate(&what, "the stated noise is not positive definite"))
+            whitening_of(&combine(gi, &theta))
+                .ok_or_else(|| Error::degenerate(&what, "the stated noise is not positive definite"))
         })
         .collect::<Result<Vec<_>, Error>>()?;
     let s = solve::minimize(&Stations::new(set, whitening), (x0, y0), &Options::default())?;

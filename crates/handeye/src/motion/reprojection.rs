@@ -321,7 +321,8 @@ pub fn refine_reprojection(
                 let noise = start.noise.map_or((1e-3, 1.0), |nz| {
                     (
                         nz.flange_rotation.max(nz.target_rotation).max(1e-6),
-                        nz.translation.max(1e-3),
+                        // The per-axis RMS of the isotropic and depth components together.
+                        (nz.translation.powi(2) + nz.depth.powi(2) / 3.0).sqrt().max(1e-3),
                     )
                 });
                 let (s, prior) = with_corrections(&mut problem, x0.clone(), noise, true)?;

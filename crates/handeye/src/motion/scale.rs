@@ -154,15 +154,8 @@ pub fn refine_scale(set: &PoseSet, options: &AxxbOptions) -> Result<ScaledRefine
     let noise = start
         .noise
         .ok_or_else(|| Error::degenerate(&what, "no noise estimate"))?;
-    let mut theta = vec![
-        noise.target_rotation.powi(2),
-        noise.flange_rotation.powi(2),
-        noise.translation.powi(2),
-    ];
+    let theta = noise.variances();
     let with_cov = noise.pose_covariance_scale.is_some();
-    if let Some(s) = noise.pose_covariance_scale {
-        theta.push(s * s);
-    }
     let whitening = shapes(set, &start.x, with_cov)
         .iter()
         .map(|g| whitening_of(&combine(g, &theta)))

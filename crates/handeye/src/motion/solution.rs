@@ -45,6 +45,8 @@ pub struct StationNoise {
     pub flange_rotation: f64,
     /// Isotropic position noise, mm.
     pub translation: f64,
+    /// Position noise along the camera's optical axis (camera z), on top of the isotropic one, mm.
+    pub depth: f64,
     /// Factor on the given board-pose standard deviations (`None`: the pairs carry no
     /// covariance, or not all of them do).
     pub pose_covariance_scale: Option<f64>,
@@ -55,6 +57,21 @@ pub struct StationNoise {
     /// With both the robot's and the camera's errors stated: whether the residuals are
     /// consistent with them.
     pub stated: Option<StatedErrors>,
+}
+
+impl StationNoise {
+    /// The variances in the order of the noise model's components (target rotation, flange
+    /// rotation, translation, depth, then the pose-covariance factor where there is one).
+    pub fn variances(&self) -> Vec<f64> {
+        let mut v = vec![
+            self.target_rotation.powi(2),
+            self.flange_rotation.powi(2),
+            self.translation.powi(2),
+            self.depth.powi(2),
+        ];
+        v.extend(self.pose_covariance_scale.map(|s| s * s));
+        v
+    }
 }
 
 /// The test of the stated robot and camera errors against the station residuals: `χ² = rᵀΠr`
