@@ -38,7 +38,8 @@
 //! towards whichever error it ignores; estimating the components lets the data say which errors
 //! they contain. The covariance of the estimate is `(JᵀΣ⁻¹J)⁻¹` with the estimated `Σ`, enlarged
 //! for the variances' own estimation error (Kenward–Roger, [`estimated_weights_covariance`];
-//! [`HandEyeSolution::covariance`]).
+//! [`HandEyeSolution::covariance`]); where the robot's pose errors are stated, the correlated
+//! solve's `(JᵀS⁻¹J)⁻¹` instead.
 //!
 //! For AX=XB the start is the closed form with the smallest normalized residual and Y is a
 //! nuisance parameter; for AX=YB the start is the better of Shah and Li.
@@ -377,13 +378,21 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
     if !(x.to_matrix().iter().chain(y.to_matrix().iter()).all(|v| v.is_finite())) {
         return Err(Error::degenerate(what, "the nonlinear refinement diverged"));
     }
-    let mut covariance_x = estimated_weights_covariance(set, &x, &y, with_cov, &theta, &floors);
-    let mut stated = None;
-    if let Some(errors) = &set.robot_errors
-        && let Some((xc, yc, c, check)) = correlated_solve(set, errors, x, y, with_cov, &floors)
-    {
-        (x, y, covariance_x, stated) = (xc, yc, Some(c), check);
-    }
+    // With the robot's errors stated, the correlated solve replaces X, Y and the covariance; the
+    // Kenward–Roger covariance is computed only where it is the answer.
+    let correlated = set
+        .robot_errors
+        .as_ref()
+        .and_then(|errors| correlated_solve(set, errors, x, y, with_cov, &floors));
+    let (x, y, covariance_x, stated) = match correlated {
+        Some((xc, yc, c, check)) => (xc, yc, Some(c), check),
+        None => (
+            x,
+            y,
+            estimated_weights_covariance(set, &x, &y, with_cov, &theta, &floors),
+            None,
+        ),
+    };
     let noise = StationNoise {
         target_rotation: theta[0].sqrt(),
         flange_rotation: theta[1].sqrt(),
@@ -472,8 +481,8 @@ fn estimated_weights_covariance(
 }
 
 /// The weighted solve from `(x0, y0)` with the station covariance known instead of estimated:
-/// `Σ_i = θ₀·G_target + θ₁·G_flange + θ₂·diag(0, I) + θ₃·diag(0, e_z·e_zᵀ)` (the shapes of the
-/// module documentation and the camera's depth). An oracle for the simulator, whose noise has
+/// `Σ_i = θ₀·G_target + θ₁·G_flange + θ₂·diag(0, I) + θ₃·diag(0, e_z·e_zᵀ)` (the first four
+/// shapes of the module documentation). An oracle for the simulator, whose noise has
 /// exactly these shapes when the robot's error is a flange pose error.
 pub fn solve_known_noise(set: &PoseSet, x0: Se3, y0: Se3, theta: [f64; 4]) -> Result<Se3, Error> {
     let what = set.setup.x_name();
