@@ -1,7 +1,7 @@
 //! AX=XB and AX=YB per method on 50 pose pairs: MoveIt Calibration's 50 real eye-to-hand samples
 //! from `../shared/data` (the same data OpenCV's `calibrateHandEye` is timed on in the README),
 //! or, where that folder is absent, a seeded synthetic set of 50. Checks included; also the whole
-//! default workflow (`calibrate_axxb`).
+//! default workflow (`calibrate_axxb`), and with its JSON document.
 //! Run: `cargo bench -p handeye --bench axxb`.
 
 use std::hint::black_box;
@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use criterion::{Criterion, criterion_group, criterion_main};
 use handeye::geometry::Se3;
 use handeye::io::LengthUnit;
+use handeye::motion::output::MotionCalibrationOut;
 use handeye::motion::pairs_file::import_moveit;
 use handeye::motion::solve_axxb_unchecked;
 use handeye::motion::solve_axyb_unchecked;
@@ -62,6 +63,15 @@ fn methods(c: &mut Criterion) {
     let default = CalibrateOptions::default();
     c.bench_function("calibrate_axxb default (50 pairs)", |b| {
         b.iter(|| calibrate_axxb(black_box(&set), Selection::One(AxxbMethod::Nonlinear), &default, None))
+    });
+    // The same with the JSON document written (what `handeye axxb --json` prints).
+    c.bench_function("calibrate_axxb default + JSON (50 pairs)", |b| {
+        b.iter(|| {
+            let cal = calibrate_axxb(black_box(&set), Selection::One(AxxbMethod::Nonlinear), &default, None)
+                .expect("MoveIt's pairs calibrate");
+            let doc = MotionCalibrationOut::new(&set, &cal, false, &[], set.unit).expect("finite");
+            serde_json::to_string_pretty(&doc).expect("serializes")
+        })
     });
     for m in AxybMethod::ALL {
         c.bench_function(&format!("axyb {m} (50 pairs)"), |b| {

@@ -283,11 +283,7 @@ fn daniilidis(motions: &[Motion], what: &str) -> Result<Se3, Error> {
     };
     let scaled: Vec<Motion> = motions
         .iter()
-        .map(|m| Motion {
-            a: m.a.scale_translation(1.0 / scale),
-            b: m.b.scale_translation(1.0 / scale),
-            ..*m
-        })
+        .map(|m| m.with_translations_scaled(1.0 / scale))
         .collect();
     let solve = |first: Option<&Rotation3<f64>>, skip_ambiguous: bool| -> Option<Se3> {
         let signed = signed_quaternions(&scaled, first);

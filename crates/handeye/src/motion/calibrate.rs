@@ -348,7 +348,11 @@ fn run(
     }
     let report = check_motions(set, &options.solver.checks)?;
     let (inliers, rejected_ids) = reject(set, options)?;
-    let inlier_report = check_motions(&inliers, &options.solver.checks)?;
+    // Without a rejected pair the inliers are the pairs checked already.
+    let inlier_report = match &rejected_ids {
+        Some(ids) if !ids.is_empty() => check_motions(&inliers, &options.solver.checks)?,
+        _ => report.clone(),
+    };
     let mut outcomes = solve(&inliers);
     let mut reprojection_solution = None;
     if let Some(input) = reprojection.filter(|_| kind != SelectionKind::One) {

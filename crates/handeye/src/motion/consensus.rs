@@ -9,10 +9,11 @@
 //! rejected, and the test is repeated once with the solution on the inliers.
 
 use crate::error::{Error, InputError};
+use crate::geometry::average::{Deviation, MeanMethod, mean};
 use crate::motion::axxb::closed_form;
 use crate::motion::method::AxxbMethod;
 use crate::motion::options::AxxbOptions;
-use crate::motion::pairs::{Consistency, PoseSet};
+use crate::motion::pairs::PoseSet;
 use crate::stats::median;
 
 /// The stations kept and the ids rejected.
@@ -37,10 +38,10 @@ impl SplitMix {
     }
 }
 
-fn errors(c: &Consistency, rho0: f64, tau0: f64) -> Vec<f64> {
-    c.pairs
+fn errors(deviations: &[Deviation], rho0: f64, tau0: f64) -> Vec<f64> {
+    deviations
         .iter()
-        .map(|p| ((p.rotation_deg / rho0).powi(2) + (p.translation / tau0).powi(2)).sqrt())
+        .map(|d| ((d.rotation_deg / rho0).powi(2) + (d.translation / tau0).powi(2)).sqrt())
         .collect()
 }
 
@@ -63,13 +64,15 @@ pub fn robust_inliers(set: &PoseSet, options: &AxxbOptions) -> Result<RobustSele
                 .into(),
         );
     }
-    let park = |s: &PoseSet| -> Result<Consistency, Error> {
+    // Each station's deviation from the chordal mean of the implied Y (PoseSet::consistency
+    // without the ids).
+    let park = |s: &PoseSet| -> Result<Vec<Deviation>, Error> {
         let x = closed_form(AxxbMethod::Park, &s.motions(), options.min_rotation_deg, &what)?;
-        set.consistency(&x)
+        Ok(mean(&set.implied_y(&x), MeanMethod::Chordal)?.deviations)
     };
     let all = park(set)?;
-    let rho0 = median(&all.pairs.iter().map(|p| p.rotation_deg).collect::<Vec<_>>()).max(1e-9);
-    let tau0 = median(&all.pairs.iter().map(|p| p.translation).collect::<Vec<_>>()).max(1e-9);
+    let rho0 = median(&all.iter().map(|d| d.rotation_deg).collect::<Vec<_>>()).max(1e-9);
+    let tau0 = median(&all.iter().map(|d| d.translation).collect::<Vec<_>>()).max(1e-9);
     let mut rng = SplitMix(0x5EED_0005);
     let mut best: Option<(f64, Vec<f64>)> = None;
     for _ in 0..300 {

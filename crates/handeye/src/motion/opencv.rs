@@ -50,12 +50,12 @@ pub fn opencv_motions(set: &PoseSet) -> Vec<Motion> {
     let mut out = Vec::with_capacity(n * n.saturating_sub(1) / 2);
     for i in 0..n {
         for j in i + 1..n {
-            out.push(Motion {
+            out.push(Motion::new(
                 i,
                 j,
-                a: set.robot_side(j).inverse() * set.robot_side(i),
-                b: set.camera_side(j) * set.camera_side(i).inverse(),
-            });
+                set.robot_side(j).inverse() * set.robot_side(i),
+                set.camera_side(j) * set.camera_side(i).inverse(),
+            ));
         }
     }
     out

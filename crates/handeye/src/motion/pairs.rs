@@ -158,17 +158,35 @@ pub struct Motion {
     pub a: Se3,
     /// Camera motion `C_i·C_j⁻¹` (in the camera frame).
     pub b: Se3,
+    /// `|log R_A|` and `|log R_B|`, rad, computed once: the checks and every closed form read them.
+    angles: (f64, f64),
 }
 
 impl Motion {
+    /// The motion of stations `i` and `j` with robot motion `a` and camera motion `b`.
+    pub fn new(i: usize, j: usize, a: Se3, b: Se3) -> Self {
+        let angles = (so3::angle(&a.rotation), so3::angle(&b.rotation));
+        Self { i, j, a, b, angles }
+    }
+
+    /// The same motion with both translations multiplied by `f` (the rotations, and so the
+    /// angles, unchanged).
+    pub fn with_translations_scaled(&self, f: f64) -> Self {
+        Self {
+            a: self.a.scale_translation(f),
+            b: self.b.scale_translation(f),
+            ..*self
+        }
+    }
+
     /// Rotation angle of the robot motion, rad.
     pub fn angle_a(&self) -> f64 {
-        so3::angle(&self.a.rotation)
+        self.angles.0
     }
 
     /// Rotation angle of the camera motion, rad.
     pub fn angle_b(&self) -> f64 {
-        so3::angle(&self.b.rotation)
+        self.angles.1
     }
 }
 
@@ -297,12 +315,12 @@ impl PoseSet {
         let mut out = Vec::with_capacity(n * strides.len());
         for i in 0..n {
             for j in strides.iter().map(|s| i + s).take_while(|&j| j < n) {
-                out.push(Motion {
+                out.push(Motion::new(
                     i,
                     j,
-                    a: robot[i].inverse() * robot[j],
-                    b: camera[i] * camera[j].inverse(),
-                });
+                    robot[i].inverse() * robot[j],
+                    camera[i] * camera[j].inverse(),
+                ));
             }
         }
         out
@@ -318,14 +336,20 @@ impl PoseSet {
     /// Y for a given X as the chordal mean of [`PoseSet::implied_y`], with each station's
     /// deviation from it (the chain-consistency residual, keyed by pair).
     pub fn consistency(&self, x: &Se3) -> Result<Consistency, Error> {
-        let ys = self.implied_y(x);
-        let m = mean(&ys, MeanMethod::Chordal)?;
-        Ok(Consistency::from_y(self, &ys, m.mean))
+        let m = mean(&self.implied_y(x), MeanMethod::Chordal)?;
+        let residuals = m.deviations.iter().map(|d| (d.rotation_deg, d.translation));
+        Ok(Consistency::from_residuals(self, m.mean, residuals))
     }
 
     /// The deviation of each station's implied Y from a given Y.
     pub fn consistency_with(&self, x: &Se3, y: &Se3) -> Consistency {
-        Consistency::from_y(self, &self.implied_y(x), *y)
+        let residuals = self.implied_y(x).into_iter().map(|yi| {
+            (
+                so3::angle_between(&y.rotation, &yi.rotation).to_degrees(),
+                (yi.translation - y.translation).norm(),
+            )
+        });
+        Consistency::from_residuals(self, *y, residuals)
     }
 }
 
@@ -354,14 +378,14 @@ pub struct PairResidual {
 }
 
 impl Consistency {
-    fn from_y(set: &PoseSet, ys: &[Se3], y: Se3) -> Self {
-        let pairs: Vec<PairResidual> = ys
-            .iter()
+    /// From each station's `(rotation °, translation)` deviation from `y`, in the set's order.
+    fn from_residuals(set: &PoseSet, y: Se3, residuals: impl Iterator<Item = (f64, f64)>) -> Self {
+        let pairs: Vec<PairResidual> = residuals
             .zip(&set.pairs)
-            .map(|(yi, p)| PairResidual {
+            .map(|((rotation_deg, translation), p)| PairResidual {
                 id: p.id.clone(),
-                rotation_deg: so3::angle_between(&y.rotation, &yi.rotation).to_degrees(),
-                translation: (yi.translation - y.translation).norm(),
+                rotation_deg,
+                translation,
             })
             .collect();
         let n = pairs.len().max(1) as f64;
