@@ -7,7 +7,7 @@ Runs the release builds of `cargo fuzz build --sanitizer none` on WORKERS proces
 TARGETs from a queue in order. A target stops when its edge coverage has not grown for PLATEAU
 seconds after its corpus is loaded, after MAX_SECONDS, or at the deadline; no target starts with
 less than PLATEAU seconds left. New inputs go to NEW/TARGET (merge them into `corpus/` with
-`-merge=1` afterwards), logs to NEW/TARGET.log, the numbers of docs/checks.md's table to
+`-merge=1` afterwards), logs to NEW/TARGET.log, with dict/TARGET.dict as the dictionary where it exists, the numbers of docs/checks.md's table to
 NEW/summary.json. Environment: FUZZ_NEW (NEW, default /tmp/fuzz-new), FUZZ_PLATEAU (480 s),
 FUZZ_MAX_SECONDS (1200 s).
 """
@@ -28,7 +28,11 @@ def fuzz(target, deadline):
     dirs = [out] + [d for d in (os.path.join(HERE, 'corpus', target), os.path.join(HERE, 'regressions', target))
                     if os.path.isdir(d)]
     cmd = [os.path.join(BIN, target), '-max_len=4096', '-timeout=10', '-rss_limit_mb=2048',
-           '-malloc_limit_mb=2048', '-print_final_stats=1', f'-artifact_prefix={out}-'] + dirs
+           '-malloc_limit_mb=2048', '-print_final_stats=1', f'-artifact_prefix={out}-']
+    dictionary = os.path.join(HERE, 'dict', target + '.dict')
+    if os.path.isfile(dictionary):
+        cmd.append(f'-dict={dictionary}')
+    cmd += dirs
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors='replace')
     row = dict(target=target, execs=0, new=0, cov0=None, cov=None, stop=None)
     inited = last = None
