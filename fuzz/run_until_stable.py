@@ -6,9 +6,9 @@
 Runs the release builds of `cargo fuzz build --sanitizer none` on WORKERS processes, taking
 TARGETs from a queue in order. A target stops when its edge coverage has not grown for PLATEAU
 seconds after its corpus is loaded, after MAX_SECONDS, or at the deadline; no target starts with
-less than PLATEAU seconds left. New inputs go to NEW/TARGET (merge them into `corpus/` with
-`-merge=1` afterwards), logs to NEW/TARGET.log, with dict/TARGET.dict as the dictionary where it exists, the numbers of docs/checks.md's table to
-NEW/summary.json. Environment: FUZZ_NEW (NEW, default /tmp/fuzz-new), FUZZ_PLATEAU (480 s),
+less than PLATEAU seconds left; dict/TARGET.dict is the dictionary where it exists. New inputs
+go to NEW/TARGET (merge them into `corpus/` with `-merge=1` afterwards), logs to NEW/TARGET.log,
+the numbers of docs/checks.md's table to NEW/summary.json. Environment: FUZZ_NEW (NEW, default /tmp/fuzz-new), FUZZ_PLATEAU (480 s),
 FUZZ_MAX_SECONDS (1200 s).
 """
 import json, os, re, signal, subprocess, sys, threading, time

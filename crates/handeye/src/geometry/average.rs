@@ -71,6 +71,17 @@ pub struct Deviation {
     pub translation: f64,
 }
 
+impl Deviation {
+    /// How far `t` is from `reference`: `|log(R_refᵀ·R_t)|` in degrees and the distance between
+    /// the translations.
+    pub fn between(reference: &Se3, t: &Se3) -> Self {
+        Self {
+            rotation_deg: so3::angle_between(&reference.rotation, &t.rotation).to_degrees(),
+            translation: (t.translation - reference.translation).norm(),
+        }
+    }
+}
+
 /// The mean of several transforms with the spread of the inputs around it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mean {
@@ -193,13 +204,7 @@ pub fn mean(transforms: &[Se3], method: MeanMethod) -> Result<Mean, Error> {
     let (rotation, warnings) = mean_rotation(&rotations, method)?;
     let translation = transforms.iter().map(|t| t.translation).sum::<Vector3<f64>>() / transforms.len() as f64;
     let mean = Se3::new(rotation, translation);
-    let deviations: Vec<Deviation> = transforms
-        .iter()
-        .map(|t| Deviation {
-            rotation_deg: so3::angle_between(&rotation, &t.rotation).to_degrees(),
-            translation: (t.translation - translation).norm(),
-        })
-        .collect();
+    let deviations: Vec<Deviation> = transforms.iter().map(|t| Deviation::between(&mean, t)).collect();
     let n = deviations.len() as f64;
     let rms = |f: fn(&Deviation) -> f64| (deviations.iter().map(|d| f(d).powi(2)).sum::<f64>() / n).sqrt();
     Ok(Mean {

@@ -9,7 +9,7 @@
 //! rejected, and the test is repeated once with the solution on the inliers.
 
 use crate::error::{Error, InputError};
-use crate::geometry::average::{Deviation, MeanMethod, mean};
+use crate::geometry::average::Deviation;
 use crate::motion::axxb::closed_form;
 use crate::motion::method::AxxbMethod;
 use crate::motion::options::AxxbOptions;
@@ -64,11 +64,9 @@ pub fn robust_inliers(set: &PoseSet, options: &AxxbOptions) -> Result<RobustSele
                 .into(),
         );
     }
-    // Each station's deviation from the chordal mean of the implied Y (PoseSet::consistency
-    // without the ids).
     let park = |s: &PoseSet| -> Result<Vec<Deviation>, Error> {
         let x = closed_form(AxxbMethod::Park, &s.motions(), options.min_rotation_deg, &what)?;
-        Ok(mean(&set.implied_y(&x), MeanMethod::Chordal)?.deviations)
+        Ok(set.implied_y_mean(&x)?.deviations)
     };
     let all = park(set)?;
     let rho0 = median(&all.iter().map(|d| d.rotation_deg).collect::<Vec<_>>()).max(1e-9);

@@ -18,7 +18,8 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{Error, InputError};
-use crate::geometry::{MeanMethod, Se3, mean, so3};
+use crate::geometry::average::Deviation;
+use crate::geometry::{Mean, MeanMethod, Se3, mean, so3};
 use crate::io::LengthUnit;
 use crate::io::transform_file::MAX_LENGTH_MM;
 use crate::uncertainty::PoseErrors;
@@ -147,7 +148,9 @@ pub struct PoseSet {
     pub camera_errors: Option<PoseErrors>,
 }
 
-/// The relative motion between stations `i` and `j`: `A·X = X·B`.
+/// The relative motion between stations `i` and `j`: `A·X = X·B`. Made by [`Motion::new`],
+/// which computes the two rotation angles once; a rotation of `a` or `b` changed afterwards
+/// leaves [`Motion::angle_a`]/[`Motion::angle_b`] stale (make a new motion instead).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion {
     /// Index of the first station in [`PoseSet::pairs`].
@@ -336,20 +339,20 @@ impl PoseSet {
     /// Y for a given X as the chordal mean of [`PoseSet::implied_y`], with each station's
     /// deviation from it (the chain-consistency residual, keyed by pair).
     pub fn consistency(&self, x: &Se3) -> Result<Consistency, Error> {
-        let m = mean(&self.implied_y(x), MeanMethod::Chordal)?;
-        let residuals = m.deviations.iter().map(|d| (d.rotation_deg, d.translation));
-        Ok(Consistency::from_residuals(self, m.mean, residuals))
+        let m = self.implied_y_mean(x)?;
+        Ok(Consistency::from_deviations(self, m.mean, &m.deviations))
+    }
+
+    /// The chordal mean of [`PoseSet::implied_y`] with each station's deviation from it (what
+    /// [`PoseSet::consistency`] reports, without the ids).
+    pub fn implied_y_mean(&self, x: &Se3) -> Result<Mean, Error> {
+        mean(&self.implied_y(x), MeanMethod::Chordal)
     }
 
     /// The deviation of each station's implied Y from a given Y.
     pub fn consistency_with(&self, x: &Se3, y: &Se3) -> Consistency {
-        let residuals = self.implied_y(x).into_iter().map(|yi| {
-            (
-                so3::angle_between(&y.rotation, &yi.rotation).to_degrees(),
-                (yi.translation - y.translation).norm(),
-            )
-        });
-        Consistency::from_residuals(self, *y, residuals)
+        let deviations: Vec<Deviation> = self.implied_y(x).iter().map(|yi| Deviation::between(y, yi)).collect();
+        Consistency::from_deviations(self, *y, &deviations)
     }
 }
 
@@ -378,14 +381,15 @@ pub struct PairResidual {
 }
 
 impl Consistency {
-    /// From each station's `(rotation °, translation)` deviation from `y`, in the set's order.
-    fn from_residuals(set: &PoseSet, y: Se3, residuals: impl Iterator<Item = (f64, f64)>) -> Self {
-        let pairs: Vec<PairResidual> = residuals
+    /// From each station's deviation from `y`, in the set's order.
+    fn from_deviations(set: &PoseSet, y: Se3, deviations: &[Deviation]) -> Self {
+        let pairs: Vec<PairResidual> = deviations
+            .iter()
             .zip(&set.pairs)
-            .map(|((rotation_deg, translation), p)| PairResidual {
+            .map(|(d, p)| PairResidual {
                 id: p.id.clone(),
-                rotation_deg,
-                translation,
+                rotation_deg: d.rotation_deg,
+                translation: d.translation,
             })
             .collect();
         let n = pairs.len().max(1) as f64;
