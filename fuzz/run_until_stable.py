@@ -8,8 +8,8 @@ TARGETs from a queue in order. A target stops when its edge coverage has not gro
 seconds after its corpus is loaded, after MAX_SECONDS, or at the deadline; no target starts with
 less than PLATEAU seconds left; dict/TARGET.dict is the dictionary where it exists. New inputs
 go to NEW/TARGET (merge them into `corpus/` with `-merge=1` afterwards), logs to NEW/TARGET.log,
-the numbers of docs/checks.md's table to NEW/summary.json. Environment: FUZZ_NEW (NEW, default /tmp/fuzz-new), FUZZ_PLATEAU (480 s),
-FUZZ_MAX_SECONDS (1200 s).
+the numbers of docs/checks.md's table to NEW/summary.json. Environment: FUZZ_NEW (NEW, default
+/tmp/fuzz-new), FUZZ_PLATEAU (480 s), FUZZ_MAX_SECONDS (1200 s).
 """
 import json, os, re, signal, subprocess, sys, threading, time
 

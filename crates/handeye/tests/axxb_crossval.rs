@@ -115,7 +115,7 @@ fn too_few_stations_are_refused_naming_the_option() {
 fn real_pose_sets() {
     if let Some(dir) = common::shared_data("moveit-pose-samples") {
         let file = import_moveit(&dir.join("pose_samples.json"), Setup::EyeToHand).expect("import");
-        // Seen: 0.79 for both, the halves 0.027° / 1.1 mm apart.
+        // Seen: 0.80 for both, the halves 0.027° / 1.1 mm apart.
         for (name, equation) in [("moveit axxb", Equation::Axxb), ("moveit axyb", Equation::Axyb)] {
             let cv = run(&file.set, equation, 10);
             show(name, &cv);
@@ -156,7 +156,7 @@ fn real_pose_sets() {
     }
     if let Some(dir) = common::shared_data("fishros-aubo") {
         let file = import_aubo(&dir.join("base_aubo_i5_data.csv"), Setup::EyeInHand).expect("import");
-        // Seen: 1.18, the halves 0.59° / 6.7 mm apart.
+        // Seen: 1.11, the halves 0.51° / 4.0 mm apart.
         let cv = run(&file.set, Equation::Axxb, 10);
         show("aubo i5 axxb", &cv);
         assert!(cv.verdict.explained && (0.8..1.5).contains(&cv.rms_mahalanobis));

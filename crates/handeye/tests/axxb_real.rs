@@ -167,18 +167,18 @@ fn visp_published_result_is_the_minimum_of_visps_own_cost() {
     assert!(r < 0.02 && t < 0.15, "ViSP's cost: {r:.4}°, {t:.3} mm");
     // 2. `nonlinear` minimizes a different cost: station residuals weighted by the noise estimated
     //    from the data (ViSP's weighs 1 rad against 1 m, and counts each station in 7 motions).
-    //    Seen: 0.069° / 1.12 mm from the published value (0.071° / 1.15 mm from ViSP's cost on
+    //    Seen: 0.067° / 1.10 mm from the published value (0.069° / 1.13 mm from ViSP's cost on
     //    the same poses). The stations disagree by about 0.3° / 3 mm: the estimated noise is
-    //    target rotation 0.17°, flange rotation 0.25°, isotropic translation 1.5 mm and 4.9 mm
+    //    target rotation 0.17°, flange rotation 0.25°, isotropic translation 1.6 mm and 4.5 mm
     //    more along the camera's optical axis (`visp_real_data_show_a_depth_noise_component`: a
-    //    depth component that large arises from isotropic noise in about 2 % of replicas). So X
-    //    is determined only to σ ≈ 0.13–0.23° / 0.8–2.3 mm (the covariance below; the 2.3 mm
+    //    depth component that large arises from isotropic noise in about 1 % of replicas). So X
+    //    is determined only to σ ≈ 0.12–0.23° / 0.8–2.2 mm (the covariance below; the 2.2 mm
     //    along the axis the stations see least), and the published value lies well inside it
-    //    (Mahalanobis² 1.71). `visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost`
+    //    (Mahalanobis² 1.48). `visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost`
     //    replicates this cell with that noise and known truth: over 3000 draws RMS error
-    //    nonlinear 0.286° / 2.54 mm, ViSP's cost 0.301° / 2.69 mm; the two estimates lie a median
-    //    0.080° / 0.85 mm apart (p95 0.29° / 1.89 mm), and the real data's distance is an
-    //    ordinary draw (55 % and 28 % of the draws farther apart). So the distance from ViSP's
+    //    nonlinear 0.287° / 2.51 mm, ViSP's cost 0.298° / 2.64 mm; the two estimates lie a median
+    //    0.066° / 0.78 mm apart (p95 0.24° / 1.85 mm), and the real data's distance is an
+    //    ordinary draw (48 % and 25 % of the draws farther apart). So the distance from ViSP's
     //    estimate is the distance between two estimators that weigh the depth noise differently,
     //    the better of them nonlinear; 0.05° is below its median, not a target an estimator can
     //    be built for. Bounds: 0.1° and the replica's p95 of 1.9 mm, and the published value
@@ -435,12 +435,12 @@ fn visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost() {
         100.0 * share(&d_r, 0.05)
     );
     // 1. At least as accurate. Measured with 3000 draws (a development run with more draws): RMS
-    //    error nonlinear 0.286° / 2.54 mm, ViSP's cost 0.301° / 2.69 mm: nonlinear 5 % better in
-    //    both (ΔMSE −0.0085 ± 0.0012 deg², −0.79 ± 0.07 mm²), because it weighs the depth noise
+    //    error nonlinear 0.287° / 2.51 mm, ViSP's cost 0.298° / 2.64 mm: nonlinear 4 % and 5 %
+    //    better (ΔMSE −0.0069 ± 0.0010 deg², −0.65 ± 0.07 mm²), because it weighs the depth noise
     //    the data show and ViSP's cost does not. Asserted: (a) nonlinear no worse, its mean
     //    squared error at most 2 standard errors of the paired difference above ViSP's cost's
     //    (one-sided, ~98 %); (b) the ratio of the RMS errors within 0.97–1.15: over seeds the
-    //    200-draw ratio scatters by about 2 % (1 s.e.), so the bounds are 4 s.e. from the measured 1.05–1.06.
+    //    200-draw ratio scatters by about 2 % (1 s.e.), so the bounds are 3 s.e. or more from the measured 1.04–1.05.
     for (what, a, b) in [("rotation", &nl_r, &vv_r), ("translation", &nl_t, &vv_t)] {
         let d: Vec<f64> = a.iter().zip(b.iter()).map(|(p, q)| p * p - q * q).collect();
         let mean = d.iter().sum::<f64>() / d.len() as f64;
@@ -474,8 +474,9 @@ fn visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost() {
         "real {real_t} mm outside the replica's 5–95 %"
     );
     // 4. The 0.05° is below the median distance between the two estimators (measured:
-    //    68 % of the draws farther apart with 3000 draws, 70 % with these 200): a target a correct estimator misses
-    //    by chance most of the time. Bounds 55–85 %: the binomial s.e. at 200 draws is 3.2 %.
+    //    62 % of the draws farther apart with 3000 draws, 66 % with these 200): a target a correct
+    //    estimator misses by chance most of the time. Bounds 55–85 %: the binomial s.e. at 200
+    //    draws is 3.4 %.
     let farther = share(&d_r, 0.05);
     assert!(
         (0.55..0.85).contains(&farther),
@@ -484,8 +485,8 @@ fn visp_cell_replica_nonlinear_is_at_least_as_accurate_as_visps_cost() {
     );
 }
 
-/// The depth component `nonlinear` finds on the real data (σ 4.9 mm on top of an isotropic
-/// 1.5 mm) is not an artefact of estimating it from 8 stations: in the replica with the same total
+/// The depth component `nonlinear` finds on the real data (σ 4.5 mm on top of an isotropic
+/// 1.6 mm) is not an artefact of estimating it from 8 stations: in the replica with the same total
 /// position variance spread isotropically (no depth component), an estimate that large is rare.
 #[test]
 fn visp_real_data_show_a_depth_noise_component() {
@@ -511,8 +512,8 @@ fn visp_real_data_show_a_depth_noise_component() {
         quantile(&depths, 0.95),
         100.0 * larger
     );
-    // Measured with 3000 draws: 1.8 % of the estimates larger than the real one (a one-sided
-    // p-value of about 0.02; 2.0 % with these 200). Asserted: at most 5 % at 200 draws (binomial
+    // Measured with 3000 draws: 0.9 % of the estimates larger than the real one (a one-sided
+    // p-value of about 0.01; 1.0 % with these 200). Asserted: at most 5 % at 200 draws (binomial
     // s.e. 1 %).
     assert!(noise.depth > 3.0, "depth {:.3} mm", noise.depth);
     assert!(

@@ -24,11 +24,14 @@
 //!
 //! Rotation noise about the target origin and about the flange differ in the translation they
 //! drag along (the lever arm between the two points), which is what lets the data tell them
-//! apart. The variances are estimated by Fisher scoring of the Gaussian likelihood of the
-//! residuals (`θ ← F⁻¹·q`, `F_jk = Σ tr(P G_j P G_k)`, `q_j = Σ eᵀ P G_j P e`, `P = Σ_i⁻¹`,
-//! negative components set to a floor), with the residual degrees of freedom `6n − 12` in place
-//! of `6n` (REML-like), alternated with the weighted solve until the variances settle. A
-//! component the data do not support goes to its floor (1e-12 rad, 1e-12 of the typical length).
+//! apart. The variances are estimated by REML, scoring with the Gaussian likelihood's
+//! information (`θ ← F⁻¹·(q + h)`, `F_jk = Σ tr(P G_j P G_k)`, `q_j = Σ eᵀ P G_j P e`,
+//! `P = Σ_i⁻¹`, `h_j = tr(Φ·JᵀP G_j P J)`; components below a floor held there) to the REML score
+//! equation `tr(ΠG_j) = q_j` (`Π` the weighted least squares' residual projector, which accounts
+//! for the 12 degrees of freedom X and Y take from the residuals: with few stations they take a
+//! large share of them), alternated with the weighted solve until the variances settle. A
+//! component the data do not support goes to its floor (a standard deviation 10⁻³ of the
+//! starting RMS of its kind).
 //!
 //! **Why.** A board pose's covariance from its corners is strongly anisotropic (depth and the
 //! tilt about in-plane axes are its weak directions), and real stations are often limited by
@@ -205,46 +208,45 @@ pub(crate) fn whitening_of(sigma: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     w.iter().all(|v| v.is_finite()).then_some(w)
 }
 
-/// Fisher scoring of the variances `θ` for fixed residuals `e` (REML-like: `dof` in place of
-/// the number of residuals). Components falling below their floor are held at it.
+/// The REML estimate of the variances `θ` for fixed residuals `e` by scoring,
+/// `θ ← F⁻¹·(q + h)` to its fixed point (at most 30 steps): `F_ab = Σ tr(Σ⁻¹G_aΣ⁻¹G_b)`,
+/// `q_a = Σ eᵀΣ⁻¹G_aΣ⁻¹e` (`Σ⁻¹e = Πe` at the weighted solution) and `h_a = tr(Φ·P_a)
+/// = Σ_i tr(G_a·H_i)` ([`reml_information`]'s terms; `J` the raw station Jacobian at the
+/// residuals' solution, held fixed). Since `F·θ = Σ tr(Σ⁻¹G_a)`, the fixed point is REML's
+/// score equation `tr(ΠG_a) = q_a` (the ordinary information as the step's metric, the exact
+/// REML score). Components falling below their floor are held at it; a singular `Σ_i` or
+/// `JᵀΣ⁻¹J` ends the scoring at the current `θ`.
 fn estimate_variances(
     g: &[Vec<Matrix6<f64>>],
     e: &[Vector6<f64>],
+    j: &DMatrix<f64>,
     theta0: &[f64],
     floors: &[f64],
-    dof: usize,
 ) -> Vec<f64> {
     let k = theta0.len();
-    let m = 6.0 * e.len() as f64;
-    let correction = m / (dof.max(1) as f64);
     let mut theta = theta0.to_vec();
     // Per-component step factors, halved when a component's change reverses direction (a
     // component near zero otherwise oscillates between its floor and a small value).
     let mut step = vec![1.0; k];
     let mut last_delta = vec![0.0; k];
     for _ in 0..30 {
-        // F_ab = Σ tr(P G_a P G_b), q_a = Σ eᵀ P G_a P e over all components.
+        let Some(s) = StationTerms::new(g, j, &theta) else {
+            return theta;
+        };
         let mut f = DMatrix::<f64>::zeros(k, k);
-        let mut q = DVector::<f64>::zeros(k);
-        for (gi, ei) in g.iter().zip(e) {
-            let Some(p) = combine(gi, &theta).try_inverse() else {
-                return theta;
-            };
+        let mut rhs = DVector::<f64>::zeros(k);
+        let mut pg = vec![Matrix6::<f64>::zeros(); k];
+        for (i, (gi, ei)) in g.iter().zip(e).enumerate() {
+            let (p, h) = (&s.precision[i], s.h(i));
             let pe = p * ei;
-            let pg: Vec<Matrix6<f64>> = gi.iter().map(|ga| p * ga).collect();
             for a in 0..k {
-                q[a] += pe.dot(&(gi[a] * pe));
-                for b in a..k {
-                    // tr(A·B) = Σ A_rc·B_cr
-                    let tr = pg[a].component_mul(&pg[b].transpose()).sum();
-                    f[(a, b)] += tr;
-                    if a != b {
-                        f[(b, a)] += tr;
-                    }
-                }
+                pg[a] = p * gi[a];
+                // q_a + h_a (H symmetric: tr(G_a·H) = Σ G_a∘H)
+                rhs[a] += pe.dot(&(gi[a] * pe)) + gi[a].component_mul(&h).sum();
             }
+            add_traces(&mut f, &pg, &pg);
         }
-        let Some(next) = solve_with_floors(&f, &(q * correction), floors) else {
+        let Some(next) = solve_with_floors(&f, &rhs, floors) else {
             return theta;
         };
         let mut damped = theta.clone();
@@ -263,6 +265,105 @@ fn estimate_variances(
         }
     }
     theta
+}
+
+/// Per-station terms at `θ` shared by the REML score and information: `Σ_i⁻¹`, `Σ_i⁻¹J_i` and
+/// `Φ = (JᵀΣ⁻¹J)⁻¹` (`J` the raw station Jacobian in (X, Y), 6n × 12).
+struct StationTerms {
+    precision: Vec<Matrix6<f64>>,
+    pj: Vec<SMatrix<f64, 6, 12>>,
+    phi: M12,
+}
+
+impl StationTerms {
+    /// `None` when a `Σ_i` or `JᵀΣ⁻¹J` is singular.
+    fn new(g: &[Vec<Matrix6<f64>>], j: &DMatrix<f64>, theta: &[f64]) -> Option<Self> {
+        let precision = g
+            .iter()
+            .map(|gi| combine(gi, theta).try_inverse())
+            .collect::<Option<Vec<_>>>()?;
+        let pj: Vec<SMatrix<f64, 6, 12>> = precision
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p * j.fixed_view::<6, 12>(6 * i, 0))
+            .collect();
+        let mut info = M12::zeros();
+        for (i, pji) in pj.iter().enumerate() {
+            info.gemm_tr(1.0, &j.fixed_view::<6, 12>(6 * i, 0), pji, 1.0);
+        }
+        let phi = info.cholesky()?.inverse();
+        Some(Self { precision, pj, phi })
+    }
+
+    /// `H_i = Σ_i⁻¹J_iΦJ_iᵀΣ_i⁻¹`.
+    fn h(&self, i: usize) -> Matrix6<f64> {
+        let pji = &self.pj[i];
+        (pji * self.phi) * pji.transpose()
+    }
+}
+
+type M12 = SMatrix<f64, 12, 12>;
+
+/// The station sums at `θ` behind the REML information, for the components listed.
+struct Reml {
+    /// `Σ_i⁻¹`, `Σ_i⁻¹J_i` and `Φ`.
+    terms: StationTerms,
+    /// `P_a = JᵀΣ⁻¹G_aΣ⁻¹J` per listed component.
+    p: Vec<M12>,
+    /// `tr(ΠG_aΠG_b)`, `Π = Σ⁻¹ − Σ⁻¹JΦJᵀΣ⁻¹`.
+    information: DMatrix<f64>,
+}
+
+/// The REML information of the variances over the components `listed` (indices into each
+/// station's shapes): `tr(ΠG_aΠG_b) = F_ab − 2·tr(Φ·Q_ab) + tr(Φ·P_a·Φ·P_b)` with
+/// `F_ab = Σ tr(Σ⁻¹G_aΣ⁻¹G_b)`, `Q_ab = JᵀΣ⁻¹G_aΣ⁻¹G_bΣ⁻¹J` and `tr(Φ·Q_ab)` summed per
+/// station as `tr(Σ⁻¹G_b·H_i·G_a)`, `H_i = Σ_i⁻¹J_iΦJ_iᵀΣ_i⁻¹` (`J` the raw station Jacobian in
+/// (X, Y), 6n × 12). `None` when a `Σ_i` or `JᵀΣ⁻¹J` is singular.
+fn reml_information(g: &[Vec<Matrix6<f64>>], j: &DMatrix<f64>, theta: &[f64], listed: &[usize]) -> Option<Reml> {
+    let k = listed.len();
+    let s = StationTerms::new(g, j, theta)?;
+    let mut p = vec![M12::zeros(); k];
+    let mut f = DMatrix::<f64>::zeros(k, k);
+    let mut trace_phi_q = DMatrix::<f64>::zeros(k, k);
+    let mut gpj = SMatrix::<f64, 6, 12>::zeros();
+    let mut pg = vec![Matrix6::<f64>::zeros(); k];
+    let mut hg = vec![Matrix6::<f64>::zeros(); k];
+    for (i, (gi, pi)) in g.iter().zip(&s.precision).enumerate() {
+        let (pji, h) = (&s.pj[i], s.h(i));
+        for (a, &c) in listed.iter().enumerate() {
+            pg[a] = pi * gi[c];
+            hg[a] = h * gi[c];
+            gpj.gemm(1.0, &gi[c], pji, 0.0);
+            p[a].gemm_tr(1.0, pji, &gpj, 1.0);
+        }
+        add_traces(&mut f, &pg, &pg);
+        // tr(Φ·Q_ab) = Σ_i tr(H_i·G_a·Σ_i⁻¹G_b)
+        add_traces(&mut trace_phi_q, &hg, &pg);
+    }
+    let php: Vec<M12> = p.iter().map(|pa| s.phi * pa).collect();
+    let information = DMatrix::from_fn(k, k, |a, b| {
+        // tr(A·B) = Σ A_rc·B_cr
+        f[(a, b)] - 2.0 * trace_phi_q[(a, b)] + php[a].component_mul(&php[b].transpose()).sum()
+    });
+    Some(Reml {
+        terms: s,
+        p,
+        information,
+    })
+}
+
+/// `f_ab += tr(x_a·y_b)` (`= Σ x_a∘y_bᵀ`) for a sum symmetric in `(a, b)`: computed for `a ≤ b`
+/// and mirrored.
+fn add_traces(f: &mut DMatrix<f64>, x: &[Matrix6<f64>], y: &[Matrix6<f64>]) {
+    for a in 0..x.len() {
+        for b in a..x.len() {
+            let tr = x[a].component_mul(&y[b].transpose()).sum();
+            f[(a, b)] += tr;
+            if a != b {
+                f[(b, a)] += tr;
+            }
+        }
+    }
 }
 
 /// `F·θ = q` with every component at least its floor: solved on the active set, components
@@ -364,7 +465,9 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         (x, y) = s.params;
         let e = problem.raw(&x, &y);
         let g = shapes(set, &x, with_cov);
-        let next = estimate_variances(&g, &e, &theta, &floors, dof);
+        let mut j = DMatrix::<f64>::zeros(6 * n, 12);
+        unweighted.jacobian(&(x, y), &mut j);
+        let next = estimate_variances(&g, &e, &j, &theta, &floors);
         let change = variance_change(&next, &theta);
         theta = next;
         if change < 1e-3 {
@@ -427,7 +530,6 @@ fn estimated_weights_covariance(
     theta: &[f64],
     floors: &[f64],
 ) -> Option<Matrix6<f64>> {
-    type M12 = SMatrix<f64, 12, 12>;
     let n = set.pairs.len();
     let raw = Stations::new(set, vec![Matrix6::identity(); n]);
     let mut j = DMatrix::<f64>::zeros(6 * n, 12);
@@ -437,41 +539,25 @@ fn estimated_weights_covariance(
         .filter(|&a| theta[a] > floors[a] * (1.0 + 1e-9))
         .collect();
     let k = active.len();
-    let mut info = M12::zeros();
-    let mut p = vec![M12::zeros(); k];
-    let mut q = vec![M12::zeros(); k * k];
-    let mut f = DMatrix::<f64>::zeros(k, k);
-    for (i, gi) in g.iter().enumerate() {
-        let pi = combine(gi, theta).try_inverse()?;
-        let ji: SMatrix<f64, 6, 12> = j.fixed_view::<6, 12>(6 * i, 0).into_owned();
-        let pj = pi * ji;
-        info += ji.transpose() * pj;
-        // `Σ⁻¹G_a` of this station for every active component.
-        let pga: Vec<Matrix6<f64>> = active.iter().map(|&c| pi * gi[c]).collect();
-        // `G_bΣ⁻¹J` for every active component.
-        let gpj: Vec<SMatrix<f64, 6, 12>> = active.iter().map(|&c| gi[c] * pj).collect();
-        for a in 0..k {
-            // `JᵀΣ⁻¹G_aΣ⁻¹`
-            let left = ji.transpose() * (pga[a] * pi);
-            p[a] += left * ji;
-            for b in 0..k {
-                q[a * k + b] += left * gpj[b];
-                f[(a, b)] += pga[a].component_mul(&pga[b].transpose()).sum();
-            }
-        }
-    }
-    let phi = info.cholesky()?.inverse();
+    let reml = reml_information(&g, &j, theta, &active)?;
+    let phi = reml.terms.phi;
     let mut sum = M12::zeros();
     if k > 0 {
-        // The REML information `tr(ΠG_aΠG_b) = F_ab − 2·tr(Φ·Q_ab) + tr(Φ·P_a·Φ·P_b)`.
-        let php: Vec<M12> = p.iter().map(|pa| phi * pa).collect();
-        let reml = DMatrix::from_fn(k, k, |a, b| {
-            f[(a, b)] - 2.0 * (phi * q[a * k + b]).trace() + (php[a] * php[b]).trace()
-        });
-        let w = reml.try_inverse()? * 2.0;
+        let w = reml.information.clone().try_inverse()? * 2.0;
+        let php: Vec<M12> = reml.p.iter().map(|pa| phi * pa).collect();
+        // `Σ_ab W_ab·Q_ab`, `Q_ab = Σ_i (Σ⁻¹G_aΣ⁻¹J_i)ᵀ·G_bΣ⁻¹J_i`.
+        for ((gi, pi), pj) in g.iter().zip(&reml.terms.precision).zip(&reml.terms.pj) {
+            let gpj: Vec<SMatrix<f64, 6, 12>> = active.iter().map(|&c| gi[c] * pj).collect();
+            for a in 0..k {
+                let left = (pi * gpj[a]).transpose();
+                for b in 0..k {
+                    sum += left * gpj[b] * w[(a, b)];
+                }
+            }
+        }
         for a in 0..k {
             for b in 0..k {
-                sum += (q[a * k + b] - p[a] * php[b]) * w[(a, b)];
+                sum -= reml.p[a] * php[b] * w[(a, b)];
             }
         }
     }
