@@ -12,27 +12,17 @@ the repository.
 import argparse
 import json
 import pathlib
-import statistics
-import time
 
 import cv2
 import numpy as np
+
+from timing import median_ms
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 def split(matrices):
     return [m[:3, :3] for m in matrices], [m[:3, 3:] for m in matrices]
-
-
-def median_ms(f, repeat):
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return 1000 * statistics.median(times)
 
 
 def main():

@@ -11,11 +11,11 @@ Needs the package installed (`pip install .`), numpy and opencv-python-headless,
 import argparse
 import json
 import pathlib
-import statistics
-import time
 
 import cv2
 import numpy as np
+
+from timing import median_ms
 
 import handeye
 
@@ -27,16 +27,6 @@ def lists():
     robot = [np.linalg.inv(np.array(p[0])) for p in pairs]  # eye-to-hand: base2gripper
     camera = [np.array(p[1]) for p in pairs]
     return [m[:3, :3] for m in robot], [m[:3, 3:] for m in robot], [m[:3, :3] for m in camera], [m[:3, 3:] for m in camera]
-
-
-def median_ms(f, repeat):
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return 1000 * statistics.median(times)
 
 
 def main():
