@@ -1,12 +1,13 @@
 //! The default AX=XB workflow against the closed forms over the robot and camera noise regimes
 //! of `handeye::sim::regimes` (issue 13, item 3): one row per regime, the mean errors over the
 //! same seeded draws, the default's ratio to the best closed form and to Park's, the solve with
-//! the true noise over Park's where the regime has one, and the largest ratio and the geometric
-//! means at the end.
+//! the true noise over Park's, and the largest ratio and the geometric means at the end: per
+//! robot noise and over all regimes, the default, the default with the robot's accuracy stated,
+//! and the solve with the true noise with and without the pairs' correlation.
 //!
 //! `cargo run --release -p handeye --example axxb_regimes [DRAWS]` (default 50 draws per regime).
 
-use handeye::sim::regimes::{compare, geometric_mean_ratio_to_park, grid, oracle_geometric_mean_ratio_to_park};
+use handeye::sim::regimes::{RegimeSummary, compare, geometric_mean_of, geometric_mean_ratio_to_park, grid};
 
 fn main() -> Result<(), handeye::Error> {
     let draws = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(50usize);
@@ -64,9 +65,6 @@ fn main() -> Result<(), handeye::Error> {
         summaries.push(s);
     }
     let (gr, gt) = geometric_mean_ratio_to_park(&summaries);
-    let exact: Vec<_> = summaries.iter().filter(|s| s.oracle.is_some()).cloned().collect();
-    let (dr, dt) = geometric_mean_ratio_to_park(&exact);
-    let (or, ot) = oracle_geometric_mean_ratio_to_park(&exact);
     println!();
     println!("{} regimes, {draws} draws each.", summaries.len());
     println!(
@@ -77,9 +75,32 @@ fn main() -> Result<(), handeye::Error> {
     println!(
         "Geometric mean of the default's error over Park's: rotation {gr:.3} (target ≤ 0.95), translation {gt:.3} (target ≤ 0.8)."
     );
+    println!();
     println!(
-        "On the {} regimes whose noise has the model's shapes (flange pose errors): the default over Park {dr:.3} / {dt:.3}, the known noise over Park {or:.3} / {ot:.3} (rotation / translation).",
-        exact.len()
+        "Geometric means over Park's, rotation / translation: the default; the default with the robot's accuracy stated (joint-angle and DH regimes; as a pairs file with `joints` and `robot_accuracy`); the solve with each pair's true noise, pairs independent; the solve with the true noise (for DH errors, their correlation across the pairs too)."
     );
+    println!();
+    println!("| robot noise | regimes | default | accuracy stated | true noise, pairs independent | true noise |");
+    println!("|---|---|---|---|---|---|");
+    for family in ["pose", "joints", "DH", ""] {
+        let part: Vec<_> = summaries
+            .iter()
+            .filter(|s| s.regime.label().starts_with(family))
+            .cloned()
+            .collect();
+        let cell = |ratio: fn(&RegimeSummary) -> Option<(f64, f64)>| {
+            let (r, t) = geometric_mean_of(&part, ratio);
+            format!("{r:.3} / {t:.3}")
+        };
+        println!(
+            "| {} | {} | {} | {} | {} | {} |",
+            if family.is_empty() { "all" } else { family },
+            part.len(),
+            cell(RegimeSummary::ratio_to_park),
+            cell(RegimeSummary::stated_ratio_to_park),
+            cell(RegimeSummary::independent_ratio_to_park),
+            cell(RegimeSummary::oracle_ratio_to_park),
+        );
+    }
     Ok(())
 }

@@ -4,7 +4,9 @@
 //! every regime of the subset, the default's mean error is at most 1.25× the best closed form's,
 //! in rotation and in translation; that the weighted solve with the true noise gains over
 //! Park with PnP-like camera noise and not with isotropic noise; and that the default, which
-//! estimates the noise, is near that solve in both. Not asserted, because it does not hold: the
+//! estimates the noise, is near that solve in both; that the solve with the stated pose errors
+//! agrees with it where both apply; and that with the robot's accuracy stated the default comes
+//! near the true-errors solve on DH errors. Not asserted, because it does not hold: the
 //! issue's target of a geometric-mean error ratio to Park's of ≤ 0.8 in translation over the
 //! whole grid (docs/accuracy.md).
 
@@ -130,7 +132,7 @@ fn the_known_noise_solve_gains_over_park_with_pnp_like_noise_only() {
         );
         assert_eq!(s.draws, 50);
         assert!(range.contains(&ot), "{}: {ot:.2}", r.label());
-        let oracle = s.oracle.expect("flange pose errors have the model's shapes");
+        let oracle = &s.oracle;
         let near = s.default.translation_mm / oracle.translation_mm;
         assert!(
             near <= 1.1,
@@ -138,4 +140,88 @@ fn the_known_noise_solve_gains_over_park_with_pnp_like_noise_only() {
             r.label()
         );
     }
+}
+
+/// The oracle of the joint-angle and DH regimes (`solve_known_errors` with the draw's first-order
+/// pose errors) against the one of the flange pose regimes (`solve_known_noise` with the noise
+/// model's exact variances) on the same draws, where both apply: the robot's errors stated in
+/// the base frame and the camera's in the camera frame must weight the stations as the noise
+/// model's shapes do, in both setups. They differ only in where the shapes are linearized.
+#[test]
+fn the_stated_errors_oracle_matches_the_noise_model_oracle_on_flange_pose_errors() {
+    use handeye::geometry::compare as compare_transforms;
+    use handeye::motion::nonlinear::{solve_known_errors, solve_known_noise};
+    for (camera, setup) in [(PNP, Setup::EyeInHand), (iso(0.3, 6.0), Setup::EyeToHand)] {
+        let r = Regime {
+            robot: RobotNoise::Pose {
+                rotation_deg: 0.05,
+                translation_mm: 0.5,
+            },
+            camera,
+            pairs: 10,
+            spread_deg: 45.0,
+            setup,
+        };
+        let (mut apart, mut error) = ((0.0, 0.0), (0.0, 0.0));
+        for seed in 0..20 {
+            let d = r.draw(7700 + seed).unwrap();
+            let y = d.set.consistency(&d.x).unwrap().y;
+            let known = solve_known_noise(&d.set, d.x, y, r.true_noise().unwrap()).unwrap();
+            let stated = solve_known_errors(&r.with_true_errors(&d).unwrap(), d.x, y).unwrap();
+            let between = compare_transforms(&known, &stated);
+            let off = compare_transforms(&d.x, &known);
+            apart = (apart.0 + between.rotation_deg, apart.1 + between.translation_norm);
+            error = (error.0 + off.rotation_deg, error.1 + off.translation_norm);
+        }
+        println!(
+            "{}: the two oracles {:.5}° / {:.4} mm apart, their error {:.5}° / {:.4} mm (means of 20)",
+            r.label(),
+            apart.0 / 20.0,
+            apart.1 / 20.0,
+            error.0 / 20.0,
+            error.1 / 20.0
+        );
+        assert!(apart.0 <= 0.02 * error.0, "{}: rotation", r.label());
+        assert!(apart.1 <= 0.02 * error.1, "{}: translation", r.label());
+    }
+}
+
+/// DH errors, shared by every pair, dominating a precise camera: with the robot's accuracy
+/// stated (as a pairs file with `joints` and `robot_accuracy` gives it), the default's
+/// generalized least squares uses their correlation and comes near the solve with the true
+/// errors, which the default without it, weighting the pairs as independent, does not.
+#[test]
+fn a_stated_robot_accuracy_brings_the_default_near_the_true_errors_solve_on_dh_errors() {
+    let r = Regime {
+        robot: RobotNoise::Dh {
+            length_mm: 0.5,
+            angle_deg: 0.05,
+        },
+        camera: iso(0.01, 0.3),
+        pairs: 20,
+        spread_deg: 45.0,
+        setup: Setup::EyeInHand,
+    };
+    let s = compare(&r, 30, 5300).unwrap();
+    let stated = s.stated.as_ref().expect("a DH regime has the stated form");
+    let (default, oracle) = (s.default.translation_mm, s.oracle.translation_mm);
+    println!(
+        "{}: translation error default {default:.3} mm, accuracy stated {:.3} mm, true errors {oracle:.3} mm, \
+         true errors with the pairs independent {:.3} mm",
+        r.label(),
+        stated.translation_mm,
+        s.oracle_independent.translation_mm
+    );
+    assert_eq!(s.draws, 30);
+    // Measured: 0.680 mm stated, 0.681 mm with the true errors, 0.797 mm without.
+    assert!(
+        stated.translation_mm <= 1.05 * oracle,
+        "stated {:.3} mm",
+        stated.translation_mm
+    );
+    assert!(
+        stated.translation_mm <= 0.9 * default,
+        "stated {:.3} mm",
+        stated.translation_mm
+    );
 }

@@ -583,6 +583,44 @@ pub fn solve_known_noise(set: &PoseSet, x0: Se3, y0: Se3, theta: [f64; 4]) -> Re
     Ok(s.params.0)
 }
 
+/// The generalized least squares from `(x0, y0)` with the station covariance that the stated
+/// robot and camera pose errors give ([`PoseSet::robot_errors`] and [`PoseSet::camera_errors`],
+/// both required), nothing estimated from the residuals: `S = T·Cov(a)·Tᵀ + M·Cov(c)·Mᵀ`
+/// ([`station_covariance`]), re-linearized at the solution until X settles. An oracle for the
+/// simulator when those are its true errors (joint-angle noise, DH errors).
+pub fn solve_known_errors(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Se3, Error> {
+    let what = set.setup.x_name();
+    let refused = |why: &str| Error::degenerate(&what, why.to_string());
+    let errors = set
+        .robot_errors
+        .as_ref()
+        .ok_or_else(|| refused("the robot's pose errors are not stated"))?;
+    if set.camera_errors.is_none() {
+        return Err(refused("the camera's pose errors are not stated"));
+    }
+    let (mut x, mut y) = (x0, y0);
+    let identity = vec![Matrix6::identity(); set.pairs.len()];
+    for _round in 0..6 {
+        let raw = Stations::new(set, identity.clone());
+        let stated = stated_covariance(set, errors, &x, &y, &raw).ok_or_else(|| refused("no stations"))?;
+        let l = stated
+            .s0
+            .cholesky()
+            .ok_or_else(|| refused("the stated station covariance is not positive definite"))?
+            .l();
+        let whitening = l
+            .try_inverse()
+            .ok_or_else(|| refused("the stated station covariance is singular"))?;
+        let s = solve::minimize(&Correlated { raw, whitening }, (x, y), &Options::default())?;
+        let moved = (s.params.0 * x.inverse()).log().norm();
+        (x, y) = s.params;
+        if moved < 1e-9 {
+            break;
+        }
+    }
+    Ok(x)
+}
+
 /// `∂e_i/∂ε` of the station residual for a left perturbation `exp(ε)·Ĉ_i` of its prediction:
 /// `−diag(J_r⁻¹(log R_Δ), R_Δ)` (see [`Stations::jacobian`]).
 fn residual_derivative(problem: &Stations<'_>, x: &Se3, y: &Se3, k: usize) -> Matrix6<f64> {
@@ -624,6 +662,37 @@ fn station_covariance(
     g: &[Vec<Matrix6<f64>>],
     floors: &[f64],
 ) -> Option<(DMatrix<f64>, Option<StatedErrors>)> {
+    let stated = stated_covariance(set, errors, x, y, problem)?;
+    // Both sides stated: the stated model is the covariance when the residuals are consistent
+    // with it (`rᵀΠr` within the 99 % quantile of χ²(6n − 12)); otherwise the excess is
+    // estimated as below, on top of it.
+    let mut check = None;
+    if stated.with_camera {
+        let dof = stated.r.len().saturating_sub(12);
+        let pi = gls_projector(&stated.s0, &stated.j)?;
+        let chi2 = stated.r.dot(&(&pi * &stated.r));
+        let explained = dof == 0 || chi2 <= chi2_quantile_99(dof);
+        check = Some(StatedErrors { chi2, dof, explained });
+        if explained {
+            return Some((stated.s0, check));
+        }
+    }
+    reml_covariance(&stated.s0, &stated.j, &stated.r, g, floors).map(|sm| (sm, check))
+}
+
+/// The stated part of the station covariance at `(x, y)` ([`station_covariance`]).
+struct Stated {
+    /// `S₀ = T·Cov(a)·Tᵀ`, plus `M·Cov(c)·Mᵀ` where the camera's errors are stated.
+    s0: DMatrix<f64>,
+    /// The raw station Jacobian in `(δx, δy)`.
+    j: DMatrix<f64>,
+    /// The stacked raw residuals.
+    r: DVector<f64>,
+    /// Whether `S₀` includes the camera's stated errors.
+    with_camera: bool,
+}
+
+fn stated_covariance(set: &PoseSet, errors: &PoseErrors, x: &Se3, y: &Se3, problem: &Stations<'_>) -> Option<Stated> {
     let n = set.pairs.len();
     let m = 6 * n;
     if errors.stations.len() != n || n == 0 {
@@ -665,21 +734,12 @@ fn station_covariance(
         add(&mut s0, &d, camera);
     }
     let r = DVector::from_iterator(m, e.iter().flat_map(|v| v.iter().copied()));
-    // Both sides stated: the stated model is the covariance when the residuals are consistent
-    // with it (`rᵀΠr` within the 99 % quantile of χ²(6n − 12)); otherwise the excess is
-    // estimated as below, on top of it.
-    let mut check = None;
-    if camera.is_some() {
-        let dof = m.saturating_sub(12);
-        let pi = gls_projector(&s0, &j)?;
-        let chi2 = r.dot(&(&pi * &r));
-        let explained = dof == 0 || chi2 <= chi2_quantile_99(dof);
-        check = Some(StatedErrors { chi2, dof, explained });
-        if explained {
-            return Some((s0, check));
-        }
-    }
-    reml_covariance(&s0, &j, &r, g, floors).map(|sm| (sm, check))
+    Some(Stated {
+        s0,
+        j,
+        r,
+        with_camera: camera.is_some(),
+    })
 }
 
 /// `Π = S⁻¹ − S⁻¹J(JᵀS⁻¹J)⁻¹JᵀS⁻¹`, the residual projector of the generalized least squares.

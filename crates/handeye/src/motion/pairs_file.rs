@@ -42,6 +42,7 @@
 //!
 //! The format for users: `docs/formats.md#pose-pairs-files`.
 
+use crate::robot::KinematicAccuracy;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -280,12 +281,13 @@ pub fn parse_pose_pairs_with_views(
             document::kind(root)
         ))
     })?;
-    const KEYS: [&str; 9] = [
+    const KEYS: [&str; 10] = [
         "setup",
         "units",
         "pairs",
         "robot",
         "joint_units",
+        "robot_accuracy",
         "corners",
         "comment",
         "description",
@@ -307,13 +309,47 @@ pub fn parse_pose_pairs_with_views(
         .and_then(Value::as_array)
         .ok_or_else(|| InputError::new("expected a list of pairs").item("pairs"))?;
     let mut pairs = Vec::with_capacity(list.len());
+    let mut joints = Vec::with_capacity(list.len());
     for (k, p) in list.iter().enumerate() {
-        pairs.push(parse_pair(k, p, &header, options, dir, &mut views)?);
+        let (pair, q) = parse_pair(k, p, &header, options, dir, &mut views)?;
+        pairs.push(pair);
+        joints.push(q);
     }
     if pairs.is_empty() {
         return Err(InputError::new("the file has no pairs").item("pairs"));
     }
-    Ok((PoseSet::new(header.setup, header.unit, pairs)?, views))
+    let set = PoseSet::new(header.setup, header.unit, pairs)?;
+    Ok((with_stated_accuracy(set, &header, &joints)?, views))
+}
+
+/// With `robot_accuracy`, the set with the robot's flange pose errors from the model's
+/// sensitivities at each pair's joints ([`crate::robot::KinematicModel::pose_errors`]; the DH
+/// errors shared by every pair). Refused unless every pair gives `joints`.
+fn with_stated_accuracy(set: PoseSet, header: &Header, joints: &[Option<Vec<f64>>]) -> Result<PoseSet, InputError> {
+    let Some(accuracy) = &header.accuracy else {
+        return Ok(set);
+    };
+    let at = |e: InputError| e.item("robot_accuracy");
+    let model = header.robot.as_ref().ok_or_else(|| {
+        at(InputError::new(
+            "the robot's accuracy needs the robot: add `robot` and give each pair's `joints`",
+        ))
+    })?;
+    let q = joints
+        .iter()
+        .zip(&set.pairs)
+        .map(|(q, pair)| {
+            q.clone().ok_or_else(|| {
+                at(InputError::new(format!(
+                    "pair `{}` gives base_from_flange, not joints: the accuracy applies to poses computed from joints",
+                    pair.id
+                ))
+                .help("give every pair's `joints`, or remove `robot_accuracy`"))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let errors = model.pose_errors(&q, accuracy).map_err(at)?;
+    set.with_robot_errors(errors)
 }
 
 /// The top-level fields of a pose-pairs tree besides `pairs` and `corners`.
@@ -323,6 +359,45 @@ struct Header {
     robot: Option<crate::robot::KinematicModel>,
     /// Radians per joint unit.
     joint_scale: f64,
+    /// The robot's stated accuracy (`robot_accuracy`).
+    accuracy: Option<KinematicAccuracy>,
+}
+
+/// `robot_accuracy`: `{dh_length_sigma_mm, dh_angle_sigma_deg, joint_sigma_deg}`, each ≥ 0 and
+/// below a plausible bound (10 mm, 5°, 1°); missing ones as [`KinematicAccuracy::default`]. In
+/// mm and rad.
+fn parse_accuracy(v: &Value) -> Result<KinematicAccuracy, InputError> {
+    let o = v.as_object().ok_or_else(|| {
+        InputError::new(format!("expected an object, found {}", document::kind(v))).item("robot_accuracy")
+    })?;
+    const KEYS: [(&str, f64, f64); 3] = [
+        ("dh_length_sigma_mm", 1.0, 10.0),
+        ("dh_angle_sigma_deg", std::f64::consts::PI / 180.0, 5.0),
+        ("joint_sigma_deg", std::f64::consts::PI / 180.0, 1.0),
+    ];
+    if let Some(k) = o.keys().find(|k| !KEYS.iter().any(|(name, ..)| name == k)) {
+        return Err(InputError::new(format!("unknown field `{k}`"))
+            .item("robot_accuracy")
+            .help("robot_accuracy has dh_length_sigma_mm, dh_angle_sigma_deg, joint_sigma_deg"));
+    }
+    let mut accuracy = KinematicAccuracy::default();
+    let slots = [
+        &mut accuracy.length_sigma_mm,
+        &mut accuracy.angle_sigma,
+        &mut accuracy.joint_sigma,
+    ];
+    for ((key, scale, bound), slot) in KEYS.iter().zip(slots) {
+        let Some(v) = o.get(*key) else { continue };
+        let field = format!("robot_accuracy.{key}");
+        let x = document::number(v).map_err(|e| e.item(&field))?;
+        if !(0.0..=*bound).contains(&x) {
+            return Err(InputError::new(format!("σ must be within 0–{bound}, got {x}"))
+                .item(&field)
+                .help("the datasheet's accuracy of the robot, one standard deviation per parameter"));
+        }
+        *slot = x * scale;
+    }
+    Ok(accuracy)
 }
 
 fn parse_header(obj: &serde_json::Map<String, Value>, dir: Option<&Path>) -> Result<Header, InputError> {
@@ -365,11 +440,13 @@ fn parse_header(obj: &serde_json::Map<String, Value>, dir: Option<&Path>) -> Res
                 .help("write `deg` or `rad`"));
         }
     };
+    let accuracy = obj.get("robot_accuracy").map(parse_accuracy).transpose()?;
     Ok(Header {
         setup,
         unit,
         robot,
         joint_scale,
+        accuracy,
     })
 }
 
@@ -381,7 +458,7 @@ fn parse_pair(
     options: &ReadOptions,
     dir: Option<&Path>,
     views: &mut PairViews,
-) -> Result<PosePair, InputError> {
+) -> Result<(PosePair, Option<Vec<f64>>), InputError> {
     let item = format!("pairs[{k}]");
     let o = p
         .as_object()
@@ -422,6 +499,7 @@ fn parse_pair(
         }
     };
     let at = |e: InputError| e.item(format!("{item} ({id})"));
+    let mut joints = None;
     let base_from_flange = match (o.get("base_from_flange"), o.get("joints"), &header.robot) {
         (Some(v), None, _) => {
             let rec = parse_transform_value(v, "base_from_flange", header.unit, options).map_err(at)?;
@@ -434,7 +512,9 @@ fn parse_pair(
                 .iter()
                 .map(|v| v * header.joint_scale)
                 .collect();
-            *model.forward(&q).map_err(|e| at(e.item("joints")))?.se3()
+            let pose = *model.forward(&q).map_err(|e| at(e.item("joints")))?.se3();
+            joints = Some(q);
+            pose
         }
         (None, Some(_), None) => {
             return Err(at(InputError::new("the pair gives joints but the file names no robot")
@@ -463,12 +543,13 @@ fn parse_pair(
     }
     let camera_covariance =
         pose_covariance(cam.1, rec.unit).map_err(|e| at(e.item(format!("{}.covariance", cam.0))))?;
-    Ok(PosePair {
+    let pair = PosePair {
         id,
         base_from_flange,
         camera_from_target: rec.se3,
         camera_covariance,
-    })
+    };
+    Ok((pair, joints))
 }
 
 /// The covariance a transform object may carry (`covariance.values`, 6×6 row-major, as
@@ -1012,6 +1093,59 @@ mod tests {
             {"id": "zero", "joints": [0, 0, 0, 0, 0, 0], "camera_from_target": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]}}]});
         let set = parse_pose_pairs(&v, None, &opts()).unwrap();
         assert!((set.pairs[0].base_from_flange.translation - Vector3::new(-817.2, -232.9, 62.8)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn a_stated_robot_accuracy_gives_the_model_s_pose_errors_at_the_joints() {
+        let pair = |id: &str, q: [f64; 6]| serde_json::json!({"id": id, "joints": q, "camera_from_target": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]}});
+        let accuracy = serde_json::json!({"dh_length_sigma_mm": 0.3, "joint_sigma_deg": 0.01});
+        let v = serde_json::json!({"setup": "eye_in_hand", "robot": "ur5e", "robot_accuracy": accuracy, "pairs": [
+            pair("a", [0.0, -90.0, 90.0, -90.0, -90.0, 0.0]), pair("b", [10.0, -80.0, 70.0, -100.0, -80.0, 30.0])]});
+        let set = parse_pose_pairs(&v, None, &opts()).unwrap();
+        let q = |d: [f64; 6]| d.iter().map(|v| v.to_radians()).collect::<Vec<_>>();
+        let expected = crate::robot::models::ur5e()
+            .pose_errors(
+                &[
+                    q([0.0, -90.0, 90.0, -90.0, -90.0, 0.0]),
+                    q([10.0, -80.0, 70.0, -100.0, -80.0, 30.0]),
+                ],
+                &KinematicAccuracy {
+                    length_sigma_mm: 0.3,
+                    joint_sigma: 0.01f64.to_radians(),
+                    ..KinematicAccuracy::default()
+                },
+            )
+            .unwrap();
+        assert_eq!(set.robot_errors, Some(expected));
+        // Without the key, no stated errors.
+        let mut plain = v.clone();
+        plain.as_object_mut().unwrap().remove("robot_accuracy");
+        assert_eq!(parse_pose_pairs(&plain, None, &opts()).unwrap().robot_errors, None);
+    }
+
+    #[test]
+    fn a_robot_accuracy_is_refused_without_joints_and_out_of_range() {
+        let v = serde_json::json!({"setup": "eye_in_hand", "robot": "ur5e", "robot_accuracy": {"joint_sigma_deg": 0.01}, "pairs": [
+            {"id": "j", "joints": [0, -90, 90, -90, -90, 0], "camera_from_target": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]}},
+            {"id": "given", "base_from_flange": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]},
+             "camera_from_target": {"translation": [0, 0, 600], "rotvec": [0, 0, 0]}}]});
+        let e = parse_pose_pairs(&v, None, &opts()).unwrap_err();
+        assert!(e.message.contains("pair `given`"), "{}", e.message);
+        let mut no_robot = v.clone();
+        no_robot.as_object_mut().unwrap().remove("robot");
+        no_robot["pairs"].as_array_mut().unwrap().remove(0);
+        let e = parse_pose_pairs(&no_robot, None, &opts()).unwrap_err();
+        assert!(e.message.contains("needs the robot"), "{}", e.message);
+        for bad in [
+            serde_json::json!({"joint_sigma_deg": -0.1}),
+            serde_json::json!({"dh_length_sigma_mm": 1e9}),
+            serde_json::json!({"joint_sigma": 0.1}),
+        ] {
+            let mut w = v.clone();
+            w["robot_accuracy"] = bad.clone();
+            let e = parse_pose_pairs(&w, None, &opts()).unwrap_err();
+            assert!(e.to_string().contains("robot_accuracy"), "{bad}: {e}");
+        }
     }
 
     #[test]

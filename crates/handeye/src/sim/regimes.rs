@@ -1,8 +1,9 @@
 //! AX=XB sequences with known truth over the noise regimes of the robot and the camera, and the
 //! comparison of the default workflow ([`calibrate_axxb`] with the nonlinear method) against the
-//! closed forms and, where the noise has the model's shapes, the solve with the true noise
-//! ([`solve_known_noise`]), on the same draws (`examples/axxb_regimes.rs` prints the table;
-//! `tests/axxb_weights.rs` asserts the ratios on a subset).
+//! closed forms and the solve with the true noise ([`solve_known_noise`] where the noise has the
+//! model's shapes, [`solve_known_errors`] with the first-order pose errors otherwise), on the
+//! same draws (`examples/axxb_regimes.rs` prints the table; `tests/axxb_weights.rs` asserts the
+//! ratios on a subset).
 //!
 //! **Cell.** A UR5e ([`crate::robot::models::ur5e`]) around `q₀ = (0, −90°, 90°, −90°, −90°, 0)`,
 //! every joint offset by a uniform draw within ± [`Regime::spread_deg`] (the base joints by a
@@ -17,19 +18,20 @@
 //! in the camera frame by `v`, `Ĉ = (I, v)·C·(exp(ω), 0)`, with the depth (camera z) error
 //! `depth_factor` times the lateral one (1: isotropic; 5–10: like a board pose from PnP).
 
-use nalgebra::{Rotation3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Rotation3, Vector3, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, compare as compare_transforms, so3};
 use crate::io::LengthUnit;
-use crate::motion::nonlinear::solve_known_noise;
+use crate::motion::nonlinear::{solve_known_errors, solve_known_noise};
 use crate::motion::{
     AxxbMethod, AxxbOptions, CalibrateOptions, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
     solve_axxb_unchecked,
 };
-use crate::robot::KinematicModel;
 use crate::robot::models::ur5e;
+use crate::robot::{KinematicAccuracy, KinematicModel};
 use crate::sim::noise::Gaussian;
+use crate::uncertainty::PoseErrors;
 
 /// The robot's error (lengths mm, angles degrees, standard deviations per coordinate).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +90,8 @@ pub struct Draw {
     pub set: PoseSet,
     /// The true X.
     pub x: Se3,
+    /// The commanded joint angles of each pair, rad.
+    pub joints: Vec<Vec<f64>>,
 }
 
 const Q0_DEG: [f64; 6] = [0.0, -90.0, 90.0, -90.0, -90.0, 0.0];
@@ -148,6 +152,7 @@ impl Regime {
         let f0 = nominal.forward(&q0)?.se3().to_owned();
         let (x, y) = self.cell(&mut g, &f0);
         let mut pairs = Vec::with_capacity(self.pairs);
+        let mut joints = Vec::with_capacity(self.pairs);
         for i in 0..self.pairs {
             let q: Vec<f64> = q0
                 .iter()
@@ -167,11 +172,66 @@ impl Regime {
             let w = g.vec3(c.rotation_deg.to_radians());
             let noisy = Se3::new(Rotation3::identity(), v) * camera * Se3::new(so3::exp(&w), Vector3::zeros());
             pairs.push(PosePair::new(format!("p{i:02}"), reported, noisy));
+            joints.push(q);
         }
         Ok(Draw {
             set: PoseSet::new(self.setup, LengthUnit::Millimetre, pairs)?,
             x,
+            joints,
         })
+    }
+
+    /// `draw`'s set with its true pose errors to first order ([`PoseSet::robot_errors`],
+    /// [`PoseSet::camera_errors`]). The robot's: for a flange pose error `F̂ = F·exp(ε)`,
+    /// `Ad_F̂·Cov(ε)·Ad_F̂ᵀ` (left, base frame); for joint-angle and DH errors, the UR5e model's
+    /// sensitivities ([`KinematicModel::pose_errors`]; the DH errors shared by all pairs). The
+    /// camera's: `Ad_C·diag(σ_ω²·I, 0)·Ad_Cᵀ + diag(0, σ², σ², (f·σ)²)` (left, camera frame; `f`
+    /// the depth factor), independent between pairs.
+    pub fn with_true_errors(&self, draw: &Draw) -> Result<PoseSet, Error> {
+        let robot = self.robot_errors(draw)?;
+        let c = &self.camera;
+        let lateral = c.lateral_mm.powi(2);
+        let position = Matrix6::from_diagonal(&Vector6::new(
+            0.0,
+            0.0,
+            0.0,
+            lateral,
+            lateral,
+            c.depth_factor.powi(2) * lateral,
+        ));
+        let turn = block(c.rotation_deg.to_radians().powi(2), 0.0);
+        let camera = independent(draw.set.pairs.iter().map(|p| {
+            let ad = p.camera_from_target.adjoint();
+            ad * turn * ad.transpose() + position
+        }));
+        Ok(draw.set.clone().with_robot_errors(robot)?.with_camera_errors(camera)?)
+    }
+
+    /// The robot's part of [`Regime::with_true_errors`].
+    fn robot_errors(&self, draw: &Draw) -> Result<PoseErrors, Error> {
+        let accuracy = match self.robot {
+            RobotNoise::Pose {
+                rotation_deg,
+                translation_mm,
+            } => {
+                let own = block(rotation_deg.to_radians().powi(2), translation_mm.powi(2));
+                return Ok(independent(draw.set.pairs.iter().map(|p| {
+                    let ad = p.base_from_flange.adjoint();
+                    ad * own * ad.transpose()
+                })));
+            }
+            RobotNoise::Joints { sigma_deg } => KinematicAccuracy {
+                length_sigma_mm: 0.0,
+                angle_sigma: 0.0,
+                joint_sigma: sigma_deg.to_radians(),
+            },
+            RobotNoise::Dh { length_mm, angle_deg } => KinematicAccuracy {
+                length_sigma_mm: length_mm,
+                angle_sigma: angle_deg.to_radians(),
+                joint_sigma: 0.0,
+            },
+        };
+        Ok(ur5e().pose_errors(&draw.joints, &accuracy)?)
     }
 
     /// The true X and Y of a draw, from the flange pose at `q₀`.
@@ -224,6 +284,26 @@ impl Regime {
     }
 }
 
+/// Pose errors independent between poses, with the covariances `own`.
+fn independent(own: impl Iterator<Item = Matrix6<f64>>) -> PoseErrors {
+    PoseErrors {
+        parameter_covariance: DMatrix::zeros(0, 0),
+        stations: own.map(|n| (DMatrix::zeros(6, 0), n)).collect(),
+    }
+}
+
+/// `diag(rotation·I, translation·I)`.
+fn block(rotation: f64, translation: f64) -> Matrix6<f64> {
+    Matrix6::from_diagonal(&Vector6::new(
+        rotation,
+        rotation,
+        rotation,
+        translation,
+        translation,
+        translation,
+    ))
+}
+
 /// `model` with every `a`, `d` (σ `length_mm`), `α` and joint offset (σ `angle_deg`) perturbed.
 fn perturbed(model: &KinematicModel, g: &mut Gaussian, length_mm: f64, angle_deg: f64) -> KinematicModel {
     let mut m = model.clone();
@@ -263,10 +343,17 @@ pub struct RegimeSummary {
     pub default: MethodErrors,
     /// Each closed form's errors.
     pub closed_forms: Vec<MethodErrors>,
-    /// The weighted solve with the true station covariance ([`Regime::true_noise`]) on the same
-    /// draws, where the simulator's noise has the model's shapes: a bound no estimator of the
-    /// noise can beat by much.
-    pub oracle: Option<MethodErrors>,
+    /// The weighted solve with the draw's true noise on the same draws ([`Regime::true_noise`]
+    /// where it has the noise model's shapes, [`Regime::with_true_errors`] otherwise): a bound
+    /// no estimator of the noise can beat by much.
+    pub oracle: MethodErrors,
+    /// The same with the pairs' pose errors taken as independent (their correlation through
+    /// the DH errors dropped; the oracle itself elsewhere): what a weighting that sees only the
+    /// pose pairs could at best reach.
+    pub oracle_independent: MethodErrors,
+    /// Joint-angle and DH regimes: the default workflow with the robot's pose errors stated
+    /// (from the model's accuracy at each pair's joints).
+    pub stated: Option<MethodErrors>,
 }
 
 impl RegimeSummary {
@@ -291,9 +378,20 @@ impl RegimeSummary {
         self.over_park(&self.default)
     }
 
-    /// The known-noise solve's mean error over Park's, where there is one.
+    /// The known-noise solve's mean error over Park's.
     pub fn oracle_ratio_to_park(&self) -> Option<(f64, f64)> {
-        self.over_park(self.oracle.as_ref()?)
+        self.over_park(&self.oracle)
+    }
+
+    /// The independent-pairs known-noise solve's mean error over Park's.
+    pub fn independent_ratio_to_park(&self) -> Option<(f64, f64)> {
+        self.over_park(&self.oracle_independent)
+    }
+
+    /// The default's with the robot's accuracy stated, over Park's (the default's where the
+    /// regime has no stated form).
+    pub fn stated_ratio_to_park(&self) -> Option<(f64, f64)> {
+        self.over_park(self.stated.as_ref().unwrap_or(&self.default))
     }
 
     /// `errors` over Park's, in rotation and in translation.
@@ -319,8 +417,7 @@ pub const CLOSED_FORMS: [AxxbMethod; 5] = [
 /// `first_seed…`).
 pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeSummary, Error> {
     let mut sums = vec![(0.0, 0.0); CLOSED_FORMS.len() + 1];
-    let mut oracle = (0.0, 0.0);
-    let truth_noise = regime.true_noise();
+    let (mut oracle, mut independent, mut stated) = ((0.0, 0.0), (0.0, 0.0), (0.0, 0.0));
     let (mut used, mut skipped, mut inconsistent) = (0, 0, 0);
     let options = CalibrateOptions {
         accept_inconsistent: true,
@@ -340,17 +437,18 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             skipped += 1;
             continue;
         };
-        // Started at the truth, with Y implied by it.
-        let known = truth_noise.map(|theta| {
-            let y = d.set.consistency(&d.x)?.y;
-            solve_known_noise(&d.set, d.x, y, theta)
-        });
-        let Ok(known) = known.transpose() else {
+        let Ok(known) = known_solve(regime, &d) else {
             skipped += 1;
             continue;
         };
-        if let Some(x) = known {
-            add_error(&mut oracle, &x, &d.x);
+        let Ok(extra) = stated_solves(regime, &d, &options) else {
+            skipped += 1;
+            continue;
+        };
+        add_error(&mut oracle, &known, &d.x);
+        add_error(&mut independent, extra.independent.as_ref().unwrap_or(&known), &d.x);
+        if let Some(x) = &extra.stated {
+            add_error(&mut stated, x, &d.x);
         }
         inconsistent += usize::from(!cal.consistent());
         used += 1;
@@ -384,8 +482,59 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             .zip(&sums[1..])
             .map(|(m, s)| errors(m.name(), *s))
             .collect(),
-        oracle: truth_noise.map(|_| errors("known noise", oracle)),
+        oracle: errors("known noise", oracle),
+        oracle_independent: errors("known noise, pairs independent", independent),
+        stated: regime
+            .true_noise()
+            .is_none()
+            .then(|| errors("default, robot accuracy stated", stated)),
     })
+}
+
+/// The solves of a joint-angle or DH regime's draw that know more than the pose pairs (both
+/// `None` for flange pose errors).
+struct StatedSolves {
+    /// The default workflow with the robot's true pose errors stated ([`PoseSet::robot_errors`],
+    /// as a pairs file with `joints` and `robot_accuracy` gives them), the camera's estimated.
+    stated: Option<Se3>,
+    /// DH errors only: [`solve_known_errors`] with each pair's true pose error covariance but
+    /// not their correlation ([`PoseErrors::independent`]).
+    independent: Option<Se3>,
+}
+
+fn stated_solves(regime: &Regime, d: &Draw, options: &CalibrateOptions) -> Result<StatedSolves, Error> {
+    if regime.true_noise().is_some() {
+        return Ok(StatedSolves {
+            stated: None,
+            independent: None,
+        });
+    }
+    let mut set = regime.with_true_errors(d)?;
+    let independent = match (&regime.robot, &set.robot_errors) {
+        (RobotNoise::Dh { .. }, Some(errors)) => {
+            let marginal = set.clone().with_robot_errors(errors.independent())?;
+            let y = d.set.consistency(&d.x)?.y;
+            Some(solve_known_errors(&marginal, d.x, y)?)
+        }
+        _ => None,
+    };
+    set.camera_errors = None;
+    let stated = calibrate_axxb(&set, Selection::One(AxxbMethod::Nonlinear), options, None)?;
+    Ok(StatedSolves {
+        stated: Some(stated.solution.x),
+        independent,
+    })
+}
+
+/// The weighted solve with the draw's true noise, started at the truth with Y implied by it:
+/// [`solve_known_noise`] for flange pose errors, [`solve_known_errors`] with
+/// [`Regime::with_true_errors`] for the others.
+fn known_solve(regime: &Regime, d: &Draw) -> Result<Se3, Error> {
+    let y = d.set.consistency(&d.x)?.y;
+    match regime.true_noise() {
+        Some(theta) => solve_known_noise(&d.set, d.x, y, theta),
+        None => solve_known_errors(&regime.with_true_errors(d)?, d.x, y),
+    }
 }
 
 /// Add the rotation (°) and translation (mm) error of `x` against `truth` to `sum`.
@@ -464,18 +613,13 @@ pub fn grid() -> Vec<Regime> {
 /// The geometric mean of the default's error over Park's across `summaries`, rotation and
 /// translation.
 pub fn geometric_mean_ratio_to_park(summaries: &[RegimeSummary]) -> (f64, f64) {
-    geometric_mean(summaries.iter().filter_map(RegimeSummary::ratio_to_park).collect())
+    geometric_mean_of(summaries, RegimeSummary::ratio_to_park)
 }
 
-/// The geometric mean of the known-noise solve's error over Park's across the `summaries` that
-/// have one.
-pub fn oracle_geometric_mean_ratio_to_park(summaries: &[RegimeSummary]) -> (f64, f64) {
-    geometric_mean(
-        summaries
-            .iter()
-            .filter_map(RegimeSummary::oracle_ratio_to_park)
-            .collect(),
-    )
+/// The geometric mean of `ratio` (one of [`RegimeSummary`]'s ratios to Park's) across
+/// `summaries`.
+pub fn geometric_mean_of(summaries: &[RegimeSummary], ratio: fn(&RegimeSummary) -> Option<(f64, f64)>) -> (f64, f64) {
+    geometric_mean(summaries.iter().filter_map(ratio).collect())
 }
 
 fn geometric_mean(ratios: Vec<(f64, f64)>) -> (f64, f64) {

@@ -186,6 +186,17 @@ impl PoseErrors {
         m
     }
 
+    /// The same poses with their correlation dropped: each pose's own `Cov(a_i, a_i)`, no
+    /// shared parameters.
+    pub fn independent(&self) -> PoseErrors {
+        PoseErrors {
+            parameter_covariance: DMatrix::zeros(0, 0),
+            stations: (0..self.stations.len())
+                .map(|i| (DMatrix::zeros(6, 0), self.covariance(i, i)))
+                .collect(),
+        }
+    }
+
     /// The poses with the given indices only.
     pub fn subset(&self, indices: &[usize]) -> PoseErrors {
         PoseErrors {
