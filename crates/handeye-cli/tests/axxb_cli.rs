@@ -597,3 +597,80 @@ fn cross_validate_in_text_and_refused_below_8_stations_naming_the_flag() {
     assert!(err.contains("--cross-validate") && err.contains("at least 8"), "{err}");
     assert!(out.stdout.is_empty());
 }
+
+#[test]
+fn a_pairs_file_with_joints_and_robot_accuracy_takes_the_dh_errors_as_known() {
+    use handeye::motion::{AxxbMethod, CalibrateOptions, Selection, Setup, calibrate_axxb};
+    use handeye::sim::regimes::{CameraNoise, Regime, RobotNoise};
+    // A UR5e whose DH parameters err by 0.5 mm / 0.05°, 20 pairs, a precise camera.
+    let regime = Regime {
+        robot: RobotNoise::Dh {
+            length_mm: 0.5,
+            angle_deg: 0.05,
+        },
+        camera: CameraNoise {
+            rotation_deg: 0.01,
+            lateral_mm: 0.3,
+            depth_factor: 1.0,
+        },
+        pairs: 20,
+        spread_deg: 45.0,
+        setup: Setup::EyeInHand,
+    };
+    let d = regime.draw(5301).unwrap();
+    let accuracy = serde_json::json!({"dh_length_sigma_mm": 0.5, "dh_angle_sigma_deg": 0.05, "joint_sigma_deg": 0.0});
+    let pairs: Vec<Value> = d
+        .set
+        .pairs
+        .iter()
+        .zip(&d.joints)
+        .map(|(p, q)| {
+            let c = &p.camera_from_target;
+            let q_deg: Vec<f64> = q.iter().map(|v| v.to_degrees()).collect();
+            serde_json::json!({"id": p.id, "joints": q_deg,
+                "camera_from_target": {"translation": c.translation.as_slice(), "rotvec": c.rotvec().as_slice()}})
+        })
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, with_accuracy: bool| {
+        let mut doc = serde_json::json!({"setup": "eye_in_hand", "units": "mm", "robot": "ur5e", "pairs": pairs});
+        if with_accuracy {
+            doc["robot_accuracy"] = accuracy.clone();
+        }
+        let p = dir.path().join(name);
+        std::fs::write(&p, serde_json::to_string(&doc).unwrap()).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let stated = json(&["axxb", "--pairs", &write("stated.json", true), "--json"]);
+    let plain = json(&["axxb", "--pairs", &write("plain.json", false), "--json"]);
+    // The command renders the library's workflow on the set with the stated errors.
+    let set = regime.with_true_errors(&d).unwrap();
+    let mut set = set.clone();
+    set.camera_errors = None;
+    let library = calibrate_axxb(
+        &set,
+        Selection::One(AxxbMethod::Nonlinear),
+        &CalibrateOptions::default(),
+        None,
+    )
+    .unwrap();
+    let x = &stated["flange_from_camera"];
+    let t = vec3(&x["translation"]);
+    let lib = library.solution.x.translation;
+    assert!(
+        dist(t, [lib.x, lib.y, lib.z]) < 1e-6,
+        "{t:?} against the library's {lib}"
+    );
+    let t_plain = vec3(&plain["flange_from_camera"]["translation"]);
+    let truth = d.x.translation;
+    let truth = [truth.x, truth.y, truth.z];
+    eprintln!(
+        "robot_accuracy: {:.3} mm from the truth, without it {:.3} mm",
+        dist(t, truth),
+        dist(t_plain, truth)
+    );
+    assert!(dist(t, t_plain) > 1e-3, "the accuracy changed nothing");
+    let truth_doc = serde_json::json!({"translation": truth, "rotvec": d.x.rotvec().as_slice()});
+    let m2 = mahalanobis2(x, &truth_doc);
+    assert!(m2 < 12.59, "Mahalanobis² {m2} (χ²₆ 95 %: 12.59)");
+}

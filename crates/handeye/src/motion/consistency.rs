@@ -9,6 +9,10 @@
 //! pitches, floored at [`CheckOptions::noise_floor_deg`] and [`CheckOptions::noise_floor_mm`]).
 //! The screw invariants do not depend on X, nor on the setup, nor on which of the two sides a
 //! wrong pairing sits: they are the yardstick a wrong result cannot move.
+//! With the robot's errors stated and the camera's not, the residuals tested are those of the
+//! weighted solve that takes the pairs as independent ([`crate::motion::calibrate`]): the
+//! correlated solve's own leave the part the shared DH errors explain, which this yardstick
+//! cannot see.
 //!
 //! **Statistic.** `χ² = Σ_i (ρ_i²/σ_r² + τ_i²/σ_t²)` over the stations' residuals against Y
 //! ([`Consistency`]: `ρ_i` rotation in rad, `τ_i` translation in mm), `dof = 6n − 12`. The

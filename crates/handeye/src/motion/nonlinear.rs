@@ -149,7 +149,8 @@ pub struct Refined {
     pub noise: StationNoise,
 }
 
-fn block(rotation: f64, translation: f64) -> Matrix6<f64> {
+/// `diag(rotation·I, translation·I)`.
+pub(crate) fn block(rotation: f64, translation: f64) -> Matrix6<f64> {
     Matrix6::from_diagonal(&Vector6::new(
         rotation,
         rotation,

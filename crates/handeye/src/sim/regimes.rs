@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, Matrix6, Rotation3, Vector3, Vector6};
 use crate::error::Error;
 use crate::geometry::{Se3, compare as compare_transforms, so3};
 use crate::io::LengthUnit;
-use crate::motion::nonlinear::{solve_known_errors, solve_known_noise};
+use crate::motion::nonlinear::{block, solve_known_errors, solve_known_noise};
 use crate::motion::{
     AxxbMethod, AxxbOptions, CalibrateOptions, PosePair, PoseSet, Selection, Setup, calibrate_axxb,
     solve_axxb_unchecked,
@@ -290,18 +290,6 @@ fn independent(own: impl Iterator<Item = Matrix6<f64>>) -> PoseErrors {
         parameter_covariance: DMatrix::zeros(0, 0),
         stations: own.map(|n| (DMatrix::zeros(6, 0), n)).collect(),
     }
-}
-
-/// `diag(rotation·I, translation·I)`.
-fn block(rotation: f64, translation: f64) -> Matrix6<f64> {
-    Matrix6::from_diagonal(&Vector6::new(
-        rotation,
-        rotation,
-        rotation,
-        translation,
-        translation,
-        translation,
-    ))
 }
 
 /// `model` with every `a`, `d` (σ `length_mm`), `α` and joint offset (σ `angle_deg`) perturbed.
