@@ -587,7 +587,7 @@ pub fn solve_known_noise(set: &PoseSet, x0: Se3, y0: Se3, theta: [f64; 4]) -> Re
 /// The generalized least squares from `(x0, y0)` with the station covariance that the stated
 /// robot and camera pose errors give ([`PoseSet::robot_errors`] and [`PoseSet::camera_errors`],
 /// both required), nothing estimated from the residuals: `S = T·Cov(a)·Tᵀ + M·Cov(c)·Mᵀ`
-/// ([`station_covariance`]), re-linearized at the solution until X settles. An oracle for the
+/// (as in the correlated solve), re-linearized at the solution until X settles. An oracle for the
 /// simulator when those are its true errors (joint-angle noise, DH errors).
 pub fn solve_known_errors(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Se3, Error> {
     let what = set.setup.x_name();
