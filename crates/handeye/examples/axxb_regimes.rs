@@ -7,7 +7,9 @@
 //!
 //! `cargo run --release -p handeye --example axxb_regimes [DRAWS]` (default 50 draws per regime).
 
-use handeye::sim::regimes::{RegimeSummary, compare, geometric_mean_of, geometric_mean_ratio_to_park, grid};
+use handeye::sim::regimes::{
+    RegimeSummary, RobotNoise, compare, geometric_mean_of, geometric_mean_ratio_to_park, grid,
+};
 
 fn main() -> Result<(), handeye::Error> {
     let draws = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(50usize);
@@ -82,10 +84,15 @@ fn main() -> Result<(), handeye::Error> {
     println!();
     println!("| robot noise | regimes | default | accuracy stated | true noise, pairs independent | true noise |");
     println!("|---|---|---|---|---|---|");
-    for family in ["pose", "joints", "DH", ""] {
+    let family = |s: &RegimeSummary| match s.regime.robot {
+        RobotNoise::Pose { .. } => "pose",
+        RobotNoise::Joints { .. } => "joints",
+        RobotNoise::Dh { .. } => "DH",
+    };
+    for name in ["pose", "joints", "DH", "all"] {
         let part: Vec<_> = summaries
             .iter()
-            .filter(|s| s.regime.label().starts_with(family))
+            .filter(|s| name == "all" || family(s) == name)
             .cloned()
             .collect();
         let cell = |ratio: fn(&RegimeSummary) -> Option<(f64, f64)>| {
@@ -94,7 +101,7 @@ fn main() -> Result<(), handeye::Error> {
         };
         println!(
             "| {} | {} | {} | {} | {} | {} |",
-            if family.is_empty() { "all" } else { family },
+            name,
             part.len(),
             cell(RegimeSummary::ratio_to_park),
             cell(RegimeSummary::stated_ratio_to_park),

@@ -36,7 +36,7 @@ use crate::motion::consistency::{ConsistencyOptions, ConsistencyTest, test_consi
 use crate::motion::dispatch::{solve_axxb_unchecked, solve_axyb_unchecked};
 use crate::motion::method::{AxxbMethod, AxybMethod};
 use crate::motion::options::AxxbOptions;
-use crate::motion::pairs::{Consistency, PoseSet, Setup};
+use crate::motion::pairs::{PoseSet, Setup};
 use crate::motion::reprojection::{CornerView, ReprojectionSolution, RobotPoses, refine_reprojection_by_id};
 use crate::motion::scale::{refine_scale, scale_closed_form, scaled};
 use crate::motion::solution::{AxybSolution, Disagreement, HandEyeSolution, ValueStd, largest_disagreement};
@@ -335,26 +335,6 @@ fn from_axyb(s: AxybSolution) -> HandEyeSolution {
 type Outcomes = Vec<(String, Result<HandEyeSolution, Error>)>;
 
 /// Steps 1–5 of the module documentation.
-/// The residuals the consistency test is run on: the result's, except for `nonlinear` with the
-/// robot's errors stated and the camera's not ([`PoseSet::robot_errors`]). That result leaves,
-/// by design, the part of the residuals the shared DH errors explain, and the screw invariants
-/// cannot see it; the data are then tested on the residuals of the weighted solve that takes the
-/// pairs as independent (`start` on the set without the stated errors): the same data against
-/// the same yardstick as without them.
-fn tested_residuals(
-    set: &PoseSet,
-    method: &str,
-    solution: &HandEyeSolution,
-    start: &dyn Fn(&PoseSet) -> Result<HandEyeSolution, Error>,
-) -> Result<Consistency, Error> {
-    if method != "nonlinear" || set.robot_errors.is_none() || set.camera_errors.is_some() {
-        return Ok(solution.consistency.clone());
-    }
-    let mut independent = set.clone();
-    independent.robot_errors = None;
-    Ok(start(&independent)?.consistency)
-}
-
 fn run(
     set: &PoseSet,
     kind: SelectionKind,
@@ -396,10 +376,9 @@ fn run(
     if result_method != "reprojection" {
         reprojection_solution = None;
     }
-    let tested = tested_residuals(&inliers, &result_method, &solution, start)?;
     let test = test_consistency(
         &inliers,
-        &tested,
+        &solution.consistency,
         solution.noise.as_ref(),
         &inlier_report,
         &options.consistency,

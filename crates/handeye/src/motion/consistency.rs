@@ -10,7 +10,7 @@
 //! The screw invariants do not depend on X, nor on the setup, nor on which of the two sides a
 //! wrong pairing sits: they are the yardstick a wrong result cannot move.
 //! With the robot's errors stated and the camera's not, the residuals tested are those of the
-//! weighted solve that takes the pairs as independent ([`crate::motion::calibrate`]): the
+//! weighted solve that takes the pairs as independent ([`StationNoise::independent`]): the
 //! correlated solve's own leave the part the shared DH errors explain, which this yardstick
 //! cannot see.
 //!
@@ -144,7 +144,10 @@ pub fn test_consistency(
     options: &ConsistencyOptions,
 ) -> ConsistencyTest {
     let (sr, st) = report.observability.station_noise;
-    let (chi2, worst) = screw_chi2(c, sr, st);
+    let independent = noise
+        .and_then(|n| n.independent)
+        .map(|(x, y)| set.consistency_with(&x, &y));
+    let (chi2, worst) = screw_chi2(independent.as_ref().unwrap_or(c), sr, st);
     let dof = (6 * set.pairs.len()).saturating_sub(12).max(1);
     let (noise, chi2, dof, threshold) = match noise.and_then(|n| n.stated) {
         Some(s) => (

@@ -488,13 +488,16 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         .robot_errors
         .as_ref()
         .and_then(|errors| correlated_solve(set, errors, x, y, with_cov, &floors));
-    let (x, y, covariance_x, stated) = match correlated {
-        Some((xc, yc, c, check)) => (xc, yc, Some(c), check),
+    let (independent, (x, y, covariance_x, stated)) = match correlated {
+        Some((xc, yc, c, check)) => (check.is_none().then_some((x, y)), (xc, yc, Some(c), check)),
         None => (
-            x,
-            y,
-            estimated_weights_covariance(set, &x, &y, with_cov, &theta, &floors),
             None,
+            (
+                x,
+                y,
+                estimated_weights_covariance(set, &x, &y, with_cov, &theta, &floors),
+                None,
+            ),
         ),
     };
     let noise = StationNoise {
@@ -506,6 +509,7 @@ pub fn refine(set: &PoseSet, x0: Se3, y0: Se3) -> Result<Refined, Error> {
         dof,
         chi2: 2.0 * s.cost,
         stated,
+        independent,
     };
     Ok(Refined {
         x,

@@ -42,7 +42,6 @@
 //!
 //! The format for users: `docs/formats.md#pose-pairs-files`.
 
-use crate::robot::KinematicAccuracy;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -56,6 +55,7 @@ use crate::geometry::{RotationFormat, Se3, rigid_from_matrix, so3};
 use crate::io::document::{self, Syntax};
 use crate::io::{LengthUnit, ReadOptions, parse_transform_value};
 use crate::motion::pairs::{PosePair, PoseSet, Setup};
+use crate::robot::KinematicAccuracy;
 
 /// A pose set read from a file, with the warnings found on the way.
 #[derive(Debug, Clone, PartialEq)]

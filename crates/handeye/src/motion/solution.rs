@@ -57,6 +57,10 @@ pub struct StationNoise {
     /// With both the robot's and the camera's errors stated: whether the residuals are
     /// consistent with them.
     pub stated: Option<StatedErrors>,
+    /// With the robot's errors stated and the camera's not: X and Y of the weighted solve that
+    /// takes the pairs as independent, before the correlated one. Its residuals are the ones
+    /// the consistency test uses ([`crate::motion::consistency`]).
+    pub independent: Option<(Se3, Se3)>,
 }
 
 impl StationNoise {

@@ -18,7 +18,7 @@
 //! in the camera frame by `v`, `Ĉ = (I, v)·C·(exp(ω), 0)`, with the depth (camera z) error
 //! `depth_factor` times the lateral one (1: isotropic; 5–10: like a board pose from PnP).
 
-use nalgebra::{DMatrix, Matrix6, Rotation3, Vector3, Vector6};
+use nalgebra::{Matrix6, Rotation3, Vector3, Vector6};
 
 use crate::error::Error;
 use crate::geometry::{Se3, compare as compare_transforms, so3};
@@ -200,7 +200,7 @@ impl Regime {
             c.depth_factor.powi(2) * lateral,
         ));
         let turn = block(c.rotation_deg.to_radians().powi(2), 0.0);
-        let camera = independent(draw.set.pairs.iter().map(|p| {
+        let camera = PoseErrors::uncorrelated(draw.set.pairs.iter().map(|p| {
             let ad = p.camera_from_target.adjoint();
             ad * turn * ad.transpose() + position
         }));
@@ -215,7 +215,7 @@ impl Regime {
                 translation_mm,
             } => {
                 let own = block(rotation_deg.to_radians().powi(2), translation_mm.powi(2));
-                return Ok(independent(draw.set.pairs.iter().map(|p| {
+                return Ok(PoseErrors::uncorrelated(draw.set.pairs.iter().map(|p| {
                     let ad = p.base_from_flange.adjoint();
                     ad * own * ad.transpose()
                 })));
@@ -281,14 +281,6 @@ impl Regime {
             }
             RobotNoise::Dh { .. } => (*truth_model.forward(q)?.se3(), commanded),
         })
-    }
-}
-
-/// Pose errors independent between poses, with the covariances `own`.
-fn independent(own: impl Iterator<Item = Matrix6<f64>>) -> PoseErrors {
-    PoseErrors {
-        parameter_covariance: DMatrix::zeros(0, 0),
-        stations: own.map(|n| (DMatrix::zeros(6, 0), n)).collect(),
     }
 }
 
@@ -425,17 +417,13 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
             skipped += 1;
             continue;
         };
-        let Ok(known) = known_solve(regime, &d) else {
+        let Ok(refs) = references(regime, &d, &options) else {
             skipped += 1;
             continue;
         };
-        let Ok(extra) = stated_solves(regime, &d, &options) else {
-            skipped += 1;
-            continue;
-        };
-        add_error(&mut oracle, &known, &d.x);
-        add_error(&mut independent, extra.independent.as_ref().unwrap_or(&known), &d.x);
-        if let Some(x) = &extra.stated {
+        add_error(&mut oracle, &refs.oracle, &d.x);
+        add_error(&mut independent, &refs.independent, &d.x);
+        if let Some(x) = &refs.stated {
             add_error(&mut stated, x, &d.x);
         }
         inconsistent += usize::from(!cal.consistent());
@@ -479,50 +467,46 @@ pub fn compare(regime: &Regime, draws: usize, first_seed: u64) -> Result<RegimeS
     })
 }
 
-/// The solves of a joint-angle or DH regime's draw that know more than the pose pairs (both
-/// `None` for flange pose errors).
-struct StatedSolves {
-    /// The default workflow with the robot's true pose errors stated ([`PoseSet::robot_errors`],
-    /// as a pairs file with `joints` and `robot_accuracy` gives them), the camera's estimated.
+/// The solves of a draw that know more than the pose pairs, each started at the truth with Y
+/// implied by it.
+struct References {
+    /// The weighted solve with the draw's true noise: [`solve_known_noise`] for flange pose
+    /// errors, [`solve_known_errors`] with [`Regime::with_true_errors`] for the others.
+    oracle: Se3,
+    /// The same with the pairs' errors taken as independent ([`PoseErrors::independent`]);
+    /// the oracle itself except with DH errors, the only ones shared by the pairs.
+    independent: Se3,
+    /// Joint-angle and DH errors: the default workflow with the robot's true pose errors stated
+    /// ([`PoseSet::robot_errors`], as a pairs file with `joints` and `robot_accuracy` gives
+    /// them), the camera's estimated.
     stated: Option<Se3>,
-    /// DH errors only: [`solve_known_errors`] with each pair's true pose error covariance but
-    /// not their correlation ([`PoseErrors::independent`]).
-    independent: Option<Se3>,
 }
 
-fn stated_solves(regime: &Regime, d: &Draw, options: &CalibrateOptions) -> Result<StatedSolves, Error> {
-    if regime.true_noise().is_some() {
-        return Ok(StatedSolves {
+fn references(regime: &Regime, d: &Draw, options: &CalibrateOptions) -> Result<References, Error> {
+    let y = d.set.consistency(&d.x)?.y;
+    if let Some(theta) = regime.true_noise() {
+        let oracle = solve_known_noise(&d.set, d.x, y, theta)?;
+        return Ok(References {
+            oracle,
+            independent: oracle,
             stated: None,
-            independent: None,
         });
     }
     let mut set = regime.with_true_errors(d)?;
+    let oracle = solve_known_errors(&set, d.x, y)?;
     let independent = match (&regime.robot, &set.robot_errors) {
         (RobotNoise::Dh { .. }, Some(errors)) => {
-            let marginal = set.clone().with_robot_errors(errors.independent())?;
-            let y = d.set.consistency(&d.x)?.y;
-            Some(solve_known_errors(&marginal, d.x, y)?)
+            solve_known_errors(&set.clone().with_robot_errors(errors.independent())?, d.x, y)?
         }
-        _ => None,
+        _ => oracle,
     };
     set.camera_errors = None;
     let stated = calibrate_axxb(&set, Selection::One(AxxbMethod::Nonlinear), options, None)?;
-    Ok(StatedSolves {
-        stated: Some(stated.solution.x),
+    Ok(References {
+        oracle,
         independent,
+        stated: Some(stated.solution.x),
     })
-}
-
-/// The weighted solve with the draw's true noise, started at the truth with Y implied by it:
-/// [`solve_known_noise`] for flange pose errors, [`solve_known_errors`] with
-/// [`Regime::with_true_errors`] for the others.
-fn known_solve(regime: &Regime, d: &Draw) -> Result<Se3, Error> {
-    let y = d.set.consistency(&d.x)?.y;
-    match regime.true_noise() {
-        Some(theta) => solve_known_noise(&d.set, d.x, y, theta),
-        None => solve_known_errors(&regime.with_true_errors(d)?, d.x, y),
-    }
 }
 
 /// Add the rotation (°) and translation (mm) error of `x` against `truth` to `sum`.

@@ -186,15 +186,17 @@ impl PoseErrors {
         m
     }
 
-    /// The same poses with their correlation dropped: each pose's own `Cov(a_i, a_i)`, no
-    /// shared parameters.
-    pub fn independent(&self) -> PoseErrors {
+    /// Errors independent between poses, with the covariances `own` (no shared parameters).
+    pub fn uncorrelated(own: impl IntoIterator<Item = Matrix6<f64>>) -> PoseErrors {
         PoseErrors {
             parameter_covariance: DMatrix::zeros(0, 0),
-            stations: (0..self.stations.len())
-                .map(|i| (DMatrix::zeros(6, 0), self.covariance(i, i)))
-                .collect(),
+            stations: own.into_iter().map(|n| (DMatrix::zeros(6, 0), n)).collect(),
         }
+    }
+
+    /// The same poses with their correlation dropped: each pose's own `Cov(a_i, a_i)`.
+    pub fn independent(&self) -> PoseErrors {
+        PoseErrors::uncorrelated((0..self.stations.len()).map(|i| self.covariance(i, i)))
     }
 
     /// The poses with the given indices only.
